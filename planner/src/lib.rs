@@ -1,0 +1,16 @@
+//! Mason's planner: the lowest layer, pure domain logic with no physics, GPU or GUI.
+//!
+//! It may depend on serde, toml, glam and rand only. Data flows in one direction: a [`Mission`]
+//! (TOML on disk) is checked by [`validate`], turned into placement slots and pickup spots by
+//! [`layout`], and drives the [`GroundStation`](station::GroundStation), which takes
+//! [`messages`] from the vehicles and the operator and answers with assignments and commands.
+
+pub mod colour;
+pub mod geometry;
+pub mod mission;
+pub mod pattern;
+pub mod rng;
+
+pub use colour::{Colour, WallKind};
+pub use mission::Mission;
+pub use pattern::Pattern;
