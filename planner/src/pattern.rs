@@ -276,6 +276,10 @@ impl<'de> Deserialize<'de> for Pattern {
     }
 }
 
+/// How a bad pattern line inside a mission file starts its error, so the mission reader can
+/// point at the offending word.
+pub const MISSION_LINE_ERROR_PREFIX: &str = "pattern line \"";
+
 /// One pattern line inside a mission file: a string in the official format. Deserialising it
 /// element by element lets the TOML reader point at the offending string.
 struct PatternLineText(PatternLine);
@@ -285,7 +289,7 @@ impl<'de> Deserialize<'de> for PatternLineText {
         let text = String::deserialize(deserializer)?;
         PatternLine::parse(&text)
             .map(PatternLineText)
-            .map_err(|e| serde::de::Error::custom(format!("pattern line \"{text}\", {e}")))
+            .map_err(|e| serde::de::Error::custom(format!("{MISSION_LINE_ERROR_PREFIX}{text}\", {e}")))
     }
 }
 

@@ -265,13 +265,38 @@ impl Mission {
 }
 
 fn parse_error(text: &str, file: &str, err: &toml::de::Error) -> MissionError {
-    let (line, column) = err.span().map_or((1, 1), |span| line_column(text, span.start));
+    let start = err.span().map_or(0, |span| span.start);
+    let message = err.message().trim().to_string();
+    // toml points at the whole pattern array; point at the offending word of the line instead.
+    if let Some((offset, message)) = locate_pattern_error(text, start, &message) {
+        let (line, column) = line_column(text, offset);
+        return MissionError::Parse {
+            file: file.into(),
+            line,
+            column,
+            message,
+        };
+    }
+    let (line, column) = line_column(text, start);
     MissionError::Parse {
         file: file.into(),
         line,
         column,
-        message: err.message().trim().to_string(),
+        message,
     }
+}
+
+/// For an error raised by a pattern line (`pattern line "TEXT", column N: MESSAGE`), the byte
+/// offset of the offending word in the mission text and the bare message.
+fn locate_pattern_error(text: &str, from: usize, message: &str) -> Option<(usize, String)> {
+    let rest = message.strip_prefix(crate::pattern::MISSION_LINE_ERROR_PREFIX)?;
+    let (line_text, rest) = rest.split_once("\", column ")?;
+    let (column, bare) = rest.split_once(": ")?;
+    let column: usize = column.parse().ok()?;
+    let quoted = format!("\"{line_text}\"");
+    let at = from + text.get(from..)?.find(&quoted)?;
+    let in_line: usize = line_text.chars().take(column.saturating_sub(1)).map(char::len_utf8).sum();
+    Some((at + 1 + in_line, format!("{bare} (in pattern line \"{line_text}\")")))
 }
 
 /// 1-based line and column (in characters) of a byte offset.
@@ -379,7 +404,7 @@ mod tests {
     fn a_bad_pattern_line_inside_a_mission_is_located() {
         let text = "format_version = 1\npattern = [\n  \"Channel 1, Layer 1: RED\",\n  \"Channel 2, Layer 1: PURPLE\",\n]\n";
         let err = Mission::from_toml(text, "m.toml").unwrap_err().to_string();
-        assert!(err.starts_with("m.toml:4:3:"), "{err}");
+        assert!(err.starts_with("m.toml:4:24:"), "{err}");
         assert!(err.contains("unknown colour \"PURPLE\""), "{err}");
     }
 
