@@ -7,6 +7,7 @@
 
 pub mod colour;
 pub mod geometry;
+pub mod layout;
 pub mod mission;
 pub mod pattern;
 pub mod rng;
