@@ -116,10 +116,12 @@ impl Rect {
 }
 
 fn project(corners: &[DVec2; 4], axis: DVec2) -> (f64, f64) {
-    corners.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
-        let d = c.dot(axis);
-        (lo.min(d), hi.max(d))
-    })
+    corners
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+            let d = c.dot(axis);
+            (lo.min(d), hi.max(d))
+        })
 }
 
 /// Closest distance between two segments in the plane.
@@ -166,7 +168,11 @@ mod tests {
         assert!(a.overlaps(&Rect::new(DVec2::new(1.5, 0.0), DVec2::new(2.0, 1.0), 0.0)));
         assert!(!a.overlaps(&Rect::new(DVec2::new(2.0, 0.0), DVec2::new(2.0, 1.0), 0.0)));
         // A diamond whose bounding box overlaps but whose body does not.
-        let diamond = Rect::new(DVec2::new(1.0 + 0.75, 0.5 + 0.75), DVec2::new(1.0, 1.0), FRAC_PI_4);
+        let diamond = Rect::new(
+            DVec2::new(1.0 + 0.75, 0.5 + 0.75),
+            DVec2::new(1.0, 1.0),
+            FRAC_PI_4,
+        );
         assert!(!a.overlaps(&diamond));
     }
 

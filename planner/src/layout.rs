@@ -47,7 +47,10 @@ impl SitePoses {
         Self {
             uav_pile: Pose2::new(mission.uav_pile.centre_m, mission.uav_pile.yaw_deg.to_radians()),
             ugv_pile: Pose2::new(mission.ugv_pile.centre_m, mission.ugv_pile.yaw_deg.to_radians()),
-            uav_wall: Pose2::new(mission.uav_wall.base_centre_m, mission.uav_wall.yaw_deg.to_radians()),
+            uav_wall: Pose2::new(
+                mission.uav_wall.base_centre_m,
+                mission.uav_wall.yaw_deg.to_radians(),
+            ),
             ugv_wall: Pose2::new(mission.ugv_wall.corner_m, mission.ugv_wall.yaw_deg.to_radians()),
         }
     }
@@ -204,11 +207,10 @@ fn uav_runs(mission: &Mission, wall_pose: Pose2) -> Vec<Run> {
         points.push(last + dir * channel.length_m);
         dirs.push(dir);
     }
-    let (lo, hi) = points
-        .iter()
-        .fold((DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)), |(lo, hi), p| {
-            (lo.min(*p), hi.max(*p))
-        });
+    let (lo, hi) = points.iter().fold(
+        (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
     let centre = (lo + hi) / 2.0;
     wall.channels
         .iter()
@@ -343,7 +345,10 @@ fn pile_spots(mission: &Mission, poses: &SitePoses) -> (Vec<Spot>, Vec<PileBrick
         let n = f64::from(row.count);
         let gap = (pile.base_length_m - n * brick.length_m) / (n + 1.0);
         for k in 0..row.count {
-            let x = -pile.base_length_m / 2.0 + gap + f64::from(k) * (brick.length_m + gap) + brick.length_m / 2.0;
+            let x = -pile.base_length_m / 2.0
+                + gap
+                + f64::from(k) * (brick.length_m + gap)
+                + brick.length_m / 2.0;
             let part = (((x + pile.base_length_m / 2.0) / pile.base_length_m * f64::from(partitions)).floor()
                 as i64)
                 .clamp(0, i64::from(partitions) - 1) as u32;
@@ -426,12 +431,26 @@ mod tests {
     fn default_mission_has_91_slots_and_91_pile_bricks() {
         let m = Mission::default();
         let layout = Layout::new(&m);
-        assert_eq!(layout.slots.iter().filter(|s| s.wall == WallKind::Uav).count(), 46);
-        assert_eq!(layout.slots.iter().filter(|s| s.wall == WallKind::Ugv).count(), 45);
+        assert_eq!(
+            layout.slots.iter().filter(|s| s.wall == WallKind::Uav).count(),
+            46
+        );
+        assert_eq!(
+            layout.slots.iter().filter(|s| s.wall == WallKind::Ugv).count(),
+            45
+        );
         assert_eq!(layout.pile_bricks.len(), 46 + 45);
-        assert_eq!(layout.spots.iter().filter(|s| s.pile == WallKind::Uav).count(), 12);
+        assert_eq!(
+            layout.spots.iter().filter(|s| s.pile == WallKind::Uav).count(),
+            12
+        );
         for spot in layout.spots.iter().filter(|s| s.pile == WallKind::Uav) {
-            assert!(!spot.bricks.is_empty(), "{:?} {} is empty", spot.colour, spot.partition);
+            assert!(
+                !spot.bricks.is_empty(),
+                "{:?} {} is empty",
+                spot.colour,
+                spot.partition
+            );
         }
     }
 
@@ -441,7 +460,11 @@ mod tests {
         let layout = Layout::new(&m);
         for (wall, run, _, gap) in &layout.gaps {
             // 3.6 m of brick in every 4 m run: 8 gaps of 5 cm, or 3 gaps for the two oranges.
-            let expected = if *run == m.orange_run(*wall) { 0.4 / 3.0 } else { 0.05 };
+            let expected = if *run == m.orange_run(*wall) {
+                0.4 / 3.0
+            } else {
+                0.05
+            };
             assert!((gap - expected).abs() < 1e-9, "{gap}");
         }
         for slot in &layout.slots {
@@ -501,7 +524,11 @@ mod tests {
     fn ugv_pile_is_picked_from_the_top_level_down() {
         let layout = Layout::new(&Mission::default());
         for spot in layout.spots.iter().filter(|s| s.pile == WallKind::Ugv) {
-            let heights: Vec<f64> = spot.bricks.iter().map(|b| layout.pile_bricks[b.0 as usize].pose.p_m.z).collect();
+            let heights: Vec<f64> = spot
+                .bricks
+                .iter()
+                .map(|b| layout.pile_bricks[b.0 as usize].pose.p_m.z)
+                .collect();
             assert!(heights.windows(2).all(|w| w[0] >= w[1]), "{heights:?}");
         }
     }
@@ -515,7 +542,11 @@ mod tests {
         let moved = Layout::with_poses(&m, poses);
         for (a, b) in base.slots.iter().zip(&moved.slots) {
             let d = b.pose.p_m - a.pose.p_m;
-            let expected = if a.wall == WallKind::Uav { DVec3::new(1.0, -2.0, 0.0) } else { DVec3::ZERO };
+            let expected = if a.wall == WallKind::Uav {
+                DVec3::new(1.0, -2.0, 0.0)
+            } else {
+                DVec3::ZERO
+            };
             assert!(d.distance(expected) < 1e-9);
         }
     }

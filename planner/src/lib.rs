@@ -6,11 +6,17 @@
 //! [`messages`] from the vehicles and the operator and answers with assignments and commands.
 
 pub mod colour;
+pub mod corridor;
+pub mod explore;
 pub mod geometry;
+pub mod kinematics;
 pub mod layout;
 pub mod mission;
 pub mod pattern;
+pub mod reach;
 pub mod rng;
+pub mod score;
+pub mod validate;
 
 pub use colour::{Colour, WallKind};
 pub use mission::Mission;

@@ -25,7 +25,13 @@ pub struct PatternLine {
 
 impl std::fmt::Display for PatternLine {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} {}, Layer {}:", self.wall.pattern_word(), self.run, self.layer)?;
+        write!(
+            f,
+            "{} {}, Layer {}:",
+            self.wall.pattern_word(),
+            self.run,
+            self.layer
+        )?;
         for brick in &self.bricks {
             write!(f, " {}", brick.pattern_word())?;
         }
@@ -182,7 +188,8 @@ impl Pattern {
                 source_name: source_name.to_string(),
                 line: 1,
                 column: 1,
-                message: "the pattern is empty, expected lines like \"Channel 1, Layer 1: RED GREEN ...\"".into(),
+                message: "the pattern is empty, expected lines like \"Channel 1, Layer 1: RED GREEN ...\""
+                    .into(),
             });
         }
         Ok(Pattern { lines })
@@ -219,7 +226,9 @@ impl Pattern {
 
     /// Index of the line for a run and layer, for locating diagnostics.
     pub fn line_index(&self, wall: WallKind, run: u32, layer: u32) -> Option<usize> {
-        self.lines.iter().position(|l| l.wall == wall && l.run == run && l.layer == layer)
+        self.lines
+            .iter()
+            .position(|l| l.wall == wall && l.run == run && l.layer == layer)
     }
 
     /// How many bricks of each colour one wall needs.
@@ -328,7 +337,11 @@ impl<'a> Cursor<'a> {
         let end = rest
             .find(|c: char| c.is_whitespace() || c == ',' || c == ':')
             .unwrap_or(rest.len());
-        let end = if end == 0 { rest.chars().next().map_or(0, char::len_utf8) } else { end };
+        let end = if end == 0 {
+            rest.chars().next().map_or(0, char::len_utf8)
+        } else {
+            end
+        };
         self.pos += end;
         (col, &rest[..end])
     }
@@ -359,7 +372,11 @@ impl<'a> Cursor<'a> {
             Ok(())
         } else {
             let col = self.column();
-            let found = self.rest().chars().next().map_or("end of line".to_string(), |f| format!("\"{f}\""));
+            let found = self
+                .rest()
+                .chars()
+                .next()
+                .map_or("end of line".to_string(), |f| format!("\"{f}\""));
             Err(LineError {
                 column: col,
                 message: format!("found {found}, expected \"{c}\""),
@@ -416,7 +433,10 @@ mod tests {
         assert_eq!(pattern.lines.len(), 4);
         assert_eq!(pattern.lines[2].wall, WallKind::Ugv);
         assert_eq!(pattern.lines[2].layer, 3);
-        assert_eq!(pattern.layer(WallKind::Uav, 4, 2), Some(&[Colour::Orange, Colour::Orange][..]));
+        assert_eq!(
+            pattern.layer(WallKind::Uav, 4, 2),
+            Some(&[Colour::Orange, Colour::Orange][..])
+        );
         assert_eq!(pattern.to_text(), EXAMPLE);
     }
 

@@ -14,15 +14,17 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 pub use params::{
-    Corridors, ExplorationParams, PlannerParams, Rules, ScoringKind, ScoringRule, SeparationParams, UnladenRule,
+    Corridors, ExplorationParams, PlannerParams, Rules, ScoringKind, ScoringRule, SeparationParams,
+    UnladenRule,
 };
 pub use site::{
     Arena, BrickType, BrickTypes, PileBlock, PileRow, Plate, UavPile, UavWall, UgvPile, UgvWall, WallChannel,
     WallSegment, Zone,
 };
 pub use vehicles::{
-    AgentId, ArmModel, Camera, DhRow, FrontPdGains, GRAVITY_MPS2, PdGains, Pid, Rotor, Spin, UavGains, UavLimits,
-    UavModel, UgvLimits, UgvModel, Vehicle, VehicleModel, VisionPdGains, heavy_lift, husky_ur5, iris, ur5_dh,
+    AgentId, ArmModel, Camera, DhRow, FrontPdGains, GRAVITY_MPS2, PdGains, Pid, Rotor, Spin, UavGains,
+    UavLimits, UavModel, UgvLimits, UgvModel, Vehicle, VehicleModel, VisionPdGains, heavy_lift, husky_ur5,
+    iris, ur5_dh,
 };
 
 use crate::colour::WallKind;
@@ -202,7 +204,13 @@ impl Mission {
         pattern.push(']');
         Ok(text
             .lines()
-            .map(|l| if l.starts_with("pattern = [") { pattern.as_str() } else { l })
+            .map(|l| {
+                if l.starts_with("pattern = [") {
+                    pattern.as_str()
+                } else {
+                    l
+                }
+            })
             .collect::<Vec<_>>()
             .join("\n")
             + "\n")
@@ -295,8 +303,15 @@ fn locate_pattern_error(text: &str, from: usize, message: &str) -> Option<(usize
     let column: usize = column.parse().ok()?;
     let quoted = format!("\"{line_text}\"");
     let at = from + text.get(from..)?.find(&quoted)?;
-    let in_line: usize = line_text.chars().take(column.saturating_sub(1)).map(char::len_utf8).sum();
-    Some((at + 1 + in_line, format!("{bare} (in pattern line \"{line_text}\")")))
+    let in_line: usize = line_text
+        .chars()
+        .take(column.saturating_sub(1))
+        .map(char::len_utf8)
+        .sum();
+    Some((
+        at + 1 + in_line,
+        format!("{bare} (in pattern line \"{line_text}\")"),
+    ))
 }
 
 /// 1-based line and column (in characters) of a byte offset.
@@ -314,7 +329,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
     };
-    let name = path.file_name().map_or("mission".into(), |n| n.to_string_lossy().into_owned());
+    let name = path
+        .file_name()
+        .map_or("mission".into(), |n| n.to_string_lossy().into_owned());
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let mut file = std::fs::File::create(&tmp)?;
@@ -410,9 +427,13 @@ mod tests {
 
     #[test]
     fn version_is_checked_first() {
-        let err = Mission::from_toml("format_version = 7\n", "m.toml").unwrap_err().to_string();
+        let err = Mission::from_toml("format_version = 7\n", "m.toml")
+            .unwrap_err()
+            .to_string();
         assert_eq!(err, "m.toml: format_version 7 is not supported, expected 1");
-        let err = Mission::from_toml("name = \"x\"\n", "m.toml").unwrap_err().to_string();
+        let err = Mission::from_toml("name = \"x\"\n", "m.toml")
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("missing format_version"), "{err}");
     }
 

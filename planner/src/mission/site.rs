@@ -163,7 +163,11 @@ pub struct PileRow {
 
 impl UavPile {
     pub fn count(&self, colour: Colour) -> u32 {
-        self.rows.iter().filter(|r| r.colour == colour).map(|r| r.count).sum()
+        self.rows
+            .iter()
+            .filter(|r| r.colour == colour)
+            .map(|r| r.count)
+            .sum()
     }
 
     /// Footprint size: the base's length by the span of its channels.
@@ -228,7 +232,11 @@ impl PileBlock {
 
 impl UgvPile {
     pub fn count(&self, colour: Colour) -> u32 {
-        self.blocks.iter().filter(|b| b.colour == colour).map(|b| b.count).sum()
+        self.blocks
+            .iter()
+            .filter(|b| b.colour == colour)
+            .map(|b| b.count)
+            .sum()
     }
 }
 

@@ -281,9 +281,23 @@ fn camera(name: &str, size: (u32, u32), hfov_deg: f64, xyz: DVec3, rpy: DVec3, r
 fn uav_cameras() -> Vec<Camera> {
     vec![
         // On the manipulator, looking straight down: pick.
-        camera("down", (640, 480), 80.0, DVec3::new(0.0, 0.0, -0.12), DVec3::new(0.0, -90.0, 0.0), 30.0),
+        camera(
+            "down",
+            (640, 480),
+            80.0,
+            DVec3::new(0.0, 0.0, -0.12),
+            DVec3::new(0.0, -90.0, 0.0),
+            30.0,
+        ),
         // Shifted to the side and tilted down: place.
-        camera("side", (640, 480), 80.0, DVec3::new(0.0, 0.25, -0.1), DVec3::new(0.0, -60.0, 90.0), 30.0),
+        camera(
+            "side",
+            (640, 480),
+            80.0,
+            DVec3::new(0.0, 0.25, -0.1),
+            DVec3::new(0.0, -60.0, 90.0),
+            30.0,
+        ),
     ]
 }
 
@@ -302,8 +316,16 @@ fn uav_gains() -> UavGains {
     UavGains {
         position_p_xy: 0.95,
         position_p_z: 1.0,
-        velocity_xy: Pid { p: 1.8, i: 0.4, d: 0.2 },
-        velocity_z: Pid { p: 4.0, i: 2.0, d: 0.0 },
+        velocity_xy: Pid {
+            p: 1.8,
+            i: 0.4,
+            d: 0.2,
+        },
+        velocity_z: Pid {
+            p: 4.0,
+            i: 2.0,
+            d: 0.0,
+        },
         attitude_p_roll_pitch: 6.5,
         attitude_p_yaw: 2.8,
         rate_roll_pitch: Pid {
@@ -311,7 +333,11 @@ fn uav_gains() -> UavGains {
             i: 0.2,
             d: 0.003,
         },
-        rate_yaw: Pid { p: 0.2, i: 0.1, d: 0.0 },
+        rate_yaw: Pid {
+            p: 0.2,
+            i: 0.1,
+            d: 0.0,
+        },
     }
 }
 
@@ -319,7 +345,10 @@ fn vision_pd() -> VisionPdGains {
     VisionPdGains {
         centre: PdGains { kp: 0.004, kd: 0.001 },
         yaw: PdGains { kp: 0.02, kd: 0.005 },
-        area: PdGains { kp: 2.0e-5, kd: 5.0e-6 },
+        area: PdGains {
+            kp: 2.0e-5,
+            kd: 5.0e-6,
+        },
     }
 }
 
@@ -433,8 +462,22 @@ pub fn husky_ur5() -> UgvModel {
             yaw: PdGains { kp: 0.004, kd: 0.001 },
         },
         cameras: vec![
-            camera("front", (640, 480), 90.0, DVec3::new(0.5, 0.0, 0.35), DVec3::ZERO, 15.0),
-            camera("arm", (640, 480), 70.0, DVec3::new(0.0, 0.0, 0.05), DVec3::new(0.0, -90.0, 0.0), 15.0),
+            camera(
+                "front",
+                (640, 480),
+                90.0,
+                DVec3::new(0.5, 0.0, 0.35),
+                DVec3::ZERO,
+                15.0,
+            ),
+            camera(
+                "arm",
+                (640, 480),
+                70.0,
+                DVec3::new(0.0, 0.0, 0.05),
+                DVec3::new(0.0, -90.0, 0.0),
+                15.0,
+            ),
         ],
     }
 }
