@@ -7,17 +7,24 @@
 
 pub mod colour;
 pub mod corridor;
+pub mod dashboard;
 pub mod explore;
 pub mod geometry;
 pub mod kinematics;
 pub mod layout;
+pub mod messages;
 pub mod mission;
 pub mod pattern;
 pub mod reach;
 pub mod rng;
+pub mod scheduler;
 pub mod score;
+pub mod separation;
+pub mod station;
+pub mod tasks;
 pub mod validate;
 
 pub use colour::{Colour, WallKind};
 pub use mission::Mission;
 pub use pattern::Pattern;
+pub use station::GroundStation;

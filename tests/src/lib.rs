@@ -1,1 +1,2 @@
-//! x
+//! Cross-crate and end-to-end tests for Mason live in `tests/tests/`; this crate has no code of
+//! its own.

@@ -1,0 +1,80 @@
+//! The ground station's event log: what happened, what was decided and why.
+
+use glam::DVec3;
+use serde::Serialize;
+
+use crate::colour::Colour;
+use crate::geometry::Pose2;
+use crate::layout::{PileBrickId, SlotId, SpotId};
+use crate::messages::{FailReason, SiteObject, TaskId};
+use crate::mission::AgentId;
+use crate::scheduler::{DropChoice, PickChoice};
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Event {
+    pub t_secs: f64,
+    pub agent: Option<AgentId>,
+    pub kind: EventKind,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "event", rename_all = "kebab-case")]
+pub enum EventKind {
+    Discovered { object: SiteObject, pose: Pose2 },
+    ExploreAssigned { task: TaskId, strip: usize },
+    PickAssigned { task: TaskId, colour: Colour, choice: PickChoice, corridor_m: Option<f64> },
+    PlaceAssigned { task: TaskId, colour: Colour, choice: DropChoice, corridor_m: Option<f64> },
+    ReturnAssigned { task: TaskId, discard: bool },
+    Engaged { task: TaskId },
+    Picked { task: TaskId, brick: PileBrickId },
+    Placed { task: TaskId, slot: SlotId, points: f64 },
+    Explored { task: TaskId },
+    PickFailed { task: TaskId, spot: SpotId, reason: FailReason, failures: u32 },
+    SpotRested { spot: SpotId, until_secs: f64 },
+    PlaceFailed { task: TaskId, slot: SlotId, reason: FailReason },
+    BrickDropped { brick: PileBrickId, at_m: DVec3 },
+    BrickRecovered { brick: PileBrickId, spot: SpotId },
+    BricksRemoved { count: usize },
+    TaskCancelled { task: TaskId, why: String },
+    AgentLost { silent_secs: f64 },
+    AgentReinstated,
+    Collision { with: Option<AgentId> },
+    Released,
+    Paused,
+    Resumed,
+    Reset,
+    Yield { to: AgentId, in_secs: f64, horizontal_m: f64, vertical_m: f64 },
+    YieldCleared,
+    SlotUnfillable { slot: SlotId },
+    Rejected { why: String },
+    MissionFinished { points: f64 },
+}
+
+impl std::fmt::Display for Event {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:8.2}s ", self.t_secs)?;
+        if let Some(agent) = &self.agent {
+            write!(f, "{agent}: ")?;
+        }
+        match &self.kind {
+            EventKind::PickAssigned { task, colour, choice, corridor_m } => write!(
+                f,
+                "{task} pick {colour} at {} (spot {:.2} + travel {:.2}, points {}){}",
+                choice.spot,
+                choice.spot_cost,
+                choice.travel_cost,
+                choice.points,
+                corridor_m.map_or(String::new(), |c| format!(", corridor {c} m"))
+            ),
+            EventKind::PlaceAssigned { task, colour, choice, corridor_m } => write!(
+                f,
+                "{task} place {colour} in {} (placement {:.2} + travel {:.2}){}",
+                choice.slot,
+                choice.placement_cost,
+                choice.travel_cost,
+                corridor_m.map_or(String::new(), |c| format!(", corridor {c} m"))
+            ),
+            other => write!(f, "{other:?}"),
+        }
+    }
+}
