@@ -1,1 +1,59 @@
-fn main() {}
+//! `mason`, the command line: the top layer, which may depend on every crate below it
+//! (`mason-planner`, `mason-sim`) and on clap, anyhow, serde_json and toml.
+//!
+//! Data flows from files to the terminal: a subcommand loads a mission and maybe a pattern,
+//! hands them to the planner (validation, the pattern generator), locates what comes back in the
+//! files it was read from ([`locate`]) and prints it. Each subcommand is one variant of
+//! [`Command`] and one module under `cli/`.
+//!
+//! Exit codes: 0 when all is well, 1 when validation found errors, 2 when an input could not be
+//! read or parsed (or any other failure), as clap does for bad arguments.
+
+mod cli;
+mod locate;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Plan, simulate and debug multi-robot wall construction (MBZIRC 2020 Challenge 2).
+#[derive(Debug, Parser)]
+#[command(name = "mason", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Check a mission (and optionally a replacement pattern) for problems.
+    Validate(cli::validate::Args),
+    /// Generate or check official pattern files.
+    #[command(subcommand)]
+    Pattern(cli::pattern::Command),
+    /// Work with mission files.
+    #[command(subcommand)]
+    Mission(cli::mission::Command),
+    // `plan` and `run` come here, each as one variant and one module under `cli/`.
+}
+
+impl Command {
+    fn run(self) -> anyhow::Result<ExitCode> {
+        match self {
+            Command::Validate(args) => cli::validate::run(&args),
+            Command::Pattern(command) => cli::pattern::run(&command),
+            Command::Mission(command) => cli::mission::run(&command),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match Cli::parse().command.run() {
+        Ok(code) => code,
+        Err(e) => {
+            // The planner's errors already read `file:line:col: message`.
+            eprintln!("error: {e:#}");
+            ExitCode::from(cli::EXIT_FAILURE)
+        }
+    }
+}

@@ -1,0 +1,91 @@
+//! The subcommands, one module each, and what they share: reading the mission and pattern files
+//! (keeping their text, so diagnostics can be located in it), writing outputs atomically and
+//! printing diagnostics.
+
+pub mod mission;
+pub mod pattern;
+pub mod report;
+pub mod validate;
+
+use std::path::Path;
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use mason_planner::mission::{DEFAULT_MISSION_NAME, DEFAULT_MISSION_TOML, write_atomic};
+use mason_planner::{Mission, Pattern};
+
+/// Validation found errors.
+pub const EXIT_INVALID: u8 = 1;
+/// An input could not be read or parsed, or an output could not be written.
+pub const EXIT_FAILURE: u8 = 2;
+
+/// 0 when there are no errors, [`EXIT_INVALID`] otherwise.
+pub fn exit_code(has_errors: bool) -> ExitCode {
+    if has_errors {
+        ExitCode::from(EXIT_INVALID)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// A mission with the name its messages use and the text it was parsed from.
+#[derive(Debug)]
+pub struct MissionSource {
+    pub mission: Mission,
+    pub name: String,
+    pub text: String,
+}
+
+impl MissionSource {
+    /// The mission file at `path`, or the embedded default mission when there is none.
+    pub fn load(path: Option<&Path>) -> anyhow::Result<MissionSource> {
+        let Some(path) = path else {
+            return Ok(MissionSource {
+                mission: Mission::embedded_default()?,
+                name: DEFAULT_MISSION_NAME.to_string(),
+                text: DEFAULT_MISSION_TOML.to_string(),
+            });
+        };
+        // Read once and parse that text, so that locations always refer to what was parsed.
+        let name = path.display().to_string();
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the mission"))?;
+        let mission = Mission::from_toml(&text, &name)?;
+        Ok(MissionSource { mission, name, text })
+    }
+}
+
+/// A pattern file with the name its messages use and its text.
+#[derive(Debug)]
+pub struct PatternSource {
+    pub pattern: Pattern,
+    pub name: String,
+    pub text: String,
+}
+
+impl PatternSource {
+    pub fn load(path: &Path) -> anyhow::Result<PatternSource> {
+        let name = path.display().to_string();
+        // `Pattern::load` reports a missing file as `file:0:0: ...`; say it plainly instead.
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the pattern"))?;
+        let pattern = Pattern::parse(&text, &name)?;
+        Ok(PatternSource { pattern, name, text })
+    }
+}
+
+/// Prints `text` to stdout, or writes it to `out` atomically (a crash never leaves half a file).
+pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
+    match out {
+        Some(path) => write_atomic(path, text.as_bytes())
+            .with_context(|| format!("{}: cannot write the file", path.display())),
+        None => {
+            use std::io::Write as _;
+            let mut stdout = std::io::stdout().lock();
+            stdout
+                .write_all(text.as_bytes())
+                .and_then(|()| stdout.flush())
+                .context("cannot write to standard output")
+        }
+    }
+}

@@ -1,0 +1,57 @@
+//! `mason validate`: every problem of a mission, located in the files it came from.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use mason_planner::validate::{has_errors, validate};
+
+use super::report::{Counts, Format, json, text_line};
+use super::{MissionSource, PatternSource, exit_code, write_output};
+use crate::locate::Locator;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The mission file (TOML); the embedded MBZIRC 2020 mission when left out.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
+    /// An official pattern file that replaces the mission's pattern.
+    #[arg(long, value_name = "FILE")]
+    pub pattern: Option<PathBuf>,
+    /// How to print the diagnostics.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let mut source = MissionSource::load(args.mission.as_deref())?;
+    let locator = match &args.pattern {
+        Some(path) => {
+            let pattern = PatternSource::load(path)?;
+            source.mission.pattern = pattern.pattern;
+            Locator::for_pattern_file(&source.name, &pattern.name, &pattern.text)
+        }
+        None => Locator::for_mission(&source.name, &source.text),
+    };
+    let diagnostics = validate(&source.mission);
+    let mut out = String::new();
+    match args.format {
+        Format::Text => {
+            for diagnostic in &diagnostics {
+                let _ = writeln!(out, "{}", text_line(&locator, diagnostic));
+            }
+            let counts = Counts::of(&diagnostics);
+            if counts.errors > 0 {
+                let _ = writeln!(out, "{counts}");
+            } else {
+                let _ = writeln!(out, "mission is valid ({counts})");
+            }
+        }
+        Format::Json => {
+            out = json(&locator, &diagnostics)?;
+            out.push('\n');
+        }
+    }
+    write_output(None, &out)?;
+    Ok(exit_code(has_errors(&diagnostics)))
+}

@@ -1,0 +1,322 @@
+//! End-to-end tests of the `mason` binary: each runs it in a fresh temporary directory with
+//! relative file names, as a user would, and checks its exit code and output.
+
+// clippy's test allowance covers `#[test]` functions, not the helpers beside them; a failure
+// in a helper is a failed test all the same.
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use mason_planner::mission::DEFAULT_MISSION_TOML;
+use mason_planner::{Mission, Pattern};
+
+/// A temporary directory, removed when dropped.
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> TempDir {
+        static NEXT: AtomicUsize = AtomicUsize::new(0);
+        let n = NEXT.fetch_add(1, Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("mason-cli-{name}-{}-{n}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        TempDir(dir)
+    }
+
+    fn write(&self, name: &str, text: &str) {
+        std::fs::write(self.0.join(name), text).unwrap();
+    }
+
+    fn read(&self, name: &str) -> String {
+        std::fs::read_to_string(self.0.join(name)).unwrap()
+    }
+
+    fn entries(&self) -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(&self.0)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+struct Run {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+fn mason(dir: &TempDir, args: &[&str]) -> Run {
+    let Output {
+        status,
+        stdout,
+        stderr,
+    } = Command::new(env!("CARGO_BIN_EXE_mason"))
+        .args(args)
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    Run {
+        code: status.code(),
+        stdout: String::from_utf8(stdout).unwrap(),
+        stderr: String::from_utf8(stderr).unwrap(),
+    }
+}
+
+fn default_pattern_text() -> String {
+    Mission::embedded_default().unwrap().pattern.to_text()
+}
+
+/// The default pattern with its first line (Channel 1, Layer 1) given an orange brick.
+fn pattern_with_orange_in_channel_1() -> String {
+    let text = default_pattern_text();
+    let (first, rest) = text.split_once('\n').unwrap();
+    assert!(first.starts_with("Channel 1, Layer 1: "), "{first}");
+    format!("{}\n{rest}", first.replacen("GREEN", "ORANGE", 1))
+}
+
+#[test]
+fn validate_accepts_the_default_mission() {
+    let dir = TempDir::new("validate-default");
+    let run = mason(&dir, &["validate"]);
+    assert_eq!(run.code, Some(0), "{}{}", run.stdout, run.stderr);
+    assert!(
+        run.stdout.ends_with("mission is valid (0 errors, 0 warnings)\n"),
+        "{}",
+        run.stdout
+    );
+}
+
+#[test]
+fn an_unknown_colour_is_a_located_parse_error() {
+    let dir = TempDir::new("unknown-colour");
+    dir.write(
+        "pattern.txt",
+        "Channel 1, Layer 1: RED\nChannel 2, Layer 1: RED\nChannel 3, Layer 1: PURPLE RED\n",
+    );
+    for args in [
+        &["validate", "--pattern", "pattern.txt"][..],
+        &["pattern", "check", "pattern.txt"],
+    ] {
+        let run = mason(&dir, args);
+        assert_eq!(run.code, Some(2), "{args:?}: {}{}", run.stdout, run.stderr);
+        assert!(
+            run.stderr
+                .starts_with("error: pattern.txt:3:21: unknown colour \"PURPLE\""),
+            "{args:?}: {}",
+            run.stderr
+        );
+        assert!(run.stdout.is_empty(), "{args:?}: {}", run.stdout);
+    }
+}
+
+#[test]
+fn an_orange_in_channel_1_is_located_in_the_pattern_file() {
+    let dir = TempDir::new("orange-channel-1");
+    dir.write("pattern.txt", &pattern_with_orange_in_channel_1());
+    for args in [
+        &["validate", "--pattern", "pattern.txt"][..],
+        &["pattern", "check", "pattern.txt"],
+    ] {
+        let run = mason(&dir, args);
+        assert_eq!(run.code, Some(1), "{args:?}: {}{}", run.stdout, run.stderr);
+        assert!(
+            run.stdout
+                .contains("pattern.txt:1:1: error [layer-colours] Channel 1, Layer 1: "),
+            "{args:?}: {}",
+            run.stdout
+        );
+    }
+}
+
+#[test]
+fn pattern_lines_are_counted_past_blank_lines() {
+    let dir = TempDir::new("blank-lines");
+    dir.write(
+        "pattern.txt",
+        &format!("\n\n{}", pattern_with_orange_in_channel_1()),
+    );
+    let run = mason(&dir, &["pattern", "check", "pattern.txt"]);
+    assert_eq!(run.code, Some(1), "{}{}", run.stdout, run.stderr);
+    assert!(
+        run.stdout.contains("pattern.txt:3:1: error [layer-colours]"),
+        "{}",
+        run.stdout
+    );
+}
+
+#[test]
+fn a_bad_pattern_line_in_a_mission_is_located_in_the_mission_file() {
+    let dir = TempDir::new("mission-pattern");
+    let mut mission = Mission::embedded_default().unwrap();
+    mission.pattern = Pattern::parse(&pattern_with_orange_in_channel_1(), "p.txt").unwrap();
+    mission.save(&dir.path().join("mission.toml")).unwrap();
+    let text = dir.read("mission.toml");
+    let (line, column) = text
+        .lines()
+        .enumerate()
+        .find_map(|(i, l)| l.find("\"Channel 1, Layer 1: ").map(|c| (i + 1, c + 2)))
+        .unwrap();
+    let run = mason(&dir, &["validate", "--mission", "mission.toml"]);
+    assert_eq!(run.code, Some(1), "{}{}", run.stdout, run.stderr);
+    let expected = format!("mission.toml:{line}:{column}: error [layer-colours] Channel 1, Layer 1: ");
+    assert!(run.stdout.contains(&expected), "{expected}\n{}", run.stdout);
+}
+
+#[test]
+fn the_embedded_mission_is_named_in_locations() {
+    let dir = TempDir::new("embedded-name");
+    dir.write("pattern.txt", &pattern_with_orange_in_channel_1());
+    let run = mason(&dir, &["validate", "--pattern", "pattern.txt"]);
+    // One orange too many for the pile, which is a field of the (embedded) mission.
+    assert!(
+        run.stdout
+            .contains("<embedded mbzirc2020.toml>: field uav_pile.rows: error [pile-short]"),
+        "{}",
+        run.stdout
+    );
+}
+
+#[test]
+fn a_short_pile_names_its_field() {
+    let dir = TempDir::new("short-pile");
+    let mut mission = Mission::embedded_default().unwrap();
+    let red_row = mission
+        .uav_pile
+        .rows
+        .iter_mut()
+        .find(|r| r.colour == mason_planner::Colour::Red)
+        .unwrap();
+    red_row.count -= 2;
+    mission.save(&dir.path().join("mission.toml")).unwrap();
+    let run = mason(&dir, &["validate", "--mission", "mission.toml"]);
+    assert_eq!(run.code, Some(1), "{}{}", run.stdout, run.stderr);
+    assert!(
+        run.stdout
+            .contains("mission.toml: field uav_pile.rows: error [pile-short] the UAV pile has 22 red bricks"),
+        "{}",
+        run.stdout
+    );
+    assert!(run.stdout.ends_with("1 error, 0 warnings\n"), "{}", run.stdout);
+}
+
+#[test]
+fn json_output_adds_a_location_to_each_diagnostic() {
+    let dir = TempDir::new("json");
+    dir.write("pattern.txt", &pattern_with_orange_in_channel_1());
+    let run = mason(
+        &dir,
+        &["validate", "--pattern", "pattern.txt", "--format", "json"],
+    );
+    assert_eq!(run.code, Some(1), "{}{}", run.stdout, run.stderr);
+    let value: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let diagnostics = value.as_array().unwrap();
+    let colours = diagnostics.iter().find(|d| d["code"] == "layer-colours").unwrap();
+    assert_eq!(colours["location"], "pattern.txt:1:1");
+    assert_eq!(colours["severity"], "error");
+    assert_eq!(colours["pattern_line"], 0);
+    assert!(diagnostics.iter().all(|d| d["location"].is_string()));
+}
+
+#[test]
+fn a_broken_mission_file_is_a_located_parse_error() {
+    let dir = TempDir::new("broken-mission");
+    dir.write("mission.toml", "format_version = 1\n[uav_pile]\npartitons = 3\n");
+    let run = mason(&dir, &["validate", "--mission", "mission.toml"]);
+    assert_eq!(run.code, Some(2), "{}{}", run.stdout, run.stderr);
+    assert!(
+        run.stderr.starts_with("error: mission.toml:3:1: "),
+        "{}",
+        run.stderr
+    );
+    let run = mason(&dir, &["validate", "--mission", "missing.toml"]);
+    assert_eq!(run.code, Some(2));
+    assert!(
+        run.stderr
+            .starts_with("error: missing.toml: cannot read the mission"),
+        "{}",
+        run.stderr
+    );
+}
+
+#[test]
+fn mission_default_loads_back_equal() {
+    let dir = TempDir::new("mission-default");
+    let run = mason(&dir, &["mission", "default"]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    assert_eq!(run.stdout, DEFAULT_MISSION_TOML);
+    let back = Mission::from_toml(&run.stdout, "stdout").unwrap();
+    assert_eq!(back, Mission::embedded_default().unwrap());
+
+    let run = mason(&dir, &["mission", "default", "--out", "mission.toml"]);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    assert!(run.stdout.is_empty());
+    assert_eq!(dir.read("mission.toml"), DEFAULT_MISSION_TOML);
+    assert_eq!(
+        dir.entries(),
+        ["mission.toml"],
+        "no temporary file is left behind"
+    );
+}
+
+#[test]
+fn generated_patterns_are_deterministic_and_pass_the_check() {
+    let dir = TempDir::new("generate");
+    let first = mason(&dir, &["pattern", "generate", "--seed", "7"]);
+    let second = mason(&dir, &["pattern", "generate", "--seed", "7"]);
+    assert_eq!(first.code, Some(0), "{}", first.stderr);
+    assert_eq!(first.stdout, second.stdout);
+    let mission = Mission::embedded_default().unwrap();
+    assert_eq!(
+        first.stdout,
+        Pattern::generate(7, &mission.pattern_spec()).to_text()
+    );
+    let other = mason(&dir, &["pattern", "generate", "--seed", "8"]);
+    assert_ne!(other.stdout, first.stdout);
+
+    let run = mason(
+        &dir,
+        &["pattern", "generate", "--seed", "7", "--out", "pattern.txt"],
+    );
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    assert_eq!(dir.read("pattern.txt"), first.stdout);
+
+    let run = mason(&dir, &["pattern", "check", "pattern.txt"]);
+    assert_eq!(run.code, Some(0), "{}{}", run.stdout, run.stderr);
+    assert_eq!(run.stdout, "pattern.txt: 18 lines, 91 bricks, valid\n");
+    let run = mason(&dir, &["validate", "--pattern", "pattern.txt"]);
+    assert_eq!(run.code, Some(0), "{}{}", run.stdout, run.stderr);
+}
+
+#[test]
+fn pattern_check_refuses_to_call_a_pattern_valid_when_it_was_not_checked() {
+    let dir = TempDir::new("unchecked");
+    let mut mission = Mission::embedded_default().unwrap();
+    mission.uav_pile.partitions = 0;
+    mission.save(&dir.path().join("mission.toml")).unwrap();
+    dir.write("pattern.txt", &default_pattern_text());
+    let run = mason(
+        &dir,
+        &["pattern", "check", "pattern.txt", "--mission", "mission.toml"],
+    );
+    assert_eq!(run.code, Some(2), "{}{}", run.stdout, run.stderr);
+    assert!(
+        run.stderr
+            .contains("stop validation before the pattern is checked"),
+        "{}",
+        run.stderr
+    );
+}
