@@ -18,7 +18,9 @@ use crate::mission::{AgentId, Mission};
 pub enum SpotStatus {
     Available,
     /// Too many failed picks: left alone until then.
-    Rested { until_secs: f64 },
+    Rested {
+        until_secs: f64,
+    },
     Empty,
 }
 
@@ -44,8 +46,14 @@ pub struct SpotRecord {
 #[serde(tag = "status", rename_all = "kebab-case")]
 pub enum SlotStatus {
     Open,
-    Reserved { agent: AgentId, task: TaskId },
-    Completed { at_secs: f64, by: AgentId },
+    Reserved {
+        agent: AgentId,
+        task: TaskId,
+    },
+    Completed {
+        at_secs: f64,
+        by: AgentId,
+    },
     /// No brick of its colour is left for it (or for a slot it rests on).
     Unfillable,
 }
@@ -67,12 +75,23 @@ pub struct SlotRecord {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "state", rename_all = "kebab-case")]
 pub enum BrickState {
-    InPile { spot: SpotId },
+    InPile {
+        spot: SpotId,
+    },
     /// Assigned to an agent's pick, still in the pile.
-    Picking { agent: AgentId, spot: SpotId },
-    Carried { agent: AgentId },
-    Placed { slot: SlotId },
-    Dropped { at_m: DVec3 },
+    Picking {
+        agent: AgentId,
+        spot: SpotId,
+    },
+    Carried {
+        agent: AgentId,
+    },
+    Placed {
+        slot: SlotId,
+    },
+    Dropped {
+        at_m: DVec3,
+    },
     /// Taken out of play (a reset removes carried bricks, a discard leaves them at home).
     Removed,
 }
@@ -106,7 +125,11 @@ impl Dashboard {
                 id: spot.id,
                 colour: spot.colour,
                 pose: spot.pose,
-                status: if spot.bricks.is_empty() { SpotStatus::Empty } else { SpotStatus::Available },
+                status: if spot.bricks.is_empty() {
+                    SpotStatus::Empty
+                } else {
+                    SpotStatus::Available
+                },
                 remaining: spot.bricks.clone(),
                 failures: 0,
                 points: mission.bricks.get(spot.colour).points(spot.pile),
@@ -122,7 +145,11 @@ impl Dashboard {
                 state: BrickState::InPile { spot: b.spot },
             })
             .collect();
-        let max_points = layout.slots.iter().map(|s| mission.bricks.get(s.colour).points(s.wall)).sum();
+        let max_points = layout
+            .slots
+            .iter()
+            .map(|s| mission.bricks.get(s.colour).points(s.wall))
+            .sum();
         Dashboard {
             spots,
             slots,
@@ -193,10 +220,19 @@ impl Dashboard {
     }
 
     /// Makes a pickup spot for a dropped brick that can be picked again.
-    pub(crate) fn add_recovered_spot(&mut self, brick: PileBrickId, pile: WallKind, at_m: DVec3, points: f64) -> SpotId {
+    pub(crate) fn add_recovered_spot(
+        &mut self,
+        brick: PileBrickId,
+        pile: WallKind,
+        at_m: DVec3,
+        points: f64,
+    ) -> SpotId {
         let id = SpotId(self.spots.len() as u32);
         let colour = self.brick(brick).colour;
-        let pose = Pose3 { p_m: at_m, yaw_rad: 0.0 };
+        let pose = Pose3 {
+            p_m: at_m,
+            yaw_rad: 0.0,
+        };
         self.spots.push(SpotRecord {
             spot: Spot {
                 id,

@@ -30,7 +30,12 @@ pub enum SiteObject {
 }
 
 impl SiteObject {
-    pub const ALL: [SiteObject; 4] = [SiteObject::UavPile, SiteObject::UgvPile, SiteObject::UavWall, SiteObject::UgvWall];
+    pub const ALL: [SiteObject; 4] = [
+        SiteObject::UavPile,
+        SiteObject::UgvPile,
+        SiteObject::UavWall,
+        SiteObject::UgvWall,
+    ];
 
     /// The pile and the wall a vehicle building `wall` needs to know.
     pub fn needed_by(wall: WallKind) -> [SiteObject; 2] {
@@ -139,15 +144,34 @@ pub struct Telemetry {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "kebab-case")]
 pub enum ToStation {
-    Heartbeat { agent: AgentId },
-    Telemetry { agent: AgentId, telemetry: Telemetry },
+    Heartbeat {
+        agent: AgentId,
+    },
+    Telemetry {
+        agent: AgentId,
+        telemetry: Telemetry,
+    },
     /// A free vehicle asks for work.
-    TaskQuery { agent: AgentId },
-    TaskStatus { agent: AgentId, task: TaskId, status: ReportedStatus },
+    TaskQuery {
+        agent: AgentId,
+    },
+    TaskStatus {
+        agent: AgentId,
+        task: TaskId,
+        status: ReportedStatus,
+    },
     /// Exploration found an object at `pose`.
-    Discovery { agent: AgentId, object: SiteObject, pose: Pose2 },
+    Discovery {
+        agent: AgentId,
+        object: SiteObject,
+        pose: Pose2,
+    },
     /// The vehicle touched another vehicle (or something) at `position_m`.
-    Collision { agent: AgentId, other: Option<AgentId>, position_m: DVec3 },
+    Collision {
+        agent: AgentId,
+        other: Option<AgentId>,
+        position_m: DVec3,
+    },
 }
 
 impl ToStation {
@@ -191,9 +215,15 @@ pub enum Command {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "kebab-case")]
 pub enum ToVehicle {
-    Assign { task: TaskId, kind: TaskKind },
+    Assign {
+        task: TaskId,
+        kind: TaskKind,
+    },
     /// Answer to a task query when there is nothing to do yet.
-    NoTask { reason: String, retry_after_secs: f64 },
+    NoTask {
+        reason: String,
+        retry_after_secs: f64,
+    },
     Command(Command),
 }
 
@@ -213,7 +243,9 @@ pub enum OperatorCommand {
     /// The trial's reset: vehicles back to the start, placed bricks and points kept.
     Reset,
     /// Release an agent held after a collision.
-    Release { agent: AgentId },
+    Release {
+        agent: AgentId,
+    },
 }
 
 #[cfg(test)]

@@ -51,6 +51,18 @@ pub struct Context<'a> {
     pub demand: &'a Demand,
     /// Where the other agents are.
     pub others: &'a [(AgentId, DVec3)],
+    /// Where the other agents' live picks and places take them, and how far apart targets must
+    /// be: two agents never work within that distance of each other.
+    pub others_targets: &'a [DVec3],
+    pub target_clearance_m: f64,
+}
+
+impl Context<'_> {
+    fn clear_of_others(&self, p: DVec3) -> bool {
+        self.others_targets
+            .iter()
+            .all(|t| t.truncate().distance(p.truncate()) >= self.target_clearance_m)
+    }
 }
 
 /// A pick the strategy chose, with its cost terms for the event log.
@@ -76,12 +88,22 @@ pub struct DropChoice {
 /// How the scheduler ranks feasible picks and drops.
 pub trait Strategy: std::fmt::Debug + Send {
     fn name(&self) -> &'static str;
-    fn choose_pick(&self, ctx: &Context<'_>, agent: &AgentView<'_>, candidates: &[SpotId]) -> Option<PickChoice>;
-    fn choose_drop(&self, ctx: &Context<'_>, agent: &AgentView<'_>, candidates: &[SlotId]) -> Option<DropChoice>;
+    fn choose_pick(
+        &self,
+        ctx: &Context<'_>,
+        agent: &AgentView<'_>,
+        candidates: &[SpotId],
+    ) -> Option<PickChoice>;
+    fn choose_drop(
+        &self,
+        ctx: &Context<'_>,
+        agent: &AgentView<'_>,
+        candidates: &[SlotId],
+    ) -> Option<DropChoice>;
 }
 
 /// Spots the agent may pick from now: its wall's pile, available, a colour it can lift and its
-/// wall still wants.
+/// wall still wants, not beside another agent's work.
 pub fn pick_candidates(ctx: &Context<'_>, agent: &AgentView<'_>) -> Vec<SpotId> {
     if agent.carrying.len() >= agent.capacity {
         return Vec::new();
@@ -91,19 +113,28 @@ pub fn pick_candidates(ctx: &Context<'_>, agent: &AgentView<'_>) -> Vec<SpotId> 
         .iter()
         .filter(|s| s.spot.pile == agent.wall && s.status == SpotStatus::Available && !s.remaining.is_empty())
         .filter(|s| agent.can_carry.contains(&s.colour) && ctx.demand.unmet(agent.wall, s.colour) > 0)
+        .filter(|s| ctx.clear_of_others(s.pose.p_m))
         .map(|s| s.id)
         .collect()
 }
 
 /// Slots the agent may lay one of its bricks in now: open, precedence met, its run not blocked
-/// by another agent.
+/// by another agent, not beside another agent's work.
 pub fn drop_candidates(ctx: &Context<'_>, agent: &AgentView<'_>) -> Vec<SlotId> {
     ctx.dashboard
         .slots
         .iter()
-        .filter(|s| s.wall == agent.wall && s.status == SlotStatus::Open && agent.carrying.contains(&s.colour))
-        .filter(|s| ctx.dashboard.blocked.get(&(s.wall, s.run)).is_none_or(|owner| owner == agent.id))
+        .filter(|s| {
+            s.wall == agent.wall && s.status == SlotStatus::Open && agent.carrying.contains(&s.colour)
+        })
+        .filter(|s| {
+            ctx.dashboard
+                .blocked
+                .get(&(s.wall, s.run))
+                .is_none_or(|owner| owner == agent.id)
+        })
         .filter(|s| ctx.dashboard.precedence_met(s.id))
+        .filter(|s| ctx.clear_of_others(s.pose.p_m))
         .map(|s| s.id)
         .collect()
 }
@@ -120,7 +151,11 @@ impl SeedStrategy {
             1.0
         } else {
             let (row, col) = (record.colour.seed_row(), record.spot.partition as usize);
-            if row < ctx.scores.rows() && col < ctx.scores.cols() { ctx.scores.value(row, col) } else { 1.0 }
+            if row < ctx.scores.rows() && col < ctx.scores.cols() {
+                ctx.scores.value(row, col)
+            } else {
+                1.0
+            }
         };
         ctx.params.k_spot * value
     }
@@ -142,7 +177,9 @@ impl SeedStrategy {
         let crowd = ctx
             .others
             .iter()
-            .filter(|(id, p)| id != agent.id && p.truncate().distance(s.pose.p_m.truncate()) < ctx.params.hindrance_radius_m)
+            .filter(|(id, p)| {
+                id != agent.id && p.truncate().distance(s.pose.p_m.truncate()) < ctx.params.hindrance_radius_m
+            })
             .count() as f64;
         ctx.params.k_place_layer * f64::from(s.layer - 1)
             + ctx.params.k_place_index * f64::from(s.slot.index)
@@ -155,14 +192,21 @@ impl Strategy for SeedStrategy {
         "seed"
     }
 
-    fn choose_pick(&self, ctx: &Context<'_>, agent: &AgentView<'_>, candidates: &[SpotId]) -> Option<PickChoice> {
+    fn choose_pick(
+        &self,
+        ctx: &Context<'_>,
+        agent: &AgentView<'_>,
+        candidates: &[SpotId],
+    ) -> Option<PickChoice> {
         candidates
             .iter()
             .map(|&spot| {
                 let record = ctx.dashboard.spot(spot);
                 let at = record.pose.p_m;
-                let carry = Self::nearest_wanted(ctx, agent.wall, record.colour, at).map_or(0.0, |p| p.distance(at));
-                let travel_cost = ctx.params.k_tr * (agent.position_m.truncate().distance(at.truncate()) + carry);
+                let carry =
+                    Self::nearest_wanted(ctx, agent.wall, record.colour, at).map_or(0.0, |p| p.distance(at));
+                let travel_cost =
+                    ctx.params.k_tr * (agent.position_m.truncate().distance(at.truncate()) + carry);
                 let spot_cost = Self::spot_cost(ctx, spot);
                 let utility = ctx.params.k_points * record.points - (spot_cost + travel_cost);
                 PickChoice {
@@ -176,12 +220,18 @@ impl Strategy for SeedStrategy {
             .max_by(|a, b| a.utility.total_cmp(&b.utility).then(b.spot.cmp(&a.spot)))
     }
 
-    fn choose_drop(&self, ctx: &Context<'_>, agent: &AgentView<'_>, candidates: &[SlotId]) -> Option<DropChoice> {
+    fn choose_drop(
+        &self,
+        ctx: &Context<'_>,
+        agent: &AgentView<'_>,
+        candidates: &[SlotId],
+    ) -> Option<DropChoice> {
         candidates
             .iter()
             .map(|&slot| {
                 let placement_cost = Self::placement_cost(ctx, agent, slot);
-                let travel_cost = ctx.params.k_tr * agent.position_m.distance(ctx.dashboard.slot(slot).pose.p_m);
+                let travel_cost =
+                    ctx.params.k_tr * agent.position_m.distance(ctx.dashboard.slot(slot).pose.p_m);
                 DropChoice {
                     slot,
                     placement_cost,
@@ -203,14 +253,23 @@ impl Strategy for PatternOrderStrategy {
         "pattern-order"
     }
 
-    fn choose_pick(&self, ctx: &Context<'_>, agent: &AgentView<'_>, candidates: &[SpotId]) -> Option<PickChoice> {
+    fn choose_pick(
+        &self,
+        ctx: &Context<'_>,
+        agent: &AgentView<'_>,
+        candidates: &[SpotId],
+    ) -> Option<PickChoice> {
         let first = ctx
             .demand
             .wanted
             .iter()
             .map(|id| ctx.dashboard.slot(*id))
             .filter(|s| s.wall == agent.wall)
-            .find(|s| candidates.iter().any(|c| ctx.dashboard.spot(*c).colour == s.colour))?;
+            .find(|s| {
+                candidates
+                    .iter()
+                    .any(|c| ctx.dashboard.spot(*c).colour == s.colour)
+            })?;
         candidates
             .iter()
             .filter(|c| ctx.dashboard.spot(**c).colour == first.colour)
@@ -227,7 +286,12 @@ impl Strategy for PatternOrderStrategy {
             .max_by(|a, b| a.utility.total_cmp(&b.utility).then(b.spot.cmp(&a.spot)))
     }
 
-    fn choose_drop(&self, ctx: &Context<'_>, _agent: &AgentView<'_>, candidates: &[SlotId]) -> Option<DropChoice> {
+    fn choose_drop(
+        &self,
+        ctx: &Context<'_>,
+        _agent: &AgentView<'_>,
+        candidates: &[SlotId],
+    ) -> Option<DropChoice> {
         candidates
             .iter()
             .min_by_key(|id| {

@@ -24,7 +24,11 @@ impl Track {
         match self.leg_end_m {
             Some(end) => {
                 let to_end = end - self.position_m;
-                if travel.length() >= to_end.length() { end } else { self.position_m + travel }
+                if travel.length() >= to_end.length() {
+                    end
+                } else {
+                    self.position_m + travel
+                }
             }
             None => self.position_m + travel,
         }

@@ -21,7 +21,10 @@ pub enum TaskState {
 
 impl TaskState {
     pub fn is_terminal(self) -> bool {
-        matches!(self, TaskState::Completed | TaskState::Failed | TaskState::Cancelled)
+        matches!(
+            self,
+            TaskState::Completed | TaskState::Failed | TaskState::Cancelled
+        )
     }
 
     /// The transitions a task may make.
@@ -29,7 +32,11 @@ impl TaskState {
         use TaskState::*;
         matches!(
             (self, next),
-            (Queued, Assigned) | (Assigned, Engaged) | (Engaged, Completed) | (Engaged, Failed) | (Assigned, Failed)
+            (Queued, Assigned)
+                | (Assigned, Engaged)
+                | (Engaged, Completed)
+                | (Engaged, Failed)
+                | (Assigned, Failed)
         ) || (!self.is_terminal() && next == Cancelled)
     }
 }
@@ -50,9 +57,17 @@ pub enum TaskError {
     #[error("{0} does not exist")]
     Unknown(TaskId),
     #[error("{task} is {from:?} and cannot become {to:?}")]
-    Transition { task: TaskId, from: TaskState, to: TaskState },
+    Transition {
+        task: TaskId,
+        from: TaskState,
+        to: TaskState,
+    },
     #[error("{task} belongs to {owner}, not {claimed}")]
-    NotOwner { task: TaskId, owner: AgentId, claimed: AgentId },
+    NotOwner {
+        task: TaskId,
+        owner: AgentId,
+        claimed: AgentId,
+    },
     #[error("{agent} already has {task}")]
     Busy { agent: AgentId, task: TaskId },
 }
@@ -173,7 +188,12 @@ mod tests {
         let states: Vec<TaskState> = h.get(id).unwrap().history.iter().map(|(_, s)| *s).collect();
         assert_eq!(
             states,
-            [TaskState::Queued, TaskState::Assigned, TaskState::Engaged, TaskState::Completed]
+            [
+                TaskState::Queued,
+                TaskState::Assigned,
+                TaskState::Engaged,
+                TaskState::Completed
+            ]
         );
     }
 
@@ -182,13 +202,25 @@ mod tests {
         let mut h = TaskHandler::default();
         let a = AgentId::new("uav1");
         let id = h.queue(0.0, &a, home()).unwrap();
-        assert!(matches!(h.advance(1.0, id, TaskState::Completed, None), Err(TaskError::Transition { .. })));
+        assert!(matches!(
+            h.advance(1.0, id, TaskState::Completed, None),
+            Err(TaskError::Transition { .. })
+        ));
         h.advance(1.0, id, TaskState::Assigned, None).unwrap();
         let b = AgentId::new("uav2");
-        assert!(matches!(h.advance(1.0, id, TaskState::Engaged, Some(&b)), Err(TaskError::NotOwner { .. })));
+        assert!(matches!(
+            h.advance(1.0, id, TaskState::Engaged, Some(&b)),
+            Err(TaskError::NotOwner { .. })
+        ));
         assert!(matches!(h.queue(1.0, &a, home()), Err(TaskError::Busy { .. })));
         h.advance(2.0, id, TaskState::Cancelled, None).unwrap();
-        assert!(matches!(h.advance(3.0, id, TaskState::Cancelled, None), Err(TaskError::Transition { .. })));
-        assert!(h.queue(3.0, &a, home()).is_ok(), "a cancelled task frees the agent");
+        assert!(matches!(
+            h.advance(3.0, id, TaskState::Cancelled, None),
+            Err(TaskError::Transition { .. })
+        ));
+        assert!(
+            h.queue(3.0, &a, home()).is_ok(),
+            "a cancelled task frees the agent"
+        );
     }
 }

@@ -13,11 +13,14 @@ use mason_planner::colour::Colour;
 use mason_planner::geometry::Pose2;
 use mason_planner::layout::SitePoses;
 use mason_planner::messages::{
-    Command, Envelope, FailReason, OperatorCommand, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation,
-    ToVehicle,
+    Command, Envelope, FailReason, OperatorCommand, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry,
+    ToStation, ToVehicle,
 };
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_planner::station::{GroundStation, StationError};
+
+/// A query with no answer is sent again after this long.
+const QUERY_RESEND_SECS: f64 = 3.0;
 
 /// Timings of the stand-in vehicles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -48,25 +51,49 @@ impl Default for RehearsalParams {
 #[serde(tag = "fault", rename_all = "kebab-case")]
 pub enum Fault {
     /// No message gets through to or from `agent` between the two times.
-    CommLoss { agent: AgentId, from_secs: f64, to_secs: f64 },
+    CommLoss {
+        agent: AgentId,
+        from_secs: f64,
+        to_secs: f64,
+    },
     /// The agent's `nth` pick (1-based) fails to attach.
     AttachFail { agent: AgentId, nth: u32 },
     /// The brick slips during the agent's `nth` place and falls beside the wall, intact.
     PlaceSlip { agent: AgentId, nth: u32 },
     /// The agent crashes at `at_secs` (losing what it carries) and reboots `reboot_secs` later.
-    Crash { agent: AgentId, at_secs: f64, reboot_secs: f64 },
+    Crash {
+        agent: AgentId,
+        at_secs: f64,
+        reboot_secs: f64,
+    },
     /// Two agents report touching each other.
-    Collision { agent: AgentId, other: AgentId, at_secs: f64 },
+    Collision {
+        agent: AgentId,
+        other: AgentId,
+        at_secs: f64,
+    },
     /// The operator at the ground station.
     Operator { at_secs: f64, command: OperatorCommand },
 }
 
 #[derive(Debug, Clone, PartialEq)]
 enum Activity {
-    Idle { query_at_secs: f64 },
-    Moving { task: TaskId, kind: TaskKind, path: Vec<DVec3> },
-    Working { task: TaskId, kind: TaskKind, until_secs: f64 },
-    Down { until_secs: f64 },
+    Idle {
+        query_at_secs: f64,
+    },
+    Moving {
+        task: TaskId,
+        kind: TaskKind,
+        path: Vec<DVec3>,
+    },
+    Working {
+        task: TaskId,
+        kind: TaskKind,
+        until_secs: f64,
+    },
+    Down {
+        until_secs: f64,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -120,7 +147,11 @@ pub struct Rehearsal {
 }
 
 impl Rehearsal {
-    pub fn new(mission: &Mission, params: RehearsalParams, faults: Vec<Fault>) -> Result<Rehearsal, StationError> {
+    pub fn new(
+        mission: &Mission,
+        params: RehearsalParams,
+        faults: Vec<Fault>,
+    ) -> Result<Rehearsal, StationError> {
         let station = GroundStation::new(mission)?;
         let agents = mission
             .vehicles
@@ -128,7 +159,12 @@ impl Rehearsal {
             .filter_map(|(id, v)| {
                 let model = mission.presets.get(&v.preset)?;
                 let (is_uav, speed, climb, descend) = match model {
-                    VehicleModel::Uav(u) => (true, u.limits.max_horizontal_speed_mps, u.limits.max_up_mps, u.limits.max_down_mps),
+                    VehicleModel::Uav(u) => (
+                        true,
+                        u.limits.max_horizontal_speed_mps,
+                        u.limits.max_up_mps,
+                        u.limits.max_down_mps,
+                    ),
                     VehicleModel::Ugv(u) => (false, u.limits.max_speed_mps, 0.0, 0.0),
                 };
                 Some((
@@ -174,9 +210,16 @@ impl Rehearsal {
     fn link_up(&self, agent: &AgentId) -> bool {
         let t = self.now_secs;
         !self.faults.iter().any(|f| match f {
-            Fault::CommLoss { agent: a, from_secs, to_secs } => a == agent && t >= *from_secs && t < *to_secs,
+            Fault::CommLoss {
+                agent: a,
+                from_secs,
+                to_secs,
+            } => a == agent && t >= *from_secs && t < *to_secs,
             _ => false,
-        }) && !self.agents.get(agent).is_some_and(|a| matches!(a.activity, Activity::Down { .. }))
+        }) && !self
+            .agents
+            .get(agent)
+            .is_some_and(|a| matches!(a.activity, Activity::Down { .. }))
     }
 
     fn send(&mut self, msg: ToStation) {
@@ -247,16 +290,26 @@ impl Rehearsal {
                 continue;
             }
             match self.faults[i].clone() {
-                Fault::Crash { agent, at_secs, reboot_secs } if now >= at_secs => {
+                Fault::Crash {
+                    agent,
+                    at_secs,
+                    reboot_secs,
+                } if now >= at_secs => {
                     self.fired[i] = true;
                     if let Some(a) = self.agents.get_mut(&agent) {
                         a.carrying.clear();
                         a.position_m.z = 0.0;
                         a.velocity_mps = DVec3::ZERO;
-                        a.activity = Activity::Down { until_secs: now + reboot_secs };
+                        a.activity = Activity::Down {
+                            until_secs: now + reboot_secs,
+                        };
                     }
                 }
-                Fault::Collision { agent, other, at_secs } if now >= at_secs => {
+                Fault::Collision {
+                    agent,
+                    other,
+                    at_secs,
+                } if now >= at_secs => {
                     self.fired[i] = true;
                     let position_m = self.agents.get(&agent).map_or(DVec3::ZERO, |a| a.position_m);
                     self.send(ToStation::Collision {
@@ -285,7 +338,9 @@ impl Rehearsal {
 
     fn step_agent(&mut self, id: &AgentId, dt: f64) {
         let now = self.now_secs;
-        let Some(agent) = self.agents.get(id).cloned() else { return };
+        let Some(agent) = self.agents.get(id).cloned() else {
+            return;
+        };
         let mut agent = agent;
         let mut outgoing = Vec::new();
         match agent.activity.clone() {
@@ -299,7 +354,10 @@ impl Rehearsal {
             Activity::Idle { query_at_secs } => {
                 agent.velocity_mps = DVec3::ZERO;
                 if now >= query_at_secs {
-                    agent.activity = Activity::Idle { query_at_secs: f64::INFINITY };
+                    // Asked again if no answer comes (a lost link drops the query).
+                    agent.activity = Activity::Idle {
+                        query_at_secs: now + QUERY_RESEND_SECS,
+                    };
                     outgoing.push(ToStation::TaskQuery { agent: id.clone() });
                 }
             }
@@ -316,13 +374,21 @@ impl Rehearsal {
                         TaskKind::Place { .. } => self.params.place_secs,
                         _ => 0.0,
                     };
-                    Activity::Working { task, kind, until_secs: now + work }
+                    Activity::Working {
+                        task,
+                        kind,
+                        until_secs: now + work,
+                    }
                 } else {
                     Activity::Moving { task, kind, path }
                 };
             }
             Activity::Moving { .. } => agent.velocity_mps = DVec3::ZERO,
-            Activity::Working { task, kind, until_secs } if !agent.frozen && now >= until_secs => {
+            Activity::Working {
+                task,
+                kind,
+                until_secs,
+            } if !agent.frozen && now >= until_secs => {
                 let status = match &kind {
                     TaskKind::Pick { colour, .. } => {
                         agent.picks += 1;
@@ -355,7 +421,11 @@ impl Rehearsal {
                     _ => ReportedStatus::Completed,
                 };
                 agent.activity = Activity::Idle { query_at_secs: now };
-                outgoing.push(ToStation::TaskStatus { agent: id.clone(), task, status });
+                outgoing.push(ToStation::TaskStatus {
+                    agent: id.clone(),
+                    task,
+                    status,
+                });
                 outgoing.push(telemetry(&agent));
             }
             Activity::Working { .. } => agent.velocity_mps = DVec3::ZERO,
@@ -393,7 +463,9 @@ impl Rehearsal {
 
     fn receive(&mut self, env: Envelope) {
         let now = self.now_secs;
-        let Some(agent) = self.agents.get_mut(&env.to) else { return };
+        let Some(agent) = self.agents.get_mut(&env.to) else {
+            return;
+        };
         if matches!(agent.activity, Activity::Down { .. }) {
             return;
         }
@@ -406,7 +478,9 @@ impl Rehearsal {
             }
             ToVehicle::NoTask { retry_after_secs, .. } => {
                 if matches!(agent.activity, Activity::Idle { .. }) {
-                    agent.activity = Activity::Idle { query_at_secs: now + retry_after_secs };
+                    agent.activity = Activity::Idle {
+                        query_at_secs: now + retry_after_secs,
+                    };
                 }
             }
             ToVehicle::Command(command) => match command {
@@ -418,14 +492,18 @@ impl Rehearsal {
                         _ => None,
                     };
                     if live == Some(task) {
-                        agent.activity = Activity::Idle { query_at_secs: now + 0.5 };
+                        agent.activity = Activity::Idle {
+                            query_at_secs: now + 0.5,
+                        };
                     }
                 }
                 Command::Reset { home_m } => {
                     agent.position_m = home_m.extend(0.0);
                     agent.carrying.clear();
                     agent.frozen = false;
-                    agent.activity = Activity::Idle { query_at_secs: now + 1.0 };
+                    agent.activity = Activity::Idle {
+                        query_at_secs: now + 1.0,
+                    };
                 }
             },
         }
@@ -456,7 +534,12 @@ fn telemetry(agent: &StandIn) -> ToStation {
 fn path_for(agent: &StandIn, kind: &TaskKind) -> Vec<DVec3> {
     let target = match kind {
         TaskKind::Explore { waypoints_m } => {
-            let mut path = vec![agent.position_m.truncate().extend(waypoints_m.first().map_or(10.0, |p| p.z))];
+            let mut path = vec![
+                agent
+                    .position_m
+                    .truncate()
+                    .extend(waypoints_m.first().map_or(10.0, |p| p.z)),
+            ];
             path.extend(waypoints_m.iter().copied());
             return path;
         }
@@ -483,7 +566,11 @@ fn advance(agent: &mut StandIn, path: &mut Vec<DVec3>, dt: f64) {
         let horizontal = to.truncate().length();
         // Vertical legs go at the climb or descent limit, horizontal ones at the speed limit.
         let speed = if horizontal < 1e-9 && agent.is_uav {
-            if to.z > 0.0 { agent.climb_mps } else { agent.descend_mps }
+            if to.z > 0.0 {
+                agent.climb_mps
+            } else {
+                agent.descend_mps
+            }
         } else {
             agent.speed_mps
         };

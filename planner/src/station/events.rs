@@ -20,34 +20,102 @@ pub struct Event {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "event", rename_all = "kebab-case")]
 pub enum EventKind {
-    Discovered { object: SiteObject, pose: Pose2 },
-    ExploreAssigned { task: TaskId, strip: usize },
-    PickAssigned { task: TaskId, colour: Colour, choice: PickChoice, corridor_m: Option<f64> },
-    PlaceAssigned { task: TaskId, colour: Colour, choice: DropChoice, corridor_m: Option<f64> },
-    ReturnAssigned { task: TaskId, discard: bool },
-    Engaged { task: TaskId },
-    Picked { task: TaskId, brick: PileBrickId },
-    Placed { task: TaskId, slot: SlotId, points: f64 },
-    Explored { task: TaskId },
-    PickFailed { task: TaskId, spot: SpotId, reason: FailReason, failures: u32 },
-    SpotRested { spot: SpotId, until_secs: f64 },
-    PlaceFailed { task: TaskId, slot: SlotId, reason: FailReason },
-    BrickDropped { brick: PileBrickId, at_m: DVec3 },
-    BrickRecovered { brick: PileBrickId, spot: SpotId },
-    BricksRemoved { count: usize },
-    TaskCancelled { task: TaskId, why: String },
-    AgentLost { silent_secs: f64 },
+    Discovered {
+        object: SiteObject,
+        pose: Pose2,
+    },
+    ExploreAssigned {
+        task: TaskId,
+        strip: usize,
+    },
+    PickAssigned {
+        task: TaskId,
+        colour: Colour,
+        choice: PickChoice,
+        corridor_m: Option<f64>,
+    },
+    PlaceAssigned {
+        task: TaskId,
+        colour: Colour,
+        choice: DropChoice,
+        corridor_m: Option<f64>,
+    },
+    ReturnAssigned {
+        task: TaskId,
+        discard: bool,
+    },
+    Engaged {
+        task: TaskId,
+    },
+    Picked {
+        task: TaskId,
+        brick: PileBrickId,
+    },
+    Placed {
+        task: TaskId,
+        slot: SlotId,
+        points: f64,
+    },
+    Explored {
+        task: TaskId,
+    },
+    PickFailed {
+        task: TaskId,
+        spot: SpotId,
+        reason: FailReason,
+        failures: u32,
+    },
+    SpotRested {
+        spot: SpotId,
+        until_secs: f64,
+    },
+    PlaceFailed {
+        task: TaskId,
+        slot: SlotId,
+        reason: FailReason,
+    },
+    BrickDropped {
+        brick: PileBrickId,
+        at_m: DVec3,
+    },
+    BrickRecovered {
+        brick: PileBrickId,
+        spot: SpotId,
+    },
+    BricksRemoved {
+        count: usize,
+    },
+    TaskCancelled {
+        task: TaskId,
+        why: String,
+    },
+    AgentLost {
+        silent_secs: f64,
+    },
     AgentReinstated,
-    Collision { with: Option<AgentId> },
+    Collision {
+        with: Option<AgentId>,
+    },
     Released,
     Paused,
     Resumed,
     Reset,
-    Yield { to: AgentId, in_secs: f64, horizontal_m: f64, vertical_m: f64 },
+    Yield {
+        to: AgentId,
+        in_secs: f64,
+        horizontal_m: f64,
+        vertical_m: f64,
+    },
     YieldCleared,
-    SlotUnfillable { slot: SlotId },
-    Rejected { why: String },
-    MissionFinished { points: f64 },
+    SlotUnfillable {
+        slot: SlotId,
+    },
+    Rejected {
+        why: String,
+    },
+    MissionFinished {
+        points: f64,
+    },
 }
 
 impl std::fmt::Display for Event {
@@ -57,7 +125,12 @@ impl std::fmt::Display for Event {
             write!(f, "{agent}: ")?;
         }
         match &self.kind {
-            EventKind::PickAssigned { task, colour, choice, corridor_m } => write!(
+            EventKind::PickAssigned {
+                task,
+                colour,
+                choice,
+                corridor_m,
+            } => write!(
                 f,
                 "{task} pick {colour} at {} (spot {:.2} + travel {:.2}, points {}){}",
                 choice.spot,
@@ -66,7 +139,12 @@ impl std::fmt::Display for Event {
                 choice.points,
                 corridor_m.map_or(String::new(), |c| format!(", corridor {c} m"))
             ),
-            EventKind::PlaceAssigned { task, colour, choice, corridor_m } => write!(
+            EventKind::PlaceAssigned {
+                task,
+                colour,
+                choice,
+                corridor_m,
+            } => write!(
                 f,
                 "{task} place {colour} in {} (placement {:.2} + travel {:.2}){}",
                 choice.slot,

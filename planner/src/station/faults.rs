@@ -4,7 +4,9 @@
 
 use super::{GroundStation, Link, Mode};
 use crate::dashboard::{BrickState, SlotStatus, SpotStatus};
-use crate::messages::{Command, Envelope, FailReason, HoldReason, OperatorCommand, TaskId, TaskKind, ToVehicle};
+use crate::messages::{
+    Command, Envelope, FailReason, HoldReason, OperatorCommand, TaskId, TaskKind, ToVehicle,
+};
 use crate::mission::AgentId;
 use crate::station::EventKind;
 use crate::tasks::TaskState;
@@ -17,7 +19,8 @@ impl GroundStation {
             TaskKind::Pick { spot, brick, .. } => {
                 self.release_spot_selection(*spot);
                 if matches!(self.dashboard.brick(*brick).state, BrickState::Picking { .. }) {
-                    self.dashboard.set_brick(*brick, BrickState::InPile { spot: *spot });
+                    self.dashboard
+                        .set_brick(*brick, BrickState::InPile { spot: *spot });
                     let record = self.dashboard.spot_mut(*spot);
                     record.remaining.insert(0, *brick);
                     if record.status == SpotStatus::Empty {
@@ -49,11 +52,25 @@ impl GroundStation {
         };
         let (agent, kind) = (t.agent.clone(), t.kind.clone());
         self.release(&agent, &kind);
-        self.log(now, Some(&agent), EventKind::TaskCancelled { task, why: why.into() });
+        self.log(
+            now,
+            Some(&agent),
+            EventKind::TaskCancelled {
+                task,
+                why: why.into(),
+            },
+        );
     }
 
     /// A vehicle gave a task up.
-    pub(super) fn fail(&mut self, now: f64, agent: &AgentId, task: TaskId, reason: FailReason, out: &mut Vec<Envelope>) {
+    pub(super) fn fail(
+        &mut self,
+        now: f64,
+        agent: &AgentId,
+        task: TaskId,
+        reason: FailReason,
+        out: &mut Vec<Envelope>,
+    ) {
         let kind = match self.tasks.advance(now, task, TaskState::Failed, Some(agent)) {
             Ok(t) => t.kind.clone(),
             Err(e) => {
@@ -77,13 +94,31 @@ impl GroundStation {
                 if record.remaining.is_empty() {
                     record.status = SpotStatus::Empty;
                 } else if failures >= limit {
-                    record.status = SpotStatus::Rested { until_secs: now + rest };
+                    record.status = SpotStatus::Rested {
+                        until_secs: now + rest,
+                    };
                     record.failures = 0;
                 }
                 let spot = *spot;
-                self.log(now, Some(agent), EventKind::PickFailed { task, spot, reason, failures });
+                self.log(
+                    now,
+                    Some(agent),
+                    EventKind::PickFailed {
+                        task,
+                        spot,
+                        reason,
+                        failures,
+                    },
+                );
                 if failures >= limit {
-                    self.log(now, None, EventKind::SpotRested { spot, until_secs: now + rest });
+                    self.log(
+                        now,
+                        None,
+                        EventKind::SpotRested {
+                            spot,
+                            until_secs: now + rest,
+                        },
+                    );
                 }
             }
             TaskKind::Place { slot, colour, .. } => {
@@ -93,8 +128,16 @@ impl GroundStation {
                 if let FailReason::BrickSlipped { dropped_at_m, intact } = reason
                     && let Some(brick) = self.take_carried(agent, *colour)
                 {
-                    self.dashboard.set_brick(brick, BrickState::Dropped { at_m: dropped_at_m });
-                    self.log(now, Some(agent), EventKind::BrickDropped { brick, at_m: dropped_at_m });
+                    self.dashboard
+                        .set_brick(brick, BrickState::Dropped { at_m: dropped_at_m });
+                    self.log(
+                        now,
+                        Some(agent),
+                        EventKind::BrickDropped {
+                            brick,
+                            at_m: dropped_at_m,
+                        },
+                    );
                     let arena = self.mission.arena.size_m;
                     let inside = dropped_at_m.x >= 0.0
                         && dropped_at_m.y >= 0.0
@@ -103,7 +146,9 @@ impl GroundStation {
                     if self.mission.planner.recover_dropped_bricks && intact && inside {
                         let wall = self.dashboard.slot(slot).wall;
                         let points = self.mission.bricks.get(*colour).points(wall);
-                        let spot = self.dashboard.add_recovered_spot(brick, wall, dropped_at_m, points);
+                        let spot = self
+                            .dashboard
+                            .add_recovered_spot(brick, wall, dropped_at_m, points);
                         self.log(now, None, EventKind::BrickRecovered { brick, spot });
                     }
                 }
@@ -125,7 +170,9 @@ impl GroundStation {
         let until_secs = (hold > 0.0).then_some(now + hold);
         let involved: Vec<AgentId> = std::iter::once(agent.clone()).chain(other.clone()).collect();
         for id in &involved {
-            let Some(record) = self.agents.get_mut(id) else { continue };
+            let Some(record) = self.agents.get_mut(id) else {
+                continue;
+            };
             if matches!(record.mode, Mode::Held { .. }) {
                 continue;
             }
@@ -134,7 +181,12 @@ impl GroundStation {
                 self.cancel_task(now, task, "collision");
                 out.push(command(id, Command::Cancel { task }));
             }
-            out.push(command(id, Command::Hold { reason: HoldReason::Collision }));
+            out.push(command(
+                id,
+                Command::Hold {
+                    reason: HoldReason::Collision,
+                },
+            ));
         }
         self.log(now, Some(agent), EventKind::Collision { with: other });
     }
@@ -214,7 +266,12 @@ impl GroundStation {
             OperatorCommand::Pause => {
                 self.paused = true;
                 for id in &ids {
-                    out.push(command(id, Command::Hold { reason: HoldReason::OperatorPause }));
+                    out.push(command(
+                        id,
+                        Command::Hold {
+                            reason: HoldReason::OperatorPause,
+                        },
+                    ));
                 }
                 self.log(now, None, EventKind::Paused);
             }
@@ -235,7 +292,9 @@ impl GroundStation {
                     if let Some(task) = self.tasks.live(id).map(|t| t.id) {
                         self.cancel_task(now, task, "reset");
                     }
-                    let Some(record) = self.agents.get_mut(id) else { continue };
+                    let Some(record) = self.agents.get_mut(id) else {
+                        continue;
+                    };
                     record.mode = Mode::Active;
                     record.leg = None;
                     let bricks = std::mem::take(&mut record.carrying);

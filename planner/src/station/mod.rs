@@ -19,7 +19,8 @@ use crate::explore;
 use crate::geometry::Pose2;
 use crate::layout::{Layout, PileBrickId, SitePoses};
 use crate::messages::{
-    Command, Envelope, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
+    Command, Envelope, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation,
+    ToVehicle,
 };
 use crate::mission::{AgentId, Mission, VehicleModel};
 use crate::scheduler::{self, AgentView, Context, Demand, SeedStrategy, Strategy};
@@ -47,8 +48,12 @@ pub enum Link {
 pub enum Mode {
     Active,
     /// Held after a collision, until the time given or, with `None`, until the operator releases.
-    Held { until_secs: Option<f64> },
-    Yielding { to: AgentId },
+    Held {
+        until_secs: Option<f64>,
+    },
+    Yielding {
+        to: AgentId,
+    },
 }
 
 /// What the station knows of one agent.
@@ -105,18 +110,26 @@ impl GroundStation {
         GroundStation::with_strategy(mission, Box::new(SeedStrategy))
     }
 
-    pub fn with_strategy(mission: &Mission, strategy: Box<dyn Strategy>) -> Result<GroundStation, StationError> {
+    pub fn with_strategy(
+        mission: &Mission,
+        strategy: Box<dyn Strategy>,
+    ) -> Result<GroundStation, StationError> {
         let layout = Layout::new(mission);
         let mut dashboard = Dashboard::new(mission, &layout);
         let mut agents = BTreeMap::new();
         for (id, vehicle) in &mission.vehicles {
-            let model = mission.presets.get(&vehicle.preset).ok_or_else(|| StationError::UnknownPreset {
-                agent: id.clone(),
-                preset: vehicle.preset.clone(),
-            })?;
+            let model = mission
+                .presets
+                .get(&vehicle.preset)
+                .ok_or_else(|| StationError::UnknownPreset {
+                    agent: id.clone(),
+                    preset: vehicle.preset.clone(),
+                })?;
             let can_carry = Colour::ALL
                 .into_iter()
-                .filter(|c| model.lift_margin(mission.bricks.get(*c).mass_kg) >= mission.rules.min_lift_margin)
+                .filter(|c| {
+                    model.lift_margin(mission.bricks.get(*c).mass_kg) >= mission.rules.min_lift_margin
+                })
                 .collect();
             let capacity = match model {
                 VehicleModel::Uav(_) => 1,
@@ -240,9 +253,13 @@ impl GroundStation {
     pub fn handle(&mut self, now: f64, msg: ToStation) -> Vec<Envelope> {
         let agent = msg.agent().clone();
         let Some(record) = self.agents.get_mut(&agent) else {
-            self.log(now, Some(&agent), EventKind::Rejected {
-                why: "message from an agent not on the roster".into(),
-            });
+            self.log(
+                now,
+                Some(&agent),
+                EventKind::Rejected {
+                    why: "message from an agent not on the roster".into(),
+                },
+            );
             return Vec::new();
         };
         record.last_heard_secs = now;
@@ -272,7 +289,11 @@ impl GroundStation {
             if let SpotStatus::Rested { until_secs } = spot.status
                 && now >= until_secs
             {
-                spot.status = if spot.remaining.is_empty() { SpotStatus::Empty } else { SpotStatus::Available };
+                spot.status = if spot.remaining.is_empty() {
+                    SpotStatus::Empty
+                } else {
+                    SpotStatus::Available
+                };
             }
         }
         self.supervise_separation(now, &mut out);
@@ -286,9 +307,15 @@ impl GroundStation {
     }
 
     fn on_telemetry(&mut self, now: f64, agent: &AgentId, telemetry: Telemetry) {
-        let Some(record) = self.agents.get_mut(agent) else { return };
+        let Some(record) = self.agents.get_mut(agent) else {
+            return;
+        };
         // The vehicle knows best what it holds: bricks it no longer has were dropped.
-        let believed: Vec<Colour> = record.carrying.iter().map(|b| self.dashboard.brick(*b).colour).collect();
+        let believed: Vec<Colour> = record
+            .carrying
+            .iter()
+            .map(|b| self.dashboard.brick(*b).colour)
+            .collect();
         let mut lost = Vec::new();
         let mut remaining = telemetry.carrying.clone();
         // A brick being placed may leave the gripper before the place is reported done.
@@ -307,6 +334,51 @@ impl GroundStation {
         record.carrying.retain(|b| !lost.contains(b));
         let at = telemetry.position_m;
         record.telemetry = Some(telemetry);
+        // A brick the vehicle holds but the station does not know of: a pick that finished
+        // while the link was down, after the station had taken the task back.
+        for colour in remaining {
+            let recent = self
+                .tasks
+                .all()
+                .filter(|t| &t.agent == agent && t.state == TaskState::Cancelled)
+                .filter_map(|t| match t.kind {
+                    TaskKind::Pick {
+                        spot,
+                        brick,
+                        colour: c,
+                        ..
+                    } if c == colour => Some((spot, brick)),
+                    _ => None,
+                })
+                .filter(|(_, brick)| matches!(self.dashboard.brick(*brick).state, BrickState::InPile { .. }))
+                .last();
+            match recent {
+                Some((spot, brick)) => {
+                    self.dashboard.spot_mut(spot).remaining.retain(|b| *b != brick);
+                    self.after_pick(spot);
+                    self.dashboard
+                        .set_brick(brick, BrickState::Carried { agent: agent.clone() });
+                    if let Some(record) = self.agents.get_mut(agent) {
+                        record.carrying.push(brick);
+                    }
+                    self.log(
+                        now,
+                        Some(agent),
+                        EventKind::Picked {
+                            task: TaskId(0),
+                            brick,
+                        },
+                    );
+                }
+                None => self.log(
+                    now,
+                    Some(agent),
+                    EventKind::Rejected {
+                        why: format!("reports carrying a {colour} brick the station does not know of"),
+                    },
+                ),
+            }
+        }
         for brick in lost {
             self.dashboard.set_brick(brick, BrickState::Dropped { at_m: at });
             self.log(now, Some(agent), EventKind::BrickDropped { brick, at_m: at });
@@ -346,7 +418,9 @@ impl GroundStation {
     }
 
     fn site_known(&self, wall: WallKind) -> bool {
-        SiteObject::needed_by(wall).iter().all(|o| self.dashboard.known.contains_key(o))
+        SiteObject::needed_by(wall)
+            .iter()
+            .all(|o| self.dashboard.known.contains_key(o))
     }
 
     fn no_task(to: &AgentId, reason: &str) -> Envelope {
@@ -374,17 +448,29 @@ impl GroundStation {
                 .slots
                 .iter()
                 .filter(|s| s.wall == run.wall && s.run == run.number)
-                .filter(|s| !matches!(s.status, SlotStatus::Completed { .. } | SlotStatus::Reserved { .. }))
+                .filter(|s| {
+                    !matches!(
+                        s.status,
+                        SlotStatus::Completed { .. } | SlotStatus::Reserved { .. }
+                    )
+                })
                 .collect::<Vec<_>>();
             open.sort_by_key(|s| (s.layer, s.slot.index));
-            for s in open.into_iter().take_while(|s| s.status == SlotStatus::Open).take(n) {
+            for s in open
+                .into_iter()
+                .take_while(|s| s.status == SlotStatus::Open)
+                .take(n)
+            {
                 demand.wanted.push(s.id);
                 *demand.unmet.entry((s.wall, s.colour)).or_default() += 1;
             }
         }
         for a in self.agents.values().filter(|a| a.link == Link::Up) {
             for brick in &a.carrying {
-                *demand.unmet.entry((a.wall, self.dashboard.brick(*brick).colour)).or_default() -= 1;
+                *demand
+                    .unmet
+                    .entry((a.wall, self.dashboard.brick(*brick).colour))
+                    .or_default() -= 1;
             }
             if let Some(task) = self.tasks.live(&a.id)
                 && let TaskKind::Pick { colour, .. } = task.kind
@@ -446,7 +532,9 @@ impl GroundStation {
         }
         // A strip nobody sweeps now; every strip swept already means another round.
         let live: Vec<Option<TaskId>> = self.strips.iter().map(|s| s.2).collect();
-        let free = live.iter().position(|t| t.is_none_or(|t| self.tasks.get(t).is_some_and(|t| t.state.is_terminal())));
+        let free = live
+            .iter()
+            .position(|t| t.is_none_or(|t| self.tasks.get(t).is_some_and(|t| t.state.is_terminal())));
         let Some(strip) = free else {
             return Self::no_task(agent, "every strip is being explored");
         };
@@ -457,8 +545,12 @@ impl GroundStation {
             .and_then(|m| m.cameras().first().map(|c| c.ground_width_m(params.altitude_m)))
             .unwrap_or(params.altitude_m);
         let (min, max, _) = self.strips[strip];
-        let waypoints_m =
-            explore::lawnmower(min, max, explore::track_width_m(footprint, params.overlap), params.altitude_m);
+        let waypoints_m = explore::lawnmower(
+            min,
+            max,
+            explore::track_width_m(footprint, params.overlap),
+            params.altitude_m,
+        );
         let kind = TaskKind::Explore { waypoints_m };
         match self.start_task(now, agent, kind.clone()) {
             Some(task) => {
@@ -489,7 +581,11 @@ impl GroundStation {
         let Some(record) = self.agents.get(agent_id) else {
             return Self::no_task(agent_id, "not on the roster");
         };
-        let carrying: Vec<Colour> = record.carrying.iter().map(|b| self.dashboard.brick(*b).colour).collect();
+        let carrying: Vec<Colour> = record
+            .carrying
+            .iter()
+            .map(|b| self.dashboard.brick(*b).colour)
+            .collect();
         let view = AgentView {
             id: agent_id,
             wall: record.wall,
@@ -498,18 +594,32 @@ impl GroundStation {
             capacity: record.capacity,
             can_carry: &record.can_carry,
         };
+        let others_targets: Vec<DVec3> = self
+            .tasks
+            .live_tasks()
+            .filter(|t| &t.agent != agent_id)
+            .filter_map(|t| match &t.kind {
+                TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } => Some(pose.p_m),
+                _ => None,
+            })
+            .collect();
         let ctx = Context {
             dashboard: &self.dashboard,
             scores: &self.scores,
             params: &self.mission.planner,
             demand: &demand,
             others: &others,
+            others_targets: &others_targets,
+            target_clearance_m: self.mission.planner.separation.min_horizontal_m,
         };
-        let pick = self.strategy.choose_pick(&ctx, &view, &scheduler::pick_candidates(&ctx, &view));
+        let pick = self
+            .strategy
+            .choose_pick(&ctx, &view, &scheduler::pick_candidates(&ctx, &view));
         let drop = if carrying.is_empty() {
             None
         } else {
-            self.strategy.choose_drop(&ctx, &view, &scheduler::drop_candidates(&ctx, &view))
+            self.strategy
+                .choose_drop(&ctx, &view, &scheduler::drop_candidates(&ctx, &view))
         };
         let surplus = !carrying.is_empty()
             && carrying.iter().all(|c| {
@@ -522,10 +632,16 @@ impl GroundStation {
         let position = view.position_m.truncate();
         let (wall, is_uav) = (record.wall, record.is_uav);
         // A UGV fills its deck before it drives to the wall; a UAV carries one brick.
-        if let Some(choice) = pick.filter(|_| drop.is_none() || carrying.len() < view.capacity && wall == WallKind::Ugv) {
+        if let Some(choice) =
+            pick.filter(|_| drop.is_none() || carrying.len() < view.capacity && wall == WallKind::Ugv)
+        {
             let spot = self.dashboard.spot(choice.spot);
             let (colour, brick) = (spot.colour, spot.remaining[0]);
-            let pose = self.layout.pile_bricks.get(brick.0 as usize).map_or(spot.pose, |b| b.pose);
+            let pose = self
+                .layout
+                .pile_bricks
+                .get(brick.0 as usize)
+                .map_or(spot.pose, |b| b.pose);
             let pose = if spot.recovered { spot.pose } else { pose };
             let corridor_m = is_uav.then(|| {
                 corridor::assign(
@@ -549,7 +665,16 @@ impl GroundStation {
             };
             self.reserve_pick(agent_id, choice.spot, brick);
             self.set_leg(agent_id, position, pose.xy(), corridor_m);
-            self.log(now, Some(agent_id), EventKind::PickAssigned { task, colour, choice, corridor_m });
+            self.log(
+                now,
+                Some(agent_id),
+                EventKind::PickAssigned {
+                    task,
+                    colour,
+                    choice,
+                    corridor_m,
+                },
+            );
             return Self::assign(agent_id, task, kind);
         }
         if let Some(choice) = drop {
@@ -585,16 +710,32 @@ impl GroundStation {
             };
             self.dashboard.blocked.insert((wall, run), agent_id.clone());
             self.set_leg(agent_id, position, pose.xy(), corridor_m);
-            self.log(now, Some(agent_id), EventKind::PlaceAssigned { task, colour, choice, corridor_m });
+            self.log(
+                now,
+                Some(agent_id),
+                EventKind::PlaceAssigned {
+                    task,
+                    colour,
+                    choice,
+                    corridor_m,
+                },
+            );
             return Self::assign(agent_id, task, kind);
         }
-        if surplus || (carrying.is_empty() && self.wall_done(wall)) {
+        // Nothing to do now: an empty-handed agent parks at home, out of the others' way.
+        if surplus || carrying.is_empty() {
             let home = self.agents.get(agent_id).map_or(DVec2::ZERO, |a| a.home_m);
             let at_home = position.distance(home) < 0.5;
             if at_home && carrying.is_empty() {
-                return Self::no_task(agent_id, "the wall is finished");
+                let why = if self.wall_done(wall) {
+                    "the wall is finished"
+                } else {
+                    "no brick wanted now"
+                };
+                return Self::no_task(agent_id, why);
             }
-            let corridor_m = is_uav.then(|| corridor::preferred(&self.mission.corridors, &self.mission.bricks, None));
+            let corridor_m =
+                is_uav.then(|| corridor::preferred(&self.mission.corridors, &self.mission.bricks, None));
             let kind = TaskKind::ReturnHome {
                 position_m: home,
                 corridor_m,
@@ -604,10 +745,24 @@ impl GroundStation {
                 return Self::no_task(agent_id, "busy");
             };
             self.set_leg(agent_id, position, home, corridor_m);
-            self.log(now, Some(agent_id), EventKind::ReturnAssigned { task, discard: surplus });
+            self.log(
+                now,
+                Some(agent_id),
+                EventKind::ReturnAssigned {
+                    task,
+                    discard: surplus,
+                },
+            );
             return Self::assign(agent_id, task, kind);
         }
-        Self::no_task(agent_id, if carrying.is_empty() { "no brick wanted now" } else { "no slot ready for the brick" })
+        Self::no_task(
+            agent_id,
+            if carrying.is_empty() {
+                "no brick wanted now"
+            } else {
+                "no slot ready for the brick"
+            },
+        )
     }
 
     fn wall_done(&self, wall: WallKind) -> bool {
@@ -621,9 +776,19 @@ impl GroundStation {
     fn reserve_pick(&mut self, agent: &AgentId, spot: crate::layout::SpotId, brick: PileBrickId) {
         let record = self.dashboard.spot_mut(spot);
         record.remaining.retain(|b| *b != brick);
-        let (pile, recovered, colour, partition) =
-            (record.spot.pile, record.recovered, record.colour, record.spot.partition);
-        self.dashboard.set_brick(brick, BrickState::Picking { agent: agent.clone(), spot });
+        let (pile, recovered, colour, partition) = (
+            record.spot.pile,
+            record.recovered,
+            record.colour,
+            record.spot.partition,
+        );
+        self.dashboard.set_brick(
+            brick,
+            BrickState::Picking {
+                agent: agent.clone(),
+                spot,
+            },
+        );
         if pile == WallKind::Uav && !recovered {
             self.scores.select(colour.seed_row(), partition as usize);
         }
@@ -639,7 +804,14 @@ impl GroundStation {
         }
     }
 
-    fn on_status(&mut self, now: f64, agent: &AgentId, task: TaskId, status: ReportedStatus, out: &mut Vec<Envelope>) {
+    fn on_status(
+        &mut self,
+        now: f64,
+        agent: &AgentId,
+        task: TaskId,
+        status: ReportedStatus,
+        out: &mut Vec<Envelope>,
+    ) {
         match status {
             ReportedStatus::Engaged => match self.tasks.advance(now, task, TaskState::Engaged, Some(agent)) {
                 Ok(_) => self.log(now, Some(agent), EventKind::Engaged { task }),
@@ -665,7 +837,8 @@ impl GroundStation {
             TaskKind::Pick { spot, brick, .. } => {
                 self.release_spot_selection(spot);
                 self.after_pick(spot);
-                self.dashboard.set_brick(brick, BrickState::Carried { agent: agent.clone() });
+                self.dashboard
+                    .set_brick(brick, BrickState::Carried { agent: agent.clone() });
                 if let Some(record) = self.agents.get_mut(agent) {
                     record.carrying.push(brick);
                 }
@@ -705,7 +878,10 @@ impl GroundStation {
     /// Removes and returns the first carried brick of a colour.
     fn take_carried(&mut self, agent: &AgentId, colour: Colour) -> Option<PileBrickId> {
         let record = self.agents.get_mut(agent)?;
-        let i = record.carrying.iter().position(|b| self.dashboard.bricks[b.0 as usize].colour == colour)?;
+        let i = record
+            .carrying
+            .iter()
+            .position(|b| self.dashboard.bricks[b.0 as usize].colour == colour)?;
         Some(record.carrying.remove(i))
     }
 
@@ -772,8 +948,11 @@ impl GroundStation {
                     (std::cmp::Reverse(s.layer), std::cmp::Reverse(s.slot.index))
                 });
                 let short = open.len() - supply;
-                let unreserved: Vec<usize> =
-                    open.into_iter().filter(|i| self.dashboard.slots[*i].status == SlotStatus::Open).take(short).collect();
+                let unreserved: Vec<usize> = open
+                    .into_iter()
+                    .filter(|i| self.dashboard.slots[*i].status == SlotStatus::Open)
+                    .take(short)
+                    .collect();
                 for i in unreserved {
                     self.dashboard.slots[i].status = SlotStatus::Unfillable;
                     let slot = self.dashboard.slots[i].id;
@@ -785,7 +964,9 @@ impl GroundStation {
         loop {
             let next = self.dashboard.slots.iter().position(|s| {
                 s.status == SlotStatus::Open
-                    && s.slot.precedence().any(|p| self.dashboard.slot(p).status == SlotStatus::Unfillable)
+                    && s.slot
+                        .precedence()
+                        .any(|p| self.dashboard.slot(p).status == SlotStatus::Unfillable)
             });
             let Some(i) = next else { break };
             self.dashboard.slots[i].status = SlotStatus::Unfillable;
@@ -816,7 +997,8 @@ impl GroundStation {
                 margin.min_horizontal_m *= 1.2;
             }
             let conflict = moving.iter().find_map(|other| {
-                separation::first_conflict(track, other, &margin).map(|(t, h, v)| (other.agent.clone(), t, h, v))
+                separation::first_conflict(track, other, &margin)
+                    .map(|(t, h, v)| (other.agent.clone(), t, h, v))
             });
             if conflict.is_none() {
                 moving.push(track);
@@ -824,7 +1006,9 @@ impl GroundStation {
             decisions.push((track.agent.clone(), conflict));
         }
         for (agent, conflict) in decisions {
-            let Some(record) = self.agents.get_mut(&agent) else { continue };
+            let Some(record) = self.agents.get_mut(&agent) else {
+                continue;
+            };
             match (conflict, &record.mode) {
                 (Some((to, in_secs, horizontal_m, vertical_m)), Mode::Active) => {
                     record.mode = Mode::Yielding { to: to.clone() };
@@ -869,8 +1053,14 @@ impl GroundStation {
         let (position_m, velocity_mps) = a
             .telemetry
             .as_ref()
-            .map_or((a.home_m.extend(0.0), DVec3::ZERO), |t| (t.position_m, t.velocity_mps));
-        let velocity_mps = if matches!(a.mode, Mode::Active) { velocity_mps } else { DVec3::ZERO };
+            .map_or((a.home_m.extend(0.0), DVec3::ZERO), |t| {
+                (t.position_m, t.velocity_mps)
+            });
+        let velocity_mps = if matches!(a.mode, Mode::Active) {
+            velocity_mps
+        } else {
+            DVec3::ZERO
+        };
         let heaviest = a
             .carrying
             .iter()
@@ -885,7 +1075,10 @@ impl GroundStation {
             position_m,
             velocity_mps,
             leg_end_m: a.leg.map(|l| l.to_m.extend(l.altitude_m)),
-            priority: (heaviest * 100.0) as i64 * 2 + i64::from(placing),
+            // Heavier loads first, then an agent placing, then any agent with work over one parked.
+            priority: (heaviest * 100.0) as i64 * 4
+                + 2 * i64::from(placing)
+                + i64::from(self.tasks.live(&a.id).is_some()),
         }
     }
 }
