@@ -34,7 +34,8 @@ enum Command {
     /// Work with mission files.
     #[command(subcommand)]
     Mission(cli::mission::Command),
-    // `plan` and `run` come here, each as one variant and one module under `cli/`.
+    /// Rehearse the whole trial with the planner and kinematic stand-in vehicles (no physics).
+    Plan(cli::plan::Args),
 }
 
 impl Command {
@@ -43,6 +44,7 @@ impl Command {
             Command::Validate(args) => cli::validate::run(&args),
             Command::Pattern(command) => cli::pattern::run(&command),
             Command::Mission(command) => cli::mission::run(&command),
+            Command::Plan(args) => cli::plan::run(&args),
         }
     }
 }

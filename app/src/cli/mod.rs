@@ -4,6 +4,7 @@
 
 pub mod mission;
 pub mod pattern;
+pub mod plan;
 pub mod report;
 pub mod validate;
 

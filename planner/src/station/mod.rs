@@ -319,14 +319,15 @@ impl GroundStation {
         let mut lost = Vec::new();
         let mut remaining = telemetry.carrying.clone();
         // A brick being placed may leave the gripper before the place is reported done.
-        if let Some(task) = self.tasks.live(agent)
-            && let TaskKind::Place { colour, .. } = task.kind
-        {
-            remaining.push(colour);
-        }
+        let mut placing = match self.tasks.live(agent).map(|t| &t.kind) {
+            Some(TaskKind::Place { colour, .. }) => Some(*colour),
+            _ => None,
+        };
         for (brick, colour) in record.carrying.iter().zip(&believed) {
             if let Some(i) = remaining.iter().position(|c| c == colour) {
                 remaining.remove(i);
+            } else if placing == Some(*colour) {
+                placing = None;
             } else {
                 lost.push(*brick);
             }

@@ -1,0 +1,115 @@
+//! `mason plan`: the ground station's planner driven through a whole trial by kinematic
+//! stand-in vehicles (no physics), with an optional fault script; prints the outcome and the
+//! planner's decisions.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context as _;
+use mason_planner::validate::{Severity, validate};
+use mason_sim::{Fault, Rehearsal, RehearsalParams};
+use serde::Deserialize;
+
+use super::report::text_line;
+use super::{EXIT_INVALID, MissionSource, PatternSource, write_output};
+use crate::locate::Locator;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The mission file (TOML); the embedded MBZIRC 2020 mission when left out.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
+    /// An official pattern file that replaces the mission's pattern.
+    #[arg(long, value_name = "FILE")]
+    pub pattern: Option<PathBuf>,
+    /// A fault script (TOML, `[[fault]]` tables).
+    #[arg(long, value_name = "FILE")]
+    pub faults: Option<PathBuf>,
+    /// Stop after this much sim time (default: twice the trial's time limit).
+    #[arg(long, value_name = "SECS")]
+    pub time_limit: Option<f64>,
+    /// Write the outcome as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+    /// Print every planner event.
+    #[arg(long)]
+    pub events: bool,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FaultScript {
+    #[serde(default)]
+    fault: Vec<Fault>,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let mut source = MissionSource::load(args.mission.as_deref())?;
+    let locator = match &args.pattern {
+        Some(path) => {
+            let pattern = PatternSource::load(path)?;
+            source.mission.pattern = pattern.pattern;
+            Locator::for_pattern_file(&source.name, &pattern.name, &pattern.text)
+        }
+        None => Locator::for_mission(&source.name, &source.text),
+    };
+    let errors: Vec<_> = validate(&source.mission).into_iter().filter(|d| d.severity == Severity::Error).collect();
+    if !errors.is_empty() {
+        for d in &errors {
+            eprintln!("{}", text_line(&locator, d));
+        }
+        eprintln!("the mission has {} errors; see `mason validate`", errors.len());
+        return Ok(ExitCode::from(EXIT_INVALID));
+    }
+    let faults = match &args.faults {
+        Some(path) => {
+            let name = path.display().to_string();
+            let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the faults"))?;
+            let script: FaultScript = toml::from_str(&text).map_err(|e| {
+                let (line, col) = e
+                    .span()
+                    .map_or((1, 1), |s| mason_planner::mission::line_column(&text, s.start));
+                anyhow::anyhow!("{name}:{line}:{col}: {}", e.message().trim())
+            })?;
+            script.fault
+        }
+        None => Vec::new(),
+    };
+    let limit = args.time_limit.unwrap_or(2.0 * source.mission.rules.time_limit_secs);
+    let mut rehearsal = Rehearsal::new(&source.mission, RehearsalParams::default(), faults)?;
+    let started = std::time::Instant::now();
+    let report = rehearsal.run(limit);
+    let wall_secs = started.elapsed().as_secs_f64();
+    if args.events {
+        for event in rehearsal.station().events() {
+            println!("{event}");
+        }
+    }
+    println!(
+        "{}: {} after {:.0} s of sim time ({wall_secs:.2} s wall)",
+        source.name,
+        if report.finished { "every slot done" } else { "stopped at the time limit" },
+        report.sim_time_secs
+    );
+    println!(
+        "UAV wall {}/{}, UGV wall {}/{}, points {}/{}, tasks {} completed, {} failed, {} cancelled{}",
+        report.placed_uav_wall,
+        report.expected_uav_wall,
+        report.placed_ugv_wall,
+        report.expected_ugv_wall,
+        report.points,
+        report.max_points,
+        report.tasks_completed,
+        report.tasks_failed,
+        report.tasks_cancelled,
+        if report.manual_mode { ", manual mode" } else { "" }
+    );
+    if report.sim_time_secs > source.mission.rules.time_limit_secs {
+        println!("note: the trial's limit is {:.0} s", source.mission.rules.time_limit_secs);
+    }
+    if let Some(path) = &args.report {
+        let json = serde_json::to_string_pretty(&report)? + "\n";
+        write_output(Some(path), &json)?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
