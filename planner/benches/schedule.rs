@@ -21,7 +21,13 @@ fn station_for(mission: &Mission) -> GroundStation {
             yaw_rad: 0.0,
             carrying: Vec::new(),
         };
-        station.handle(0.0, ToStation::Telemetry { agent: id.clone(), telemetry });
+        station.handle(
+            0.0,
+            ToStation::Telemetry {
+                agent: id.clone(),
+                telemetry,
+            },
+        );
     }
     station
 }
@@ -42,7 +48,10 @@ fn large_mission() -> Mission {
     ];
     m.uav_wall.layers = 1;
     m.uav_wall.orange_channel = 143;
-    m.uav_pile.rows = Colour::ALL.iter().map(|&colour| PileRow { colour, count: 600 }).collect();
+    m.uav_pile.rows = Colour::ALL
+        .iter()
+        .map(|&colour| PileRow { colour, count: 600 })
+        .collect();
     m.pattern = Pattern::generate(1, &m.pattern_spec());
     m.vehicles = (1..=100)
         .map(|i| {
@@ -59,7 +68,7 @@ fn large_mission() -> Mission {
 
 /// Mean time of one decision in microseconds, over `iterations` after a warm-up.
 fn time_decision(station: &mut GroundStation, agent: &AgentId, iterations: u32) -> f64 {
-    let mut decide = |station: &mut GroundStation| {
+    let decide = |station: &mut GroundStation| {
         let out = station.handle(1.0, ToStation::TaskQuery { agent: agent.clone() });
         let Some(ToVehicle::Assign { .. }) = out.first().map(|e| &e.message) else {
             panic!("no assignment: {out:?}");
@@ -82,7 +91,10 @@ fn main() {
     let mut station = station_for(&small);
     let slots = station.layout().slots.len();
     let us = time_decision(&mut station, &AgentId::new("uav1"), 20_000);
-    println!("decision, default mission ({} agents, {slots} slots): {us:.2} us (goal 20 us)", small.vehicles.len());
+    println!(
+        "decision, default mission ({} agents, {slots} slots): {us:.2} us (goal 20 us)",
+        small.vehicles.len()
+    );
 
     let large = large_mission();
     let mut station = station_for(&large);

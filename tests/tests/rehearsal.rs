@@ -1,6 +1,8 @@
 //! The ground station driven through whole default missions by the kinematic stand-ins: every
 //! slot completed in precedence order, and each fault path recovered from.
 
+#![allow(clippy::unwrap_used)]
+
 use mason_planner::Colour;
 use mason_planner::dashboard::{BrickState, SlotStatus};
 use mason_planner::messages::OperatorCommand;

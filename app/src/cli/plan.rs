@@ -53,7 +53,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
         None => Locator::for_mission(&source.name, &source.text),
     };
-    let errors: Vec<_> = validate(&source.mission).into_iter().filter(|d| d.severity == Severity::Error).collect();
+    let errors: Vec<_> = validate(&source.mission)
+        .into_iter()
+        .filter(|d| d.severity == Severity::Error)
+        .collect();
     if !errors.is_empty() {
         for d in &errors {
             eprintln!("{}", text_line(&locator, d));
@@ -64,7 +67,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let faults = match &args.faults {
         Some(path) => {
             let name = path.display().to_string();
-            let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the faults"))?;
+            let text =
+                std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the faults"))?;
             let script: FaultScript = toml::from_str(&text).map_err(|e| {
                 let (line, col) = e
                     .span()
@@ -75,7 +79,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
         None => Vec::new(),
     };
-    let limit = args.time_limit.unwrap_or(2.0 * source.mission.rules.time_limit_secs);
+    let limit = args
+        .time_limit
+        .unwrap_or(2.0 * source.mission.rules.time_limit_secs);
     let mut rehearsal = Rehearsal::new(&source.mission, RehearsalParams::default(), faults)?;
     let started = std::time::Instant::now();
     let report = rehearsal.run(limit);
@@ -88,7 +94,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     println!(
         "{}: {} after {:.0} s of sim time ({wall_secs:.2} s wall)",
         source.name,
-        if report.finished { "every slot done" } else { "stopped at the time limit" },
+        if report.finished {
+            "every slot done"
+        } else {
+            "stopped at the time limit"
+        },
         report.sim_time_secs
     );
     println!(
@@ -105,7 +115,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         if report.manual_mode { ", manual mode" } else { "" }
     );
     if report.sim_time_secs > source.mission.rules.time_limit_secs {
-        println!("note: the trial's limit is {:.0} s", source.mission.rules.time_limit_secs);
+        println!(
+            "note: the trial's limit is {:.0} s",
+            source.mission.rules.time_limit_secs
+        );
     }
     if let Some(path) = &args.report {
         let json = serde_json::to_string_pretty(&report)? + "\n";

@@ -28,6 +28,9 @@ use crate::score::{Kernel, ScoreMatrix};
 use crate::separation::{self, Track};
 use crate::tasks::{TaskHandler, TaskState};
 
+/// Who an agent must give way to: the agent, when, and the predicted distances.
+type YieldTo = (AgentId, f64, f64, f64);
+
 /// Seconds a vehicle waits before asking again when there is nothing to do.
 const RETRY_SECS: f64 = 1.0;
 
@@ -990,7 +993,7 @@ impl GroundStation {
             .collect();
         tracks.sort_by(|(a, _), (b, _)| b.priority.cmp(&a.priority).then(a.agent.cmp(&b.agent)));
         let mut moving: Vec<&Track> = Vec::new();
-        let mut decisions: Vec<(AgentId, Option<(AgentId, f64, f64, f64)>)> = Vec::new();
+        let mut decisions: Vec<(AgentId, Option<YieldTo>)> = Vec::new();
         for (track, yielding) in &tracks {
             let mut margin = params.clone();
             if *yielding {
