@@ -17,6 +17,8 @@ use crate::corridor::{self, Leg};
 use crate::dashboard::{BrickState, Dashboard, SlotStatus, SpotStatus};
 use crate::explore;
 use crate::geometry::Pose2;
+#[cfg(test)]
+use crate::layout::SlotId;
 use crate::layout::{Layout, PileBrickId, SitePoses};
 use crate::messages::{
     Command, Envelope, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation,
