@@ -5,6 +5,7 @@
 
 mod events;
 mod faults;
+mod supervise;
 
 use std::collections::BTreeMap;
 
@@ -21,13 +22,11 @@ use crate::geometry::Pose2;
 use crate::layout::SlotId;
 use crate::layout::{Layout, PileBrickId, SitePoses};
 use crate::messages::{
-    Command, Envelope, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation,
-    ToVehicle,
+    Envelope, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
 };
 use crate::mission::{AgentId, Mission, VehicleModel};
 use crate::scheduler::{self, AgentView, Context, Demand, SeedStrategy, Strategy};
 use crate::score::{Kernel, ScoreMatrix};
-use crate::separation::{self, Track};
 use crate::tasks::{TaskHandler, TaskState};
 
 /// Who an agent must give way to: the agent, when, and the predicted distances.
@@ -309,101 +308,6 @@ impl GroundStation {
             self.log(now, None, EventKind::MissionFinished { points });
         }
         out
-    }
-
-    fn on_telemetry(&mut self, now: f64, agent: &AgentId, telemetry: Telemetry) {
-        let Some(record) = self.agents.get_mut(agent) else {
-            return;
-        };
-        // The vehicle knows best what it holds: bricks it no longer has were dropped.
-        let believed: Vec<Colour> = record
-            .carrying
-            .iter()
-            .map(|b| self.dashboard.brick(*b).colour)
-            .collect();
-        let mut lost = Vec::new();
-        let mut remaining = telemetry.carrying.clone();
-        // A brick being placed may leave the gripper before the place is reported done.
-        let mut placing = match self.tasks.live(agent).map(|t| &t.kind) {
-            Some(TaskKind::Place { colour, .. }) => Some(*colour),
-            _ => None,
-        };
-        for (brick, colour) in record.carrying.iter().zip(&believed) {
-            if let Some(i) = remaining.iter().position(|c| c == colour) {
-                remaining.remove(i);
-            } else if placing == Some(*colour) {
-                placing = None;
-            } else {
-                lost.push(*brick);
-            }
-        }
-        record.carrying.retain(|b| !lost.contains(b));
-        let at = telemetry.position_m;
-        record.telemetry = Some(telemetry);
-        // A brick the vehicle holds but the station does not know of: a pick that finished
-        // while the link was down, after the station had taken the task back.
-        for colour in remaining {
-            let recent = self
-                .tasks
-                .all()
-                .filter(|t| &t.agent == agent && t.state == TaskState::Cancelled)
-                .filter_map(|t| match t.kind {
-                    TaskKind::Pick {
-                        spot,
-                        brick,
-                        colour: c,
-                        ..
-                    } if c == colour => Some((spot, brick)),
-                    _ => None,
-                })
-                .filter(|(_, brick)| matches!(self.dashboard.brick(*brick).state, BrickState::InPile { .. }))
-                .last();
-            match recent {
-                Some((spot, brick)) => {
-                    self.dashboard.spot_mut(spot).remaining.retain(|b| *b != brick);
-                    self.after_pick(spot);
-                    self.dashboard
-                        .set_brick(brick, BrickState::Carried { agent: agent.clone() });
-                    if let Some(record) = self.agents.get_mut(agent) {
-                        record.carrying.push(brick);
-                    }
-                    self.log(
-                        now,
-                        Some(agent),
-                        EventKind::Picked {
-                            task: TaskId(0),
-                            brick,
-                        },
-                    );
-                }
-                None => self.log(
-                    now,
-                    Some(agent),
-                    EventKind::Rejected {
-                        why: format!("reports carrying a {colour} brick the station does not know of"),
-                    },
-                ),
-            }
-        }
-        for brick in lost {
-            self.dashboard.set_brick(brick, BrickState::Dropped { at_m: at });
-            self.log(now, Some(agent), EventKind::BrickDropped { brick, at_m: at });
-        }
-        self.track_separation();
-    }
-
-    fn track_separation(&mut self) {
-        let uavs: Vec<DVec3> = self
-            .agents
-            .values()
-            .filter(|a| a.is_uav)
-            .filter_map(|a| a.telemetry.as_ref().map(|t| t.position_m))
-            .collect();
-        for (i, a) in uavs.iter().enumerate() {
-            for b in &uavs[i + 1..] {
-                self.min_separation_m = self.min_separation_m.min(a.distance(*b));
-            }
-        }
     }
 
     fn on_discovery(&mut self, now: f64, agent: &AgentId, object: SiteObject, pose: Pose2) {
@@ -918,173 +822,6 @@ impl GroundStation {
     fn unblock(&mut self, wall: WallKind, run: u32, agent: &AgentId) {
         if self.dashboard.blocked.get(&(wall, run)) == Some(agent) {
             self.dashboard.blocked.remove(&(wall, run));
-        }
-    }
-
-    fn mark_unfillable(&mut self, now: f64) {
-        for wall in WallKind::ALL {
-            for colour in Colour::ALL {
-                let supply = self
-                    .dashboard
-                    .bricks
-                    .iter()
-                    .filter(|b| b.colour == colour)
-                    .filter(|b| match &b.state {
-                        BrickState::InPile { spot } => self.dashboard.spot(*spot).spot.pile == wall,
-                        BrickState::Picking { agent, .. } | BrickState::Carried { agent } => {
-                            self.agents.get(agent).is_some_and(|a| a.wall == wall)
-                        }
-                        _ => false,
-                    })
-                    .count();
-                let mut open: Vec<usize> = (0..self.dashboard.slots.len())
-                    .filter(|i| {
-                        let s = &self.dashboard.slots[*i];
-                        s.wall == wall
-                            && s.colour == colour
-                            && matches!(s.status, SlotStatus::Open | SlotStatus::Reserved { .. })
-                    })
-                    .collect();
-                if open.len() <= supply {
-                    continue;
-                }
-                // The last slots in laying order go without.
-                open.sort_by_key(|i| {
-                    let s = &self.dashboard.slots[*i];
-                    (std::cmp::Reverse(s.layer), std::cmp::Reverse(s.slot.index))
-                });
-                let short = open.len() - supply;
-                let unreserved: Vec<usize> = open
-                    .into_iter()
-                    .filter(|i| self.dashboard.slots[*i].status == SlotStatus::Open)
-                    .take(short)
-                    .collect();
-                for i in unreserved {
-                    self.dashboard.slots[i].status = SlotStatus::Unfillable;
-                    let slot = self.dashboard.slots[i].id;
-                    self.log(now, None, EventKind::SlotUnfillable { slot });
-                }
-            }
-        }
-        // What rests on an unfillable slot, or follows it in its layer, cannot be laid either.
-        loop {
-            let next = self.dashboard.slots.iter().position(|s| {
-                s.status == SlotStatus::Open
-                    && s.slot
-                        .precedence()
-                        .any(|p| self.dashboard.slot(p).status == SlotStatus::Unfillable)
-            });
-            let Some(i) = next else { break };
-            self.dashboard.slots[i].status = SlotStatus::Unfillable;
-            let slot = self.dashboard.slots[i].id;
-            self.log(now, None, EventKind::SlotUnfillable { slot });
-        }
-    }
-
-    /// Decides afresh every tick who gives way: agents are taken in order of right of way, and
-    /// one yields when its path (resumed, if it is stopped) would lose separation with an agent
-    /// ahead of it in that order that keeps moving. The order is total, so no two agents ever
-    /// wait for each other.
-    fn supervise_separation(&mut self, now: f64, out: &mut Vec<Envelope>) {
-        let params = self.mission.planner.separation.clone();
-        let mut tracks: Vec<(Track, bool)> = self
-            .agents
-            .values()
-            .filter(|a| a.link == Link::Up && a.telemetry.is_some() && !matches!(a.mode, Mode::Held { .. }))
-            .map(|a| (self.resumed_track(a), matches!(a.mode, Mode::Yielding { .. })))
-            .collect();
-        tracks.sort_by(|(a, _), (b, _)| b.priority.cmp(&a.priority).then(a.agent.cmp(&b.agent)));
-        let mut moving: Vec<&Track> = Vec::new();
-        let mut decisions: Vec<(AgentId, Option<YieldTo>)> = Vec::new();
-        for (track, yielding) in &tracks {
-            let mut margin = params.clone();
-            if *yielding {
-                // Hysteresis: a stopped agent waits for a clearly free way.
-                margin.min_horizontal_m *= 1.2;
-            }
-            let conflict = moving.iter().find_map(|other| {
-                separation::first_conflict(track, other, &margin)
-                    .map(|(t, h, v)| (other.agent.clone(), t, h, v))
-            });
-            if conflict.is_none() {
-                moving.push(track);
-            }
-            decisions.push((track.agent.clone(), conflict));
-        }
-        for (agent, conflict) in decisions {
-            let Some(record) = self.agents.get_mut(&agent) else {
-                continue;
-            };
-            match (conflict, &record.mode) {
-                (Some((to, in_secs, horizontal_m, vertical_m)), Mode::Active) => {
-                    record.mode = Mode::Yielding { to: to.clone() };
-                    out.push(Envelope {
-                        to: agent.clone(),
-                        message: ToVehicle::Command(Command::Yield { to: to.clone() }),
-                    });
-                    let kind = EventKind::Yield {
-                        to,
-                        in_secs,
-                        horizontal_m,
-                        vertical_m,
-                    };
-                    self.log(now, Some(&agent), kind);
-                }
-                (None, Mode::Yielding { .. }) => {
-                    record.mode = Mode::Active;
-                    out.push(Envelope {
-                        to: agent.clone(),
-                        message: ToVehicle::Command(Command::Resume),
-                    });
-                    self.log(now, Some(&agent), EventKind::YieldCleared);
-                }
-                _ => {}
-            }
-        }
-    }
-
-    /// The agent's track as it would move if it were not stopped: along its leg at cruise speed.
-    fn resumed_track(&self, a: &AgentRecord) -> Track {
-        let mut track = self.track(a);
-        if matches!(a.mode, Mode::Yielding { .. })
-            && let Some(leg) = a.leg
-        {
-            let dir = (leg.to_m - track.position_m.truncate()).normalize_or_zero();
-            track.velocity_mps = (dir * a.cruise_speed_mps).extend(0.0);
-        }
-        track
-    }
-
-    fn track(&self, a: &AgentRecord) -> Track {
-        let (position_m, velocity_mps) = a
-            .telemetry
-            .as_ref()
-            .map_or((a.home_m.extend(0.0), DVec3::ZERO), |t| {
-                (t.position_m, t.velocity_mps)
-            });
-        let velocity_mps = if matches!(a.mode, Mode::Active) {
-            velocity_mps
-        } else {
-            DVec3::ZERO
-        };
-        let heaviest = a
-            .carrying
-            .iter()
-            .map(|b| self.mission.bricks.get(self.dashboard.brick(*b).colour).mass_kg)
-            .fold(0.0, f64::max);
-        let placing = self
-            .tasks
-            .live(&a.id)
-            .is_some_and(|t| matches!(t.kind, TaskKind::Place { .. }) && t.state == TaskState::Engaged);
-        Track {
-            agent: a.id.clone(),
-            position_m,
-            velocity_mps,
-            leg_end_m: a.leg.map(|l| l.to_m.extend(l.altitude_m)),
-            // Heavier loads first, then an agent placing, then any agent with work over one parked.
-            priority: (heaviest * 100.0) as i64 * 4
-                + 2 * i64::from(placing)
-                + i64::from(self.tasks.live(&a.id).is_some()),
         }
     }
 }
