@@ -56,6 +56,27 @@ impl MissionSource {
     }
 }
 
+impl MissionSource {
+    /// The mission (embedded default when `mission` is `None`), its pattern replaced by the
+    /// pattern file when one is given, and the locator that points into whichever file the
+    /// pattern came from.
+    pub fn load_with_pattern(
+        mission: Option<&Path>,
+        pattern: Option<&Path>,
+    ) -> anyhow::Result<(MissionSource, crate::locate::Locator)> {
+        let mut source = MissionSource::load(mission)?;
+        let locator = match pattern {
+            Some(path) => {
+                let pattern = PatternSource::load(path)?;
+                source.mission.pattern = pattern.pattern;
+                crate::locate::Locator::for_pattern_file(&source.name, &pattern.name, &pattern.text)
+            }
+            None => crate::locate::Locator::for_mission(&source.name, &source.text),
+        };
+        Ok((source, locator))
+    }
+}
+
 /// A pattern file with the name its messages use and its text.
 #[derive(Debug)]
 pub struct PatternSource {

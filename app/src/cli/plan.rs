@@ -11,8 +11,7 @@ use mason_sim::{Fault, Rehearsal, RehearsalParams};
 use serde::Deserialize;
 
 use super::report::text_line;
-use super::{EXIT_INVALID, MissionSource, PatternSource, write_output};
-use crate::locate::Locator;
+use super::{EXIT_INVALID, MissionSource, write_output};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -44,15 +43,8 @@ struct FaultScript {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let mut source = MissionSource::load(args.mission.as_deref())?;
-    let locator = match &args.pattern {
-        Some(path) => {
-            let pattern = PatternSource::load(path)?;
-            source.mission.pattern = pattern.pattern;
-            Locator::for_pattern_file(&source.name, &pattern.name, &pattern.text)
-        }
-        None => Locator::for_mission(&source.name, &source.text),
-    };
+    let (source, locator) =
+        MissionSource::load_with_pattern(args.mission.as_deref(), args.pattern.as_deref())?;
     let errors: Vec<_> = validate(&source.mission)
         .into_iter()
         .filter(|d| d.severity == Severity::Error)

@@ -7,8 +7,7 @@ use std::process::ExitCode;
 use mason_planner::validate::{has_errors, validate};
 
 use super::report::{Counts, Format, json, text_line};
-use super::{MissionSource, PatternSource, exit_code, write_output};
-use crate::locate::Locator;
+use super::{MissionSource, exit_code, write_output};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -24,15 +23,8 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let mut source = MissionSource::load(args.mission.as_deref())?;
-    let locator = match &args.pattern {
-        Some(path) => {
-            let pattern = PatternSource::load(path)?;
-            source.mission.pattern = pattern.pattern;
-            Locator::for_pattern_file(&source.name, &pattern.name, &pattern.text)
-        }
-        None => Locator::for_mission(&source.name, &source.text),
-    };
+    let (source, locator) =
+        MissionSource::load_with_pattern(args.mission.as_deref(), args.pattern.as_deref())?;
     let diagnostics = validate(&source.mission);
     let mut out = String::new();
     match args.format {
