@@ -44,10 +44,6 @@ impl Colour {
             Colour::Red => 3,
         }
     }
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
 }
 
 impl std::fmt::Display for Colour {

@@ -21,11 +21,6 @@ impl Pose2 {
         self.p_m + DVec2::from_angle(self.yaw_rad).rotate(p_local)
     }
 
-    /// Unit vector of this pose's local x axis in the parent frame.
-    pub fn x_axis(&self) -> DVec2 {
-        DVec2::from_angle(self.yaw_rad)
-    }
-
     /// `parent_from_self * self_from_other`: composes two poses.
     pub fn compose(&self, other: &Pose2) -> Pose2 {
         Pose2 {

@@ -186,13 +186,6 @@ impl Layout {
     pub fn run(&self, wall: WallKind, number: u32) -> Option<&Run> {
         self.runs.iter().find(|r| r.wall == wall && r.number == number)
     }
-
-    /// The seed's pickup spot for a colour and partition of the UAV pile.
-    pub fn uav_spot(&self, colour: Colour, partition: u32) -> Option<&Spot> {
-        self.spots
-            .iter()
-            .find(|s| s.pile == WallKind::Uav && s.colour == colour && s.partition == partition)
-    }
 }
 
 fn uav_runs(mission: &Mission, wall_pose: Pose2) -> Vec<Run> {

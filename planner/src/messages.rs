@@ -30,13 +30,6 @@ pub enum SiteObject {
 }
 
 impl SiteObject {
-    pub const ALL: [SiteObject; 4] = [
-        SiteObject::UavPile,
-        SiteObject::UgvPile,
-        SiteObject::UavWall,
-        SiteObject::UgvWall,
-    ];
-
     /// The pile and the wall a vehicle building `wall` needs to know.
     pub fn needed_by(wall: WallKind) -> [SiteObject; 2] {
         match wall {
@@ -253,7 +246,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn messages_round_trip_through_json() {
+    fn messages_round_trip_through_serde() {
         let msgs = vec![
             ToStation::TaskStatus {
                 agent: AgentId::new("uav1"),
@@ -270,13 +263,13 @@ mod tests {
             },
         ];
         for m in msgs {
-            let text = serde_json_like(&m);
+            let text = round_trip(&m);
             assert!(text.contains("uav"));
         }
     }
 
     /// The planner has no JSON dependency; TOML round-trips a wrapped message just as well.
-    fn serde_json_like(m: &ToStation) -> String {
+    fn round_trip(m: &ToStation) -> String {
         #[derive(Serialize, Deserialize, PartialEq, Debug)]
         struct Wrap {
             m: ToStation,

@@ -3,7 +3,6 @@
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
 
 use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
@@ -193,18 +192,6 @@ impl Pattern {
             });
         }
         Ok(Pattern { lines })
-    }
-
-    /// Reads a pattern file from disk.
-    pub fn load(path: &Path) -> Result<Pattern, PatternError> {
-        let name = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| PatternError {
-            source_name: name.clone(),
-            line: 0,
-            column: 0,
-            message: format!("cannot read the file: {e}"),
-        })?;
-        Pattern::parse(&text, &name)
     }
 
     /// The official text, one line per channel or segment and layer, each ending in a newline.

@@ -146,11 +146,10 @@ fn check_shapes(m: &Mission, f: &mut Findings) {
             "is 0, expected at least 1 (the seed uses 3)".into(),
         );
     }
-    for (wall, runs_field, orange_field) in [
-        (WallKind::Uav, "uav_wall.channels", "uav_wall.orange_channel"),
-        (WallKind::Ugv, "ugv_wall.segments", "ugv_wall.orange_segment"),
-    ] {
+    for (wall, section) in [(WallKind::Uav, "uav_wall"), (WallKind::Ugv, "ugv_wall")] {
         let (runs, layers) = m.wall_shape(wall);
+        let runs_field = format!("{section}.{}s", wall.run_noun());
+        let orange_field = format!("{section}.orange_{}", wall.run_noun());
         if runs == 0 {
             f.push(
                 "not-positive",
@@ -163,7 +162,7 @@ fn check_shapes(m: &Mission, f: &mut Findings) {
             f.push(
                 "not-positive",
                 Severity::Error,
-                format!("{}.layers", &runs_field[..8]),
+                format!("{section}.layers"),
                 "is 0, expected at least 1".into(),
             );
         }

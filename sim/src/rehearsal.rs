@@ -124,6 +124,9 @@ pub struct RehearsalReport {
     pub placed_ugv_wall: usize,
     pub expected_uav_wall: usize,
     pub expected_ugv_wall: usize,
+    /// When the last brick of each wall was laid, if any was.
+    pub uav_wall_last_placed_secs: Option<f64>,
+    pub ugv_wall_last_placed_secs: Option<f64>,
     pub tasks_completed: usize,
     pub tasks_failed: usize,
     pub tasks_cancelled: usize,
@@ -252,6 +255,16 @@ impl Rehearsal {
         use mason_planner::tasks::TaskState;
         let d = self.station.dashboard();
         let expected = |w| d.slots.iter().filter(|s| s.wall == w).count();
+        let last_placed = |w| {
+            d.slots
+                .iter()
+                .filter(|s| s.wall == w)
+                .filter_map(|s| match s.status {
+                    mason_planner::dashboard::SlotStatus::Completed { at_secs, .. } => Some(at_secs),
+                    _ => None,
+                })
+                .reduce(f64::max)
+        };
         RehearsalReport {
             finished: self.station.finished(),
             sim_time_secs: self.now_secs,
@@ -261,6 +274,8 @@ impl Rehearsal {
             placed_ugv_wall: d.completed(WallKind::Ugv),
             expected_uav_wall: expected(WallKind::Uav),
             expected_ugv_wall: expected(WallKind::Ugv),
+            uav_wall_last_placed_secs: last_placed(WallKind::Uav),
+            ugv_wall_last_placed_secs: last_placed(WallKind::Ugv),
             tasks_completed: self.station.tasks().count(TaskState::Completed),
             tasks_failed: self.station.tasks().count(TaskState::Failed),
             tasks_cancelled: self.station.tasks().count(TaskState::Cancelled),

@@ -8,7 +8,7 @@ pub mod plan;
 pub mod report;
 pub mod validate;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context as _;
@@ -56,16 +56,24 @@ impl MissionSource {
     }
 }
 
-impl MissionSource {
-    /// The mission (embedded default when `mission` is `None`), its pattern replaced by the
+/// `--mission FILE [--pattern FILE]`, shared by the subcommands that run a mission.
+#[derive(Debug, clap::Args)]
+pub struct MissionArgs {
+    /// The mission file (TOML); the embedded MBZIRC 2020 mission when left out.
+    #[arg(long, value_name = "FILE")]
+    pub mission: Option<PathBuf>,
+    /// An official pattern file that replaces the mission's pattern.
+    #[arg(long, value_name = "FILE")]
+    pub pattern: Option<PathBuf>,
+}
+
+impl MissionArgs {
+    /// The mission (embedded default when no file is given), its pattern replaced by the
     /// pattern file when one is given, and the locator that points into whichever file the
     /// pattern came from.
-    pub fn load_with_pattern(
-        mission: Option<&Path>,
-        pattern: Option<&Path>,
-    ) -> anyhow::Result<(MissionSource, crate::locate::Locator)> {
-        let mut source = MissionSource::load(mission)?;
-        let locator = match pattern {
+    pub fn load(&self) -> anyhow::Result<(MissionSource, crate::locate::Locator)> {
+        let mut source = MissionSource::load(self.mission.as_deref())?;
+        let locator = match &self.pattern {
             Some(path) => {
                 let pattern = PatternSource::load(path)?;
                 source.mission.pattern = pattern.pattern;
@@ -88,7 +96,6 @@ pub struct PatternSource {
 impl PatternSource {
     pub fn load(path: &Path) -> anyhow::Result<PatternSource> {
         let name = path.display().to_string();
-        // `Pattern::load` reports a missing file as `file:0:0: ...`; say it plainly instead.
         let text =
             std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the pattern"))?;
         let pattern = Pattern::parse(&text, &name)?;

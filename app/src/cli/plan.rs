@@ -11,16 +11,12 @@ use mason_sim::{Fault, Rehearsal, RehearsalParams};
 use serde::Deserialize;
 
 use super::report::text_line;
-use super::{EXIT_INVALID, MissionSource, write_output};
+use super::{EXIT_INVALID, MissionArgs, write_output};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The mission file (TOML); the embedded MBZIRC 2020 mission when left out.
-    #[arg(long, value_name = "FILE")]
-    pub mission: Option<PathBuf>,
-    /// An official pattern file that replaces the mission's pattern.
-    #[arg(long, value_name = "FILE")]
-    pub pattern: Option<PathBuf>,
+    #[command(flatten)]
+    pub input: MissionArgs,
     /// A fault script (TOML, `[[fault]]` tables).
     #[arg(long, value_name = "FILE")]
     pub faults: Option<PathBuf>,
@@ -43,8 +39,7 @@ struct FaultScript {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let (source, locator) =
-        MissionSource::load_with_pattern(args.mission.as_deref(), args.pattern.as_deref())?;
+    let (source, locator) = args.input.load()?;
     let errors: Vec<_> = validate(&source.mission)
         .into_iter()
         .filter(|d| d.severity == Severity::Error)
@@ -105,6 +100,12 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         report.tasks_failed,
         report.tasks_cancelled,
         if report.manual_mode { ", manual mode" } else { "" }
+    );
+    let at = |t: Option<f64>| t.map_or("never".to_string(), |t| format!("at {t:.0} s"));
+    println!(
+        "last brick laid: UAV wall {}, UGV wall {}",
+        at(report.uav_wall_last_placed_secs),
+        at(report.ugv_wall_last_placed_secs)
     );
     if report.sim_time_secs > source.mission.rules.time_limit_secs {
         println!(

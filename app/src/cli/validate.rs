@@ -1,30 +1,24 @@
 //! `mason validate`: every problem of a mission, located in the files it came from.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use mason_planner::validate::{has_errors, validate};
 
 use super::report::{Counts, Format, json, text_line};
-use super::{MissionSource, exit_code, write_output};
+use super::{MissionArgs, exit_code, write_output};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The mission file (TOML); the embedded MBZIRC 2020 mission when left out.
-    #[arg(long, value_name = "FILE")]
-    pub mission: Option<PathBuf>,
-    /// An official pattern file that replaces the mission's pattern.
-    #[arg(long, value_name = "FILE")]
-    pub pattern: Option<PathBuf>,
+    #[command(flatten)]
+    pub input: MissionArgs,
     /// How to print the diagnostics.
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let (source, locator) =
-        MissionSource::load_with_pattern(args.mission.as_deref(), args.pattern.as_deref())?;
+    let (source, locator) = args.input.load()?;
     let diagnostics = validate(&source.mission);
     let mut out = String::new();
     match args.format {

@@ -88,15 +88,6 @@ impl BrickTypes {
             Colour::Orange => &self.orange,
         }
     }
-
-    pub fn get_mut(&mut self, colour: Colour) -> &mut BrickType {
-        match colour {
-            Colour::Red => &mut self.red,
-            Colour::Green => &mut self.green,
-            Colour::Blue => &mut self.blue,
-            Colour::Orange => &mut self.orange,
-        }
-    }
 }
 
 fn brick(length_m: f64, mass_kg: f64, plates: Vec<Plate>, uav: f64, ugv: f64) -> BrickType {

@@ -194,11 +194,6 @@ pub struct Camera {
 }
 
 impl Camera {
-    /// Focal length in pixels from the horizontal field of view.
-    pub fn focal_px(&self) -> f64 {
-        f64::from(self.width_px) / 2.0 / (self.hfov_deg.to_radians() / 2.0).tan()
-    }
-
     /// Width of ground seen by a downward camera at `height_m`.
     pub fn ground_width_m(&self, height_m: f64) -> f64 {
         2.0 * height_m * (self.hfov_deg.to_radians() / 2.0).tan()

@@ -14,10 +14,10 @@ use crate::tasks::TaskState;
 impl GroundStation {
     /// Undoes what a live task reserved: the pile brick goes back to the front of its spot, the
     /// score matrix selection is released, the slot reopens and its run is unblocked.
-    fn release(&mut self, agent: &AgentId, kind: &TaskKind) {
+    fn release(&mut self, now: f64, agent: &AgentId, kind: &TaskKind) {
         match kind {
             TaskKind::Pick { spot, brick, .. } => {
-                self.release_spot_selection(*spot);
+                self.release_spot_selection(now, *spot);
                 if matches!(self.dashboard.brick(*brick).state, BrickState::Picking { .. }) {
                     self.dashboard
                         .set_brick(*brick, BrickState::InPile { spot: *spot });
@@ -51,7 +51,7 @@ impl GroundStation {
             return;
         };
         let (agent, kind) = (t.agent.clone(), t.kind.clone());
-        self.release(&agent, &kind);
+        self.release(now, &agent, &kind);
         self.log(
             now,
             Some(&agent),
@@ -63,14 +63,7 @@ impl GroundStation {
     }
 
     /// A vehicle gave a task up.
-    pub(super) fn fail(
-        &mut self,
-        now: f64,
-        agent: &AgentId,
-        task: TaskId,
-        reason: FailReason,
-        out: &mut Vec<Envelope>,
-    ) {
+    pub(super) fn fail(&mut self, now: f64, agent: &AgentId, task: TaskId, reason: FailReason) {
         let kind = match self.tasks.advance(now, task, TaskState::Failed, Some(agent)) {
             Ok(t) => t.kind.clone(),
             Err(e) => {
@@ -80,7 +73,7 @@ impl GroundStation {
         };
         match &kind {
             TaskKind::Pick { spot, brick, .. } => {
-                self.release(agent, &kind);
+                self.release(now, agent, &kind);
                 if reason == FailReason::NotFound {
                     // The brick is not where the dashboard thought: take it out of the spot.
                     self.dashboard.spot_mut(*spot).remaining.retain(|b| b != brick);
@@ -122,7 +115,7 @@ impl GroundStation {
                 }
             }
             TaskKind::Place { slot, colour, .. } => {
-                self.release(agent, &kind);
+                self.release(now, agent, &kind);
                 let slot = *slot;
                 self.log(now, Some(agent), EventKind::PlaceFailed { task, slot, reason });
                 if let FailReason::BrickSlipped { dropped_at_m, intact } = reason
@@ -153,9 +146,8 @@ impl GroundStation {
                     }
                 }
             }
-            TaskKind::Explore { .. } | TaskKind::ReturnHome { .. } => self.release(agent, &kind),
+            TaskKind::Explore { .. } | TaskKind::ReturnHome { .. } => self.release(now, agent, &kind),
         }
-        let _ = out;
     }
 
     /// A collision report: both agents stop and are held; what they were doing is taken back.

@@ -223,10 +223,6 @@ impl GroundStation {
         &self.layout
     }
 
-    pub fn strategy_name(&self) -> &'static str {
-        self.strategy.name()
-    }
-
     pub fn paused(&self) -> bool {
         self.paused
     }
@@ -276,7 +272,7 @@ impl GroundStation {
             ToStation::Heartbeat { .. } => {}
             ToStation::Telemetry { telemetry, .. } => self.on_telemetry(now, &agent, telemetry),
             ToStation::TaskQuery { .. } => out.push(self.on_query(now, &agent)),
-            ToStation::TaskStatus { task, status, .. } => self.on_status(now, &agent, task, status, &mut out),
+            ToStation::TaskStatus { task, status, .. } => self.on_status(now, &agent, task, status),
             ToStation::Discovery { object, pose, .. } => self.on_discovery(now, &agent, object, pose),
             ToStation::Collision { other, .. } => self.on_collision(now, &agent, other, &mut out),
         }
@@ -714,21 +710,14 @@ impl GroundStation {
         }
     }
 
-    fn on_status(
-        &mut self,
-        now: f64,
-        agent: &AgentId,
-        task: TaskId,
-        status: ReportedStatus,
-        out: &mut Vec<Envelope>,
-    ) {
+    fn on_status(&mut self, now: f64, agent: &AgentId, task: TaskId, status: ReportedStatus) {
         match status {
             ReportedStatus::Engaged => match self.tasks.advance(now, task, TaskState::Engaged, Some(agent)) {
                 Ok(_) => self.log(now, Some(agent), EventKind::Engaged { task }),
                 Err(e) => self.log(now, Some(agent), EventKind::Rejected { why: e.to_string() }),
             },
             ReportedStatus::Completed => self.complete(now, agent, task),
-            ReportedStatus::Failed(reason) => self.fail(now, agent, task, reason, out),
+            ReportedStatus::Failed(reason) => self.fail(now, agent, task, reason),
         }
     }
 
@@ -745,7 +734,7 @@ impl GroundStation {
         }
         match kind {
             TaskKind::Pick { spot, brick, .. } => {
-                self.release_spot_selection(spot);
+                self.release_spot_selection(now, spot);
                 self.after_pick(spot);
                 self.dashboard
                     .set_brick(brick, BrickState::Carried { agent: agent.clone() });
@@ -803,18 +792,14 @@ impl GroundStation {
         }
     }
 
-    fn release_spot_selection(&mut self, spot: crate::layout::SpotId) {
+    fn release_spot_selection(&mut self, now: f64, spot: crate::layout::SpotId) {
         let record = self.dashboard.spot(spot);
         if record.spot.pile == WallKind::Uav && !record.recovered {
             let (row, col) = (record.colour.seed_row(), record.spot.partition as usize);
             // A release always follows its select; an error would mean a bookkeeping bug, which
             // the event log shows rather than a panic.
             if let Err(e) = self.scores.release(row, col) {
-                self.events.push(Event {
-                    t_secs: f64::NAN,
-                    agent: None,
-                    kind: EventKind::Rejected { why: e.to_string() },
-                });
+                self.log(now, None, EventKind::Rejected { why: e.to_string() });
             }
         }
     }

@@ -6,7 +6,7 @@ use glam::DVec3;
 use super::{AgentRecord, GroundStation, Link, Mode, YieldTo};
 use crate::colour::{Colour, WallKind};
 use crate::dashboard::{BrickState, SlotStatus};
-use crate::messages::{Command, Envelope, TaskId, TaskKind, Telemetry, ToVehicle};
+use crate::messages::{Command, Envelope, TaskKind, Telemetry, ToVehicle};
 use crate::mission::AgentId;
 use crate::separation::{self, Track};
 use crate::station::EventKind;
@@ -55,13 +55,15 @@ impl GroundStation {
                         brick,
                         colour: c,
                         ..
-                    } if c == colour => Some((spot, brick)),
+                    } if c == colour => Some((t.id, spot, brick)),
                     _ => None,
                 })
-                .filter(|(_, brick)| matches!(self.dashboard.brick(*brick).state, BrickState::InPile { .. }))
+                .filter(|(_, _, brick)| {
+                    matches!(self.dashboard.brick(*brick).state, BrickState::InPile { .. })
+                })
                 .last();
             match recent {
-                Some((spot, brick)) => {
+                Some((task, spot, brick)) => {
                     self.dashboard.spot_mut(spot).remaining.retain(|b| *b != brick);
                     self.after_pick(spot);
                     self.dashboard
@@ -69,14 +71,7 @@ impl GroundStation {
                     if let Some(record) = self.agents.get_mut(agent) {
                         record.carrying.push(brick);
                     }
-                    self.log(
-                        now,
-                        Some(agent),
-                        EventKind::Picked {
-                            task: TaskId(0),
-                            brick,
-                        },
-                    );
+                    self.log(now, Some(agent), EventKind::Picked { task, brick });
                 }
                 None => self.log(
                     now,
