@@ -74,8 +74,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let report = rehearsal.run(limit);
     let wall_secs = started.elapsed().as_secs_f64();
     if args.events {
+        use std::io::Write as _;
+        let mut stdout = std::io::stdout().lock();
         for event in rehearsal.station().events() {
-            println!("{event}");
+            // A reader that stops early (`| head`) ends the listing, not the program.
+            if writeln!(stdout, "{event}").is_err() {
+                return Ok(ExitCode::SUCCESS);
+            }
         }
     }
     println!(
