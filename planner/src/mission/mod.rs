@@ -14,8 +14,8 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 pub use params::{
-    Corridors, ExplorationParams, PlannerParams, Rules, ScoringKind, ScoringRule, SeparationParams,
-    UnladenRule,
+    CameraNoise, Corridors, ExplorationParams, PlannerParams, Rules, ScoringKind, ScoringRule,
+    SeparationParams, SimulationParams, UnladenRule,
 };
 pub use site::{
     Arena, BrickType, BrickTypes, PileBlock, PileRow, Plate, UavPile, UavWall, UgvPile, UgvWall, WallChannel,
@@ -70,6 +70,8 @@ pub struct Mission {
     pub rules: Rules,
     #[serde(default)]
     pub planner: PlannerParams,
+    #[serde(default)]
+    pub simulation: SimulationParams,
     /// Vehicle models by preset name.
     #[serde(default = "default_presets")]
     pub presets: BTreeMap<String, VehicleModel>,
@@ -137,6 +139,7 @@ impl Default for Mission {
             corridors: Corridors::default(),
             rules: Rules::default(),
             planner: PlannerParams::default(),
+            simulation: SimulationParams::default(),
             presets: default_presets(),
             vehicles: default_vehicles(),
         };

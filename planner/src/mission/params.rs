@@ -208,3 +208,56 @@ impl Default for ExplorationParams {
         }
     }
 }
+
+/// The simulated world's settings: physics step, sensor noise and gripper faults. They belong to
+/// the mission so that a run is reproduced from its file and seed alone.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimulationParams {
+    /// Fixed physics and low-level control rate.
+    pub step_hz: f64,
+    /// Standard deviation of each horizontal axis of a GPS-like position estimate.
+    pub gps_sigma_xy_m: f64,
+    pub gps_sigma_z_m: f64,
+    pub camera_noise: CameraNoise,
+    /// Chance that an electro-permanent magnet fails to hold when switched on over a plate.
+    pub magnet_attach_fail_prob: f64,
+    /// Largest gap between the gripper face and a plate at which the magnet still grips.
+    pub magnet_reach_m: f64,
+}
+
+impl Default for SimulationParams {
+    fn default() -> Self {
+        Self {
+            step_hz: 200.0,
+            gps_sigma_xy_m: 0.05,
+            gps_sigma_z_m: 0.08,
+            camera_noise: CameraNoise::default(),
+            magnet_attach_fail_prob: 0.0,
+            magnet_reach_m: 0.02,
+        }
+    }
+}
+
+/// Noise on what the oracle perception reports, as a real detector would see it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraNoise {
+    pub centre_sigma_px: f64,
+    pub yaw_sigma_deg: f64,
+    /// Relative standard deviation of a blob's area.
+    pub area_sigma: f64,
+    /// Chance that a frame yields no detection although the target is in view.
+    pub dropout_prob: f64,
+}
+
+impl Default for CameraNoise {
+    fn default() -> Self {
+        Self {
+            centre_sigma_px: 0.5,
+            yaw_sigma_deg: 0.5,
+            area_sigma: 0.01,
+            dropout_prob: 0.02,
+        }
+    }
+}

@@ -1,0 +1,251 @@
+use super::*;
+use crate::pattern::Pattern;
+
+fn codes(m: &Mission) -> Vec<(&'static str, Severity, String)> {
+    validate(m)
+        .into_iter()
+        .map(|d| (d.code, d.severity, d.message))
+        .collect()
+}
+
+fn errors_with(m: &Mission, code: &str) -> Vec<Diagnostic> {
+    validate(m)
+        .into_iter()
+        .filter(|d| d.code == code && d.severity == Severity::Error)
+        .collect()
+}
+
+fn set_line(m: &mut Mission, text: &str) {
+    let line = crate::pattern::PatternLine::parse(text).unwrap();
+    let i = m.pattern.line_index(line.wall, line.run, line.layer).unwrap();
+    m.pattern.lines[i] = line;
+}
+
+#[test]
+fn the_default_mission_is_valid() {
+    let m = Mission::default();
+    let d = validate(&m);
+    assert!(!has_errors(&d), "{d:#?}");
+}
+
+#[test]
+fn an_overlong_layer_is_refused() {
+    let mut m = Mission::default();
+    set_line(&mut m, "Channel 1, Layer 1: RED RED RED RED GREEN GREEN BLUE RED");
+    let e = errors_with(&m, "layer-overflow");
+    assert_eq!(e.len(), 1, "{:?}", codes(&m));
+    assert_eq!(e[0].field, "pattern[0]");
+    assert!(
+        e[0].message.contains("longer than the 4.00 m channel"),
+        "{}",
+        e[0].message
+    );
+}
+
+#[test]
+fn wrong_colours_are_refused() {
+    let mut m = Mission::default();
+    set_line(&mut m, "Channel 2, Layer 1: RED RED RED GREEN GREEN BLUE BLUE");
+    set_line(&mut m, "Channel 3, Layer 1: RED RED RED RED GREEN ORANGE");
+    set_line(&mut m, "Segment 2, Layer 3: ORANGE RED");
+    let e = errors_with(&m, "layer-colours");
+    assert_eq!(e.len(), 3, "{e:#?}");
+    assert!(e.iter().any(|d| {
+        d.message
+            .contains("expected an order of RED RED RED RED GREEN GREEN BLUE")
+    }));
+    assert!(
+        e.iter()
+            .any(|d| d.message.contains("orange bricks belong only in Channel 4"))
+    );
+    assert!(e.iter().any(|d| d.message.contains("reserved for orange")));
+}
+
+#[test]
+fn an_unsupported_brick_is_refused() {
+    let mut m = Mission::default();
+    m.rules.layer_recipe = vec![Colour::Red];
+    m.uav_wall.layers = 2;
+    m.pattern = Pattern::generate(1, &m.pattern_spec());
+    // Layer 1 holds one red brick in the middle of 4 m; a red at the far end above it has
+    // nothing under it.
+    set_line(&mut m, "Channel 1, Layer 2: RED");
+    assert!(
+        errors_with(&m, "unsupported-brick").is_empty(),
+        "centred over the brick below"
+    );
+    m.rules.layer_recipe = vec![Colour::Red, Colour::Red];
+    set_line(&mut m, "Channel 1, Layer 2: RED RED");
+    let e = errors_with(&m, "unsupported-brick");
+    assert_eq!(e.len(), 2, "{:?}", codes(&m));
+    assert!(
+        e[0].message.contains("Channel 1, Layer 2, brick 1"),
+        "{}",
+        e[0].message
+    );
+}
+
+#[test]
+fn a_short_pile_is_refused() {
+    let mut m = Mission::default();
+    m.uav_pile.rows[4].count = 10;
+    m.ugv_pile.blocks[1].count = 4;
+    let e = errors_with(&m, "pile-short");
+    assert_eq!(e.len(), 2);
+    assert!(
+        e[0].message
+            .contains("22 red bricks, the UAV wall pattern needs 24"),
+        "{}",
+        e[0].message
+    );
+    assert!(
+        e[1].message
+            .contains("4 blue bricks, the UGV wall pattern needs 5"),
+        "{}",
+        e[1].message
+    );
+}
+
+#[test]
+fn a_brick_too_heavy_for_every_uav_is_refused() {
+    let mut m = Mission::default();
+    for v in m.vehicles.values_mut().filter(|v| v.preset == "heavy-lift") {
+        v.preset = "iris".into();
+    }
+    let e = errors_with(&m, "brick-too-heavy");
+    let fields: Vec<&str> = e.iter().map(|d| d.field.as_str()).collect();
+    assert!(
+        fields.contains(&"bricks.orange.mass_kg") && fields.contains(&"bricks.blue.mass_kg"),
+        "{fields:?}"
+    );
+    assert!(
+        e[0].message.contains("expected at least 1.30"),
+        "{}",
+        e[0].message
+    );
+    // One iris among heavy-lift UAVs is only warned about: it just gets no heavy bricks.
+    let mut m = Mission::default();
+    m.vehicles
+        .get_mut(&crate::mission::AgentId::new("uav1"))
+        .unwrap()
+        .preset = "iris".into();
+    assert!(errors_with(&m, "brick-too-heavy").is_empty());
+    assert!(
+        validate(&m)
+            .iter()
+            .any(|d| d.code == "brick-too-heavy" && d.field == "vehicles.uav1")
+    );
+}
+
+#[test]
+fn corridors_too_close_or_outside_are_refused() {
+    let mut m = Mission::default();
+    m.corridors.altitudes_m = vec![3.0, 4.5, 25.0];
+    let spacing = errors_with(&m, "corridor-spacing");
+    assert_eq!(spacing.len(), 1);
+    assert!(
+        spacing[0].message.contains("3 m and 4.5 m are 1.50 m apart"),
+        "{}",
+        spacing[0].message
+    );
+    assert_eq!(errors_with(&m, "corridor-outside").len(), 1);
+}
+
+#[test]
+fn things_outside_the_arena_or_overlapping_are_refused() {
+    let mut m = Mission::default();
+    m.uav_pile.centre_m.x = 2.0;
+    let e = errors_with(&m, "outside-arena");
+    assert_eq!(e.len(), 1);
+    assert_eq!(e[0].field, "uav_pile");
+    let mut m = Mission::default();
+    m.ugv_pile.centre_m = m.arena.takeoff_zone.centre_m;
+    let e = errors_with(&m, "overlap");
+    assert_eq!(e.len(), 1);
+    assert!(e[0].field == "arena.takeoff_zone" && e[0].message == "overlaps ugv_pile");
+    let mut m = Mission::default();
+    m.uav_wall.base_centre_m = m.uav_pile.centre_m;
+    assert_eq!(errors_with(&m, "overlap").len(), 1);
+}
+
+#[test]
+fn ugv_slots_out_of_reach_are_refused() {
+    let mut m = Mission::default();
+    m.ugv_wall.layers = 8;
+    m.ugv_pile.blocks.iter_mut().for_each(|b| b.count *= 2);
+    m.pattern = Pattern::generate(3, &m.pattern_spec());
+    let e = errors_with(&m, "ugv-reach");
+    assert!(!e.is_empty());
+    assert!(
+        e.iter().all(|d| d.message.contains("Layer 8")
+            || d.message.contains("Layer 7")
+            || d.message.contains("Layer 6")),
+        "{e:#?}"
+    );
+    // A shorter arm reaches nothing at all.
+    let mut m = Mission::default();
+    let Some(VehicleModel::Ugv(ugv)) = m.presets.get_mut("husky-ur5") else {
+        panic!()
+    };
+    ugv.arm.dh[1].a_m = -0.1;
+    ugv.arm.dh[2].a_m = -0.1;
+    assert_eq!(errors_with(&m, "ugv-reach").len(), 45);
+}
+
+#[test]
+fn missing_and_extra_pattern_lines_are_refused() {
+    let mut m = Mission::default();
+    m.pattern.lines.remove(0);
+    m.pattern
+        .lines
+        .push(crate::pattern::PatternLine::parse("Channel 5, Layer 1: RED").unwrap());
+    let missing = errors_with(&m, "pattern-missing-line");
+    assert_eq!(missing.len(), 1);
+    assert!(missing[0].message.contains("\"Channel 1, Layer 1\""));
+    let extra = errors_with(&m, "pattern-no-such-run");
+    assert_eq!(extra.len(), 1);
+    assert_eq!(extra[0].pattern_line, Some(m.pattern.lines.len() - 1));
+}
+
+#[test]
+fn unknown_presets_and_empty_fleets_are_refused() {
+    let mut m = Mission::default();
+    m.vehicles
+        .get_mut(&crate::mission::AgentId::new("ugv1"))
+        .unwrap()
+        .preset = "tank".into();
+    let e = errors_with(&m, "unknown-preset");
+    assert_eq!(e.len(), 1);
+    assert!(
+        e[0].message
+            .contains("expected one of heavy-lift, husky-ur5, iris")
+    );
+    assert_eq!(errors_with(&m, "no-vehicle").len(), 1);
+}
+
+#[test]
+fn degenerate_shapes_stop_before_geometry() {
+    let mut m = Mission::default();
+    m.uav_pile.partitions = 0;
+    m.bricks.red.length_m = 0.0;
+    let d = validate(&m);
+    assert!(d.iter().all(|d| d.code == "not-positive"), "{d:#?}");
+    assert_eq!(d.len(), 2);
+}
+
+#[test]
+fn simulation_settings_are_checked() {
+    let mut m = Mission::default();
+    m.simulation.step_hz = 10.0;
+    m.simulation.magnet_attach_fail_prob = 1.5;
+    m.simulation.camera_noise.centre_sigma_px = -1.0;
+    let found: Vec<(&str, String)> = validate(&m).into_iter().map(|d| (d.code, d.field)).collect();
+    for expected in [
+        ("step-rate", "simulation.step_hz"),
+        ("not-probability", "simulation.magnet_attach_fail_prob"),
+        ("not-positive", "simulation.camera_noise.centre_sigma_px"),
+    ] {
+        assert!(found.contains(&(expected.0, expected.1.into())), "{expected:?} not in {found:?}");
+    }
+    assert!(validate(&Mission::default()).is_empty());
+}
