@@ -1,10 +1,29 @@
-//! Mason's simulated world: the layer between the planner and the app. It may depend on
-//! `mason-planner` (and, later, rapier3d and image processing), never on windows, GPUs or
-//! rerun. Data flows in through the planner's messages and out as telemetry and reports.
+//! Mason's simulated world: the layer between the planner and the app. It depends on
+//! `mason-planner` and rapier3d, never on windows, GPUs or rerun.
 //!
-//! For now it holds the kinematic [`rehearsal`]: stand-in vehicles that exercise the ground
-//! station end to end without physics.
+//! - [`world`]: the site, bricks and vehicles on rapier3d, stepped at a fixed rate, with the
+//!   brick ledger checked every step.
+//! - [`uav`], [`ugv`], [`magnet`]: vehicle dynamics and low-level control, the gripper.
+//! - [`camera`], [`perception`]: pinhole cameras and the oracle behind the `Perception` trait.
+//! - [`rehearsal`]: kinematic stand-in vehicles that exercise the ground station without physics.
 
+pub mod bricks;
+pub mod camera;
+pub mod convert;
+pub mod magnet;
+pub mod noise;
+pub mod perception;
 pub mod rehearsal;
+pub mod site;
+pub mod uav;
+pub mod ugv;
+pub mod world;
 
+pub use bricks::{Balance, BrickId, BrickState};
+pub use convert::Frame;
+pub use perception::{BlobDetection, CameraId, EdgeDetection, Oracle, Perception, PlaceTarget};
 pub use rehearsal::{Fault, Rehearsal, RehearsalParams, RehearsalReport};
+pub use world::{SimError, Vehicle, World, WorldEvent, WorldEventKind};
+
+/// Standard gravity, as the mission states it.
+pub const GRAVITY: f64 = mason_planner::mission::GRAVITY_MPS2;

@@ -22,7 +22,7 @@ pub use site::{
     WallSegment, Zone,
 };
 pub use vehicles::{
-    AgentId, ArmModel, Camera, DhRow, FrontPdGains, GRAVITY_MPS2, PdGains, Pid, Rotor, Spin, UavGains,
+    AgentId, ArmModel, Camera, DhRow, FrontPdGains, GRAVITY_MPS2, MountLink, PdGains, Pid, Rotor, Spin, UavGains,
     UavLimits, UavModel, UgvLimits, UgvModel, Vehicle, VehicleModel, VisionPdGains, heavy_lift, husky_ur5,
     iris, ur5_dh,
 };

@@ -191,6 +191,18 @@ pub struct Camera {
     /// Roll, pitch, yaw of the optical axis relative to the body; pitch -90 looks straight down.
     pub mount_rpy_deg: DVec3,
     pub rate_hz: f64,
+    /// What the mount is relative to: the vehicle body, or the arm's tool (x along the flange's
+    /// x, z pointing back out of the gripper face, so pitch -90 looks where the tool points).
+    #[serde(default)]
+    pub mount_link: MountLink,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MountLink {
+    #[default]
+    Body,
+    Tool,
 }
 
 impl Camera {
@@ -270,6 +282,7 @@ fn camera(name: &str, size: (u32, u32), hfov_deg: f64, xyz: DVec3, rpy: DVec3, r
         mount_xyz_m: xyz,
         mount_rpy_deg: rpy,
         rate_hz,
+        mount_link: MountLink::Body,
     }
 }
 
@@ -404,7 +417,16 @@ pub fn heavy_lift() -> UavModel {
         motor_tau_down_secs: 0.025,
         rotor_drag_coef: 1.75e-4 * 2.0,
         limits: uav_limits(),
-        gains: uav_gains(),
+        // Five times the IRIS's yaw inertia for twice its yaw torque: double the yaw-rate gains
+        // to keep PX4's response (ours).
+        gains: UavGains {
+            rate_yaw: Pid {
+                p: 0.4,
+                i: 0.2,
+                d: 0.0,
+            },
+            ..uav_gains()
+        },
         vision_pd: vision_pd(),
         gripper_offset_m: 0.25,
         cameras: uav_cameras(),
@@ -465,14 +487,17 @@ pub fn husky_ur5() -> UgvModel {
                 DVec3::ZERO,
                 15.0,
             ),
-            camera(
-                "arm",
-                (640, 480),
-                70.0,
-                DVec3::new(0.0, 0.0, 0.05),
-                DVec3::new(0.0, -90.0, 0.0),
-                15.0,
-            ),
+            Camera {
+                mount_link: MountLink::Tool,
+                ..camera(
+                    "arm",
+                    (640, 480),
+                    70.0,
+                    DVec3::new(0.0, 0.0, 0.05),
+                    DVec3::new(0.0, -90.0, 0.0),
+                    15.0,
+                )
+            },
         ],
     }
 }

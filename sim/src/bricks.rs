@@ -1,0 +1,177 @@
+//! Bricks as dynamic bodies and the ledger that knows, at every step, where each one is.
+
+use std::collections::BTreeMap;
+
+use glam::DVec3;
+use mason_planner::colour::{Colour, WallKind};
+use mason_planner::geometry::wrap_angle;
+use mason_planner::layout::{Layout, PileBrickId, SlotId};
+use mason_planner::mission::{AgentId, Plate, ScoringRule};
+use rapier3d::prelude::RigidBodyHandle;
+use serde::Serialize;
+
+use crate::convert::Frame;
+
+/// Index of a brick in [`crate::World::bricks`]; equal to the pile brick it starts as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+pub struct BrickId(pub u32);
+
+impl std::fmt::Display for BrickId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "brick {}", self.0)
+    }
+}
+
+/// Where a brick is. Every brick is in exactly one of these at every step.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "state", rename_all = "snake_case")]
+pub enum BrickState {
+    InPile { pile: WallKind },
+    Gripped { agent: AgentId },
+    OnDeck { agent: AgentId, slot: u32 },
+    Placed { slot: SlotId },
+    /// Anywhere else: released, knocked off a pile, or fallen; `at_m` is where it came to rest
+    /// (or was let go, until it rests).
+    Dropped { at_m: DVec3 },
+}
+
+/// One brick: its physical make and its body.
+#[derive(Debug, Clone)]
+pub struct Brick {
+    pub id: BrickId,
+    pub colour: Colour,
+    /// Length (local x), width (local y), height (local z); the plates are on the +z face.
+    pub size_m: DVec3,
+    pub mass_kg: f64,
+    pub plates: Vec<Plate>,
+    pub body: RigidBodyHandle,
+    pub pile: WallKind,
+    pub pile_brick: PileBrickId,
+    /// Where it stood in its pile at the start.
+    pub home: Frame,
+    pub state: BrickState,
+}
+
+/// How many bricks are in each state; the total never changes.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct Balance {
+    pub in_pile: u32,
+    pub gripped: u32,
+    pub on_deck: u32,
+    pub placed: u32,
+    pub dropped: u32,
+}
+
+impl Balance {
+    pub fn total(&self) -> u32 {
+        self.in_pile + self.gripped + self.on_deck + self.placed + self.dropped
+    }
+}
+
+/// What the vehicles hold, as their grippers and decks know it, to check against the ledger.
+#[derive(Debug, Default)]
+pub struct Holdings {
+    pub gripped: Vec<(AgentId, BrickId)>,
+    pub on_deck: Vec<(AgentId, u32, BrickId)>,
+}
+
+/// A ledger that disagrees with the physical world: a bug, reported with what disagrees.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("brick ledger at {time_secs:.3} s: {message}")]
+pub struct LedgerError {
+    pub time_secs: f64,
+    pub message: String,
+}
+
+/// Checks the ledger against the vehicles' grippers and decks and the bodies' poses.
+pub fn check_ledger(
+    bricks: &[Brick],
+    poses: &[Frame],
+    holdings: &Holdings,
+    time_secs: f64,
+) -> Result<Balance, LedgerError> {
+    let fail = |message: String| Err(LedgerError { time_secs, message });
+    let mut balance = Balance::default();
+    let mut slots: BTreeMap<SlotId, BrickId> = BTreeMap::new();
+    for (brick, pose) in bricks.iter().zip(poses) {
+        if !pose.p_m.is_finite() || !pose.q.is_finite() {
+            return fail(format!("{} has a non-finite pose {:?}", brick.id, pose));
+        }
+        if pose.p_m.z < -1.0 {
+            return fail(format!("{} fell through the ground to z = {:.2} m", brick.id, pose.p_m.z));
+        }
+        match &brick.state {
+            BrickState::InPile { .. } => balance.in_pile += 1,
+            BrickState::Gripped { agent } => {
+                balance.gripped += 1;
+                if !holdings.gripped.iter().any(|(a, b)| a == agent && *b == brick.id) {
+                    return fail(format!("{} is marked gripped by {agent}, whose gripper is not holding it", brick.id));
+                }
+            }
+            BrickState::OnDeck { agent, slot } => {
+                balance.on_deck += 1;
+                if !holdings.on_deck.iter().any(|(a, s, b)| a == agent && s == slot && *b == brick.id) {
+                    return fail(format!("{} is marked on {agent}'s deck slot {slot}, which does not hold it", brick.id));
+                }
+            }
+            BrickState::Placed { slot } => {
+                balance.placed += 1;
+                if let Some(other) = slots.insert(*slot, brick.id) {
+                    return fail(format!("{} and {} are both placed in {slot}", other, brick.id));
+                }
+            }
+            BrickState::Dropped { .. } => balance.dropped += 1,
+        }
+    }
+    for (agent, id) in &holdings.gripped {
+        let state = bricks.get(id.0 as usize).map(|b| &b.state);
+        if !matches!(state, Some(BrickState::Gripped { agent: a }) if a == agent) {
+            return fail(format!("{agent}'s gripper holds {id}, which the ledger has as {state:?}"));
+        }
+    }
+    for (agent, slot, id) in &holdings.on_deck {
+        let state = bricks.get(id.0 as usize).map(|b| &b.state);
+        if !matches!(state, Some(BrickState::OnDeck { agent: a, slot: s }) if a == agent && s == slot) {
+            return fail(format!("{agent}'s deck slot {slot} holds {id}, which the ledger has as {state:?}"));
+        }
+    }
+    Ok(balance)
+}
+
+/// How far a pile brick may be nudged before it counts as knocked off its pile.
+pub const PILE_TOLERANCE_M: f64 = 0.1;
+
+/// The state of a free brick that has come to rest at `pose`: placed in the slot it sits in
+/// (within the scoring tolerance, whatever its colour; scoring judges the colour), still in its
+/// pile if it was there and has not moved, dropped otherwise.
+pub fn classify_at_rest(
+    brick: &Brick,
+    pose: &Frame,
+    layout: &Layout,
+    rule: &ScoringRule,
+    taken: &BTreeMap<SlotId, BrickId>,
+) -> BrickState {
+    if let BrickState::InPile { pile } = brick.state
+        && pose.p_m.distance(brick.home.p_m) <= PILE_TOLERANCE_M
+    {
+        return BrickState::InPile { pile };
+    }
+    let yaw = brick_yaw(pose);
+    let slot = layout.slots.iter().find(|s| {
+        // A brick is symmetric end for end: compare yaw modulo pi.
+        let dyaw = wrap_angle(2.0 * (yaw - s.pose.yaw_rad)) / 2.0;
+        s.pose.p_m.distance(pose.p_m) <= rule.position_tolerance_m
+            && dyaw.abs() <= rule.yaw_tolerance_deg.to_radians()
+            && taken.get(&s.id).is_none_or(|b| *b == brick.id)
+    });
+    match slot {
+        Some(s) => BrickState::Placed { slot: s.id },
+        None => BrickState::Dropped { at_m: pose.p_m },
+    }
+}
+
+/// Heading of a brick's length axis.
+pub fn brick_yaw(pose: &Frame) -> f64 {
+    let x = pose.q * DVec3::X;
+    x.y.atan2(x.x)
+}
