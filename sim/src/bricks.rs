@@ -26,13 +26,24 @@ impl std::fmt::Display for BrickId {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "state", rename_all = "snake_case")]
 pub enum BrickState {
-    InPile { pile: WallKind },
-    Gripped { agent: AgentId },
-    OnDeck { agent: AgentId, slot: u32 },
-    Placed { slot: SlotId },
+    InPile {
+        pile: WallKind,
+    },
+    Gripped {
+        agent: AgentId,
+    },
+    OnDeck {
+        agent: AgentId,
+        slot: u32,
+    },
+    Placed {
+        slot: SlotId,
+    },
     /// Anywhere else: released, knocked off a pile, or fallen; `at_m` is where it came to rest
     /// (or was let go, until it rests).
-    Dropped { at_m: DVec3 },
+    Dropped {
+        at_m: DVec3,
+    },
 }
 
 /// One brick: its physical make and its body.
@@ -98,20 +109,33 @@ pub fn check_ledger(
             return fail(format!("{} has a non-finite pose {:?}", brick.id, pose));
         }
         if pose.p_m.z < -1.0 {
-            return fail(format!("{} fell through the ground to z = {:.2} m", brick.id, pose.p_m.z));
+            return fail(format!(
+                "{} fell through the ground to z = {:.2} m",
+                brick.id, pose.p_m.z
+            ));
         }
         match &brick.state {
             BrickState::InPile { .. } => balance.in_pile += 1,
             BrickState::Gripped { agent } => {
                 balance.gripped += 1;
                 if !holdings.gripped.iter().any(|(a, b)| a == agent && *b == brick.id) {
-                    return fail(format!("{} is marked gripped by {agent}, whose gripper is not holding it", brick.id));
+                    return fail(format!(
+                        "{} is marked gripped by {agent}, whose gripper is not holding it",
+                        brick.id
+                    ));
                 }
             }
             BrickState::OnDeck { agent, slot } => {
                 balance.on_deck += 1;
-                if !holdings.on_deck.iter().any(|(a, s, b)| a == agent && s == slot && *b == brick.id) {
-                    return fail(format!("{} is marked on {agent}'s deck slot {slot}, which does not hold it", brick.id));
+                if !holdings
+                    .on_deck
+                    .iter()
+                    .any(|(a, s, b)| a == agent && s == slot && *b == brick.id)
+                {
+                    return fail(format!(
+                        "{} is marked on {agent}'s deck slot {slot}, which does not hold it",
+                        brick.id
+                    ));
                 }
             }
             BrickState::Placed { slot } => {
@@ -126,13 +150,17 @@ pub fn check_ledger(
     for (agent, id) in &holdings.gripped {
         let state = bricks.get(id.0 as usize).map(|b| &b.state);
         if !matches!(state, Some(BrickState::Gripped { agent: a }) if a == agent) {
-            return fail(format!("{agent}'s gripper holds {id}, which the ledger has as {state:?}"));
+            return fail(format!(
+                "{agent}'s gripper holds {id}, which the ledger has as {state:?}"
+            ));
         }
     }
     for (agent, slot, id) in &holdings.on_deck {
         let state = bricks.get(id.0 as usize).map(|b| &b.state);
         if !matches!(state, Some(BrickState::OnDeck { agent: a, slot: s }) if a == agent && s == slot) {
-            return fail(format!("{agent}'s deck slot {slot} holds {id}, which the ledger has as {state:?}"));
+            return fail(format!(
+                "{agent}'s deck slot {slot} holds {id}, which the ledger has as {state:?}"
+            ));
         }
     }
     Ok(balance)
@@ -174,4 +202,121 @@ pub fn classify_at_rest(
 pub fn brick_yaw(pose: &Frame) -> f64 {
     let x = pose.q * DVec3::X;
     x.y.atan2(x.x)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mason_planner::mission::Mission;
+
+    fn brick(id: u32, state: BrickState) -> Brick {
+        Brick {
+            id: BrickId(id),
+            colour: Colour::Red,
+            size_m: DVec3::new(0.3, 0.2, 0.2),
+            mass_kg: 1.0,
+            plates: Vec::new(),
+            body: RigidBodyHandle::invalid(),
+            pile: WallKind::Uav,
+            pile_brick: PileBrickId(id),
+            home: Frame::IDENTITY,
+            state,
+        }
+    }
+
+    fn poses(n: usize) -> Vec<Frame> {
+        vec![Frame::yaw(DVec3::new(1.0, 1.0, 0.1), 0.0); n]
+    }
+
+    #[test]
+    fn a_consistent_ledger_balances() {
+        let a = AgentId::new("uav1");
+        let bricks = vec![
+            brick(0, BrickState::InPile { pile: WallKind::Uav }),
+            brick(1, BrickState::Gripped { agent: a.clone() }),
+            brick(2, BrickState::Placed { slot: SlotId(3) }),
+        ];
+        let holdings = Holdings {
+            gripped: vec![(a, BrickId(1))],
+            on_deck: Vec::new(),
+        };
+        let b = check_ledger(&bricks, &poses(3), &holdings, 0.0).unwrap();
+        assert_eq!((b.in_pile, b.gripped, b.placed, b.total()), (1, 1, 1, 3));
+    }
+
+    #[test]
+    fn every_disagreement_is_caught() {
+        let a = AgentId::new("uav1");
+        // Marked gripped, but no gripper holds it.
+        let bricks = vec![brick(0, BrickState::Gripped { agent: a.clone() })];
+        let e = check_ledger(&bricks, &poses(1), &Holdings::default(), 1.5).unwrap_err();
+        assert!(e.to_string().contains("not holding"), "{e}");
+        // A gripper holds a brick the ledger has in the pile.
+        let bricks = vec![brick(0, BrickState::InPile { pile: WallKind::Uav })];
+        let holdings = Holdings {
+            gripped: vec![(a.clone(), BrickId(0))],
+            on_deck: Vec::new(),
+        };
+        assert!(check_ledger(&bricks, &poses(1), &holdings, 0.0).is_err());
+        // Two bricks in one slot.
+        let bricks = vec![
+            brick(0, BrickState::Placed { slot: SlotId(1) }),
+            brick(1, BrickState::Placed { slot: SlotId(1) }),
+        ];
+        assert!(check_ledger(&bricks, &poses(2), &Holdings::default(), 0.0).is_err());
+        // A deck slot that disagrees.
+        let bricks = vec![brick(
+            0,
+            BrickState::OnDeck {
+                agent: a.clone(),
+                slot: 1,
+            },
+        )];
+        let holdings = Holdings {
+            gripped: Vec::new(),
+            on_deck: vec![(a, 0, BrickId(0))],
+        };
+        assert!(check_ledger(&bricks, &poses(1), &holdings, 0.0).is_err());
+        // A brick through the floor.
+        let bricks = vec![brick(0, BrickState::Dropped { at_m: DVec3::ZERO })];
+        let deep = vec![Frame::yaw(DVec3::new(0.0, 0.0, -3.0), 0.0)];
+        assert!(check_ledger(&bricks, &deep, &Holdings::default(), 0.0).is_err());
+    }
+
+    #[test]
+    fn a_brick_at_rest_in_a_slot_is_placed_there_once() {
+        let m = Mission::default();
+        let layout = Layout::new(&m);
+        let slot = &layout.slots[5];
+        let mut b = brick(0, BrickState::Dropped { at_m: DVec3::ZERO });
+        // Turned end for end: still the slot.
+        let pose = Frame::yaw(
+            slot.pose.p_m + DVec3::X * 0.01,
+            slot.pose.yaw_rad + std::f64::consts::PI,
+        );
+        let rule = &m.rules.scoring;
+        let mut taken = BTreeMap::new();
+        assert_eq!(
+            classify_at_rest(&b, &pose, &layout, rule, &taken),
+            BrickState::Placed { slot: slot.id }
+        );
+        taken.insert(slot.id, BrickId(9));
+        assert!(matches!(
+            classify_at_rest(&b, &pose, &layout, rule, &taken),
+            BrickState::Dropped { .. }
+        ));
+        // A pile brick nudged a little stays in its pile; moved far, it is dropped.
+        b.state = BrickState::InPile { pile: WallKind::Uav };
+        b.home = Frame::yaw(DVec3::new(3.0, 3.0, 0.1), 0.0);
+        let nudged = Frame::yaw(DVec3::new(3.05, 3.0, 0.1), 0.0);
+        assert_eq!(
+            classify_at_rest(&b, &nudged, &layout, rule, &taken),
+            BrickState::InPile { pile: WallKind::Uav }
+        );
+        let far = Frame::yaw(DVec3::new(4.0, 3.0, 0.1), 0.0);
+        assert!(matches!(
+            classify_at_rest(&b, &far, &layout, rule, &taken),
+            BrickState::Dropped { .. }
+        ));
+    }
 }

@@ -45,7 +45,12 @@ impl PinholeCamera {
 
     /// A point in the optical frame to pixels, or `None` behind the near plane.
     pub fn project_optical(&self, p: DVec3) -> Option<DVec2> {
-        (p.z > NEAR_M).then(|| DVec2::new(self.cx_px + self.fx_px * p.x / p.z, self.cy_px + self.fy_px * p.y / p.z))
+        (p.z > NEAR_M).then(|| {
+            DVec2::new(
+                self.cx_px + self.fx_px * p.x / p.z,
+                self.cy_px + self.fy_px * p.y / p.z,
+            )
+        })
     }
 
     /// A world point to pixels, the camera's optical frame being `optical` in the world. The
@@ -60,7 +65,11 @@ impl PinholeCamera {
 
     /// The ray through a pixel, in the optical frame (z = 1).
     pub fn ray(&self, px: DVec2) -> DVec3 {
-        DVec3::new((px.x - self.cx_px) / self.fx_px, (px.y - self.cy_px) / self.fy_px, 1.0)
+        DVec3::new(
+            (px.x - self.cx_px) / self.fx_px,
+            (px.y - self.cy_px) / self.fy_px,
+            1.0,
+        )
     }
 }
 
@@ -68,7 +77,11 @@ impl PinholeCamera {
 /// y left, z up: yaw turns the view left, pitch raises it (-90 looks straight down), roll turns
 /// the image about the view axis.
 pub fn optical_rotation(rpy_deg: DVec3) -> DQuat {
-    let (roll, pitch, yaw) = (rpy_deg.x.to_radians(), rpy_deg.y.to_radians(), rpy_deg.z.to_radians());
+    let (roll, pitch, yaw) = (
+        rpy_deg.x.to_radians(),
+        rpy_deg.y.to_radians(),
+        rpy_deg.z.to_radians(),
+    );
     let view = DVec3::new(pitch.cos() * yaw.cos(), pitch.cos() * yaw.sin(), pitch.sin());
     let right0 = DVec3::new(yaw.sin(), -yaw.cos(), 0.0);
     let down0 = view.cross(right0);
@@ -124,9 +137,13 @@ mod tests {
         let optical = Frame::IDENTITY.compose(&c.mount);
         let ahead = c.project(&optical, c.mount.p_m + DVec3::X * 4.0).unwrap();
         assert!((ahead - DVec2::new(320.0, 240.0)).length() < 1e-9);
-        let up = c.project(&optical, c.mount.p_m + DVec3::new(4.0, 0.0, 1.0)).unwrap();
+        let up = c
+            .project(&optical, c.mount.p_m + DVec3::new(4.0, 0.0, 1.0))
+            .unwrap();
         assert!(up.y < 240.0);
-        let right = c.project(&optical, c.mount.p_m + DVec3::new(4.0, -1.0, 0.0)).unwrap();
+        let right = c
+            .project(&optical, c.mount.p_m + DVec3::new(4.0, -1.0, 0.0))
+            .unwrap();
         assert!(right.x > 320.0);
     }
 

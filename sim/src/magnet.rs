@@ -35,8 +35,12 @@ pub enum MagnetStatus {
     /// On and waiting for a plate.
     On,
     /// On, touched a plate and did not hold it; switch off and on to try again.
-    Failed { brick: BrickId },
-    Holding { brick: BrickId },
+    Failed {
+        brick: BrickId,
+    },
+    Holding {
+        brick: BrickId,
+    },
 }
 
 #[derive(Debug, Clone, Default, PartialEq)]

@@ -56,10 +56,22 @@ pub fn site_boxes(mission: &Mission, layout: &Layout) -> Vec<SiteBox> {
     );
     // The nets around the arena.
     for (centre, half) in [
-        (DVec2::new(arena.x / 2.0, 0.0), DVec2::new(arena.x / 2.0, SHEET_M / 2.0)),
-        (DVec2::new(arena.x / 2.0, arena.y), DVec2::new(arena.x / 2.0, SHEET_M / 2.0)),
-        (DVec2::new(0.0, arena.y / 2.0), DVec2::new(SHEET_M / 2.0, arena.y / 2.0)),
-        (DVec2::new(arena.x, arena.y / 2.0), DVec2::new(SHEET_M / 2.0, arena.y / 2.0)),
+        (
+            DVec2::new(arena.x / 2.0, 0.0),
+            DVec2::new(arena.x / 2.0, SHEET_M / 2.0),
+        ),
+        (
+            DVec2::new(arena.x / 2.0, arena.y),
+            DVec2::new(arena.x / 2.0, SHEET_M / 2.0),
+        ),
+        (
+            DVec2::new(0.0, arena.y / 2.0),
+            DVec2::new(SHEET_M / 2.0, arena.y / 2.0),
+        ),
+        (
+            DVec2::new(arena.x, arena.y / 2.0),
+            DVec2::new(SHEET_M / 2.0, arena.y / 2.0),
+        ),
     ] {
         push(
             SitePart::Net,
@@ -82,14 +94,23 @@ pub fn site_boxes(mission: &Mission, layout: &Layout) -> Vec<SiteBox> {
                 SitePart::UavPileChannel,
                 pose.transform_point(local).extend(pile.channel_height_m / 2.0),
                 q,
-                DVec3::new(pile.base_length_m / 2.0, SHEET_M / 2.0, pile.channel_height_m / 2.0),
+                DVec3::new(
+                    pile.base_length_m / 2.0,
+                    SHEET_M / 2.0,
+                    pile.channel_height_m / 2.0,
+                ),
             );
         }
     }
 
     // UAV wall: a facade under each channel, the channel's floor on it, and its tapered sides.
     let wall = &mission.uav_wall;
-    for (run, channel) in layout.runs.iter().filter(|r| r.wall == WallKind::Uav).zip(&wall.channels) {
+    for (run, channel) in layout
+        .runs
+        .iter()
+        .filter(|r| r.wall == WallKind::Uav)
+        .zip(&wall.channels)
+    {
         let q = DQuat::from_rotation_z(run.yaw_rad());
         let mid = run.point(run.length_m / 2.0, 0.0);
         let half_len = run.length_m / 2.0;

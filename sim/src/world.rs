@@ -34,11 +34,19 @@ pub enum SimError {
     #[error("no agent {0} in the roster")]
     NoSuchAgent(AgentId),
     #[error("{agent} is a {is}, not a {expected}")]
-    WrongKind { agent: AgentId, is: &'static str, expected: &'static str },
+    WrongKind {
+        agent: AgentId,
+        is: &'static str,
+        expected: &'static str,
+    },
     #[error("{agent}: {source}")]
     Arm { agent: AgentId, source: ArmError },
     #[error("{agent} has no camera {camera:?} (it has: {available})")]
-    NoSuchCamera { agent: AgentId, camera: String, available: String },
+    NoSuchCamera {
+        agent: AgentId,
+        camera: String,
+        available: String,
+    },
     #[error("time step {0} s: expected a finite, non-negative number of seconds")]
     BadStep(f64),
     #[error(transparent)]
@@ -112,12 +120,33 @@ pub struct WorldEvent {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "event", rename_all = "snake_case")]
 pub enum WorldEventKind {
-    Attached { agent: AgentId, brick: BrickId, plate: usize },
-    AttachFailed { agent: AgentId, brick: BrickId },
-    Released { agent: AgentId, brick: BrickId },
-    Stowed { agent: AgentId, brick: BrickId, slot: u32 },
-    Unstowed { agent: AgentId, brick: BrickId, slot: u32 },
-    Settled { brick: BrickId, state: BrickState },
+    Attached {
+        agent: AgentId,
+        brick: BrickId,
+        plate: usize,
+    },
+    AttachFailed {
+        agent: AgentId,
+        brick: BrickId,
+    },
+    Released {
+        agent: AgentId,
+        brick: BrickId,
+    },
+    Stowed {
+        agent: AgentId,
+        brick: BrickId,
+        slot: u32,
+    },
+    Unstowed {
+        agent: AgentId,
+        brick: BrickId,
+        slot: u32,
+    },
+    Settled {
+        brick: BrickId,
+        state: BrickState,
+    },
 }
 
 pub struct World {
@@ -168,7 +197,9 @@ impl World {
             let collider = ColliderBuilder::cuboid(b.half_m.x as f32, b.half_m.y as f32, b.half_m.z as f32)
                 .position(b.frame.to_pose())
                 .friction(0.8);
-            physics.colliders.insert_with_parent(collider, fixed, &mut physics.bodies);
+            physics
+                .colliders
+                .insert_with_parent(collider, fixed, &mut physics.bodies);
         }
 
         let mut bricks = Vec::with_capacity(layout.pile_bricks.len());
@@ -188,7 +219,9 @@ impl World {
             )
             .mass(t.mass_kg as f32)
             .friction(BRICK_FRICTION);
-            physics.colliders.insert_with_parent(collider, body, &mut physics.bodies);
+            physics
+                .colliders
+                .insert_with_parent(collider, body, &mut physics.bodies);
             let pile = layout.spot(pb.spot).pile;
             bricks.push(Brick {
                 id: BrickId(pb.id.0),
@@ -209,9 +242,12 @@ impl World {
         for (agent, v) in &mission.vehicles {
             let start = Frame::yaw(v.start_m.extend(0.0), v.start_yaw_deg.to_radians());
             let vehicle = match mission.model(agent) {
-                Some(VehicleModel::Uav(m)) => {
-                    Vehicle::Uav(Box::new(Uav::spawn(&mut physics, agent.clone(), m.clone(), start)))
-                }
+                Some(VehicleModel::Uav(m)) => Vehicle::Uav(Box::new(Uav::spawn(
+                    &mut physics,
+                    agent.clone(),
+                    m.clone(),
+                    start,
+                ))),
                 Some(VehicleModel::Ugv(m)) => Vehicle::Ugv(Box::new(
                     Ugv::spawn(&mut physics, agent.clone(), m.clone(), start).map_err(|source| {
                         SimError::Arm {
@@ -389,13 +425,20 @@ impl World {
 
     /// Moves the gripper face to `face_world_m`, pointing down, along `yaw_rad`, with the base
     /// where it is now; an error when no IK solution is within the joint limits.
-    pub fn command_arm_face_down(&mut self, agent: &AgentId, face_world_m: DVec3, yaw_rad: f64) -> Result<[f64; 6], SimError> {
+    pub fn command_arm_face_down(
+        &mut self,
+        agent: &AgentId,
+        face_world_m: DVec3,
+        yaw_rad: f64,
+    ) -> Result<[f64; 6], SimError> {
         let chassis = self.vehicle_frame(agent)?;
         let u = self.ugv_mut(agent)?;
-        let q = u.solve_face_down(&chassis, face_world_m, yaw_rad).map_err(|source| SimError::Arm {
-            agent: agent.clone(),
-            source,
-        })?;
+        let q = u
+            .solve_face_down(&chassis, face_world_m, yaw_rad)
+            .map_err(|source| SimError::Arm {
+                agent: agent.clone(),
+                source,
+            })?;
         u.arm.move_joints(q);
         Ok(q)
     }
@@ -421,7 +464,10 @@ impl World {
     /// dropped until it settles somewhere.
     pub fn teleport_brick(&mut self, id: BrickId, to: Frame) -> Result<(), SimError> {
         let brick = &mut self.bricks[id.0 as usize];
-        if matches!(brick.state, BrickState::Gripped { .. } | BrickState::OnDeck { .. }) {
+        if matches!(
+            brick.state,
+            BrickState::Gripped { .. } | BrickState::OnDeck { .. }
+        ) {
             return Ok(());
         }
         brick.state = BrickState::Dropped { at_m: to.p_m };
@@ -526,7 +572,10 @@ impl World {
                 slot,
             });
         }
-        let joint = self.fix(self.vehicles[i].gripper_body(), self.bricks[brick.0 as usize].body);
+        let joint = self.fix(
+            self.vehicles[i].gripper_body(),
+            self.bricks[brick.0 as usize].body,
+        );
         self.vehicles[i].magnet_mut().held = Some(Held { brick, plate, joint });
         if let Vehicle::Uav(u) = &mut self.vehicles[i] {
             u.cascade.payload_estimate_kg = self.bricks[brick.0 as usize].mass_kg;
@@ -562,10 +611,13 @@ impl World {
         });
         // A UGV letting go over a free deck fixture clamps the brick there.
         let height = self.bricks[brick.0 as usize].size_m.z;
-        let Vehicle::Ugv(u) = &self.vehicles[i] else { return };
+        let Vehicle::Ugv(u) = &self.vehicles[i] else {
+            return;
+        };
         let chassis = u.chassis(&self.physics.bodies);
         let slot = (0..u.deck.len() as u32).find(|s| {
-            u.deck[*s as usize].is_none() && chassis.compose(&u.deck_slot(*s, height)).p_m.distance(frame.p_m) <= DECK_CAPTURE_M
+            u.deck[*s as usize].is_none()
+                && chassis.compose(&u.deck_slot(*s, height)).p_m.distance(frame.p_m) <= DECK_CAPTURE_M
         });
         let Some(slot) = slot else { return };
         let base = u.base;
@@ -657,7 +709,18 @@ impl World {
         for (_, body) in self.physics.bodies.iter() {
             let p = body.position();
             let v = body.linvel();
-            for x in [p.translation.x, p.translation.y, p.translation.z, p.rotation.x, p.rotation.y, p.rotation.z, p.rotation.w, v.x, v.y, v.z] {
+            for x in [
+                p.translation.x,
+                p.translation.y,
+                p.translation.z,
+                p.rotation.x,
+                p.rotation.y,
+                p.rotation.z,
+                p.rotation.w,
+                v.x,
+                v.y,
+                v.z,
+            ] {
                 mix(x);
             }
         }
@@ -683,7 +746,10 @@ impl World {
             Vehicle::Ugv(u) => {
                 let chassis = u.chassis(&self.physics.bodies);
                 let tool = Frame::from_pose(self.physics.bodies[u.tool].position());
-                let mount = tool.compose(&Frame::new(DVec3::ZERO, DQuat::from_rotation_x(std::f64::consts::PI)));
+                let mount = tool.compose(&Frame::new(
+                    DVec3::ZERO,
+                    DQuat::from_rotation_x(std::f64::consts::PI),
+                ));
                 (chassis, Some(mount))
             }
         })

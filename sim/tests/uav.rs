@@ -20,7 +20,14 @@ fn quiet_mission() -> Mission {
 fn hovering(mission: &Mission, at: DVec3) -> World {
     let mut w = World::new(mission).unwrap();
     w.teleport_vehicle(&uav1(), Frame::yaw(at, 0.0)).unwrap();
-    w.command_uav(&uav1(), UavSetpoint::Position { p_m: at, yaw_rad: 0.0 }).unwrap();
+    w.command_uav(
+        &uav1(),
+        UavSetpoint::Position {
+            p_m: at,
+            yaw_rad: 0.0,
+        },
+    )
+    .unwrap();
     w.step(6.0).unwrap();
     w
 }
@@ -33,10 +40,18 @@ fn hover_thrust_and_throttle_match_the_parameters() {
     let u = w.uav(&uav1()).unwrap();
     let model = &u.model;
     let weight = model.mass_kg * mason_sim::GRAVITY;
-    assert!((u.thrust_n() - weight).abs() / weight < 0.01, "thrust {} vs weight {weight}", u.thrust_n());
+    assert!(
+        (u.thrust_n() - weight).abs() / weight < 0.01,
+        "thrust {} vs weight {weight}",
+        u.thrust_n()
+    );
     let hover_w = (weight / (model.rotors.len() as f64 * model.thrust_coef)).sqrt();
     let throttle = hover_w / model.max_rotor_speed_rad_s;
-    assert!((u.throttle() - throttle).abs() < 0.01, "throttle {} vs {throttle}", u.throttle());
+    assert!(
+        (u.throttle() - throttle).abs() < 0.01,
+        "throttle {} vs {throttle}",
+        u.throttle()
+    );
     let p = w.vehicle_frame(&uav1()).unwrap().p_m;
     assert!(p.distance(at) < 0.05, "holds its position: {p}");
 }
@@ -78,7 +93,14 @@ fn attitude_loop_follows_a_yaw_step_and_the_demanded_tilt() {
     let at = DVec3::new(10.0, 10.0, 6.0);
     let mut w = hovering(&m, at);
     let target = 90f64.to_radians();
-    w.command_uav(&uav1(), UavSetpoint::Position { p_m: at, yaw_rad: target }).unwrap();
+    w.command_uav(
+        &uav1(),
+        UavSetpoint::Position {
+            p_m: at,
+            yaw_rad: target,
+        },
+    )
+    .unwrap();
     let mut worst_overshoot = 0.0f64;
     let mut settled_at = None;
     let start = w.time_secs();
@@ -95,7 +117,11 @@ fn attitude_loop_follows_a_yaw_step_and_the_demanded_tilt() {
     }
     let settled = settled_at.expect("settles within 2 degrees");
     assert!(settled < 5.0, "yaw settles after {settled} s");
-    assert!(worst_overshoot < 10f64.to_radians(), "overshoot {} deg", worst_overshoot.to_degrees());
+    assert!(
+        worst_overshoot < 10f64.to_radians(),
+        "overshoot {} deg",
+        worst_overshoot.to_degrees()
+    );
 
     // Roll and pitch: while the set point ramps to a sideways speed, the demanded thrust
     // direction is steady and the body follows it.
@@ -112,8 +138,14 @@ fn attitude_loop_follows_a_yaw_step_and_the_demanded_tilt() {
     let a = u.trace.a_sp_mps2;
     let demanded = (a + DVec3::Z * mason_sim::GRAVITY).normalize();
     let actual = w.vehicle_frame(&uav1()).unwrap().q * DVec3::Z;
-    assert!(demanded.truncate().length() > 0.1, "a real tilt demand: {demanded}");
-    assert!(demanded.angle_between(actual) < 3f64.to_radians(), "{demanded} vs {actual}");
+    assert!(
+        demanded.truncate().length() > 0.1,
+        "a real tilt demand: {demanded}"
+    );
+    assert!(
+        demanded.angle_between(actual) < 3f64.to_radians(),
+        "{demanded} vs {actual}"
+    );
 }
 
 #[test]
@@ -136,7 +168,10 @@ fn the_15_kmh_rule_and_climb_limits_hold() {
         top_up = top_up.max(v.z);
     }
     let limit = 15.0 / 3.6;
-    assert!(top_h <= limit * 1.01, "horizontal {top_h} m/s over the limit {limit}");
+    assert!(
+        top_h <= limit * 1.01,
+        "horizontal {top_h} m/s over the limit {limit}"
+    );
     assert!(top_h > limit * 0.95, "cruises near the limit: {top_h}");
     assert!(top_up <= 3.0 * 1.1, "climb {top_up}");
 }
@@ -156,7 +191,8 @@ fn a_payload_needs_more_thrust_and_the_iris_cannot_lift_orange() {
         .id;
     let face = at - DVec3::Z * w.uav(&uav1()).unwrap().model.gripper_offset_m;
     let h = w.bricks()[orange.0 as usize].size_m.z;
-    w.teleport_brick(orange, Frame::yaw(face - DVec3::Z * (h / 2.0 + 0.005), 0.0)).unwrap();
+    w.teleport_brick(orange, Frame::yaw(face - DVec3::Z * (h / 2.0 + 0.005), 0.0))
+        .unwrap();
     w.set_magnet(&uav1(), true).unwrap();
     w.step(0.02).unwrap();
     assert!(matches!(
@@ -166,7 +202,10 @@ fn a_payload_needs_more_thrust_and_the_iris_cannot_lift_orange() {
     w.step(6.0).unwrap();
     let laden = w.uav(&uav1()).unwrap().thrust_n();
     let brick_weight = 2.0 * mason_sim::GRAVITY;
-    assert!((laden - empty - brick_weight).abs() / brick_weight < 0.05, "{empty} -> {laden}");
+    assert!(
+        (laden - empty - brick_weight).abs() / brick_weight < 0.05,
+        "{empty} -> {laden}"
+    );
     let p = w.vehicle_frame(&uav1()).unwrap().p_m;
     assert!(p.distance(at) < 0.1, "heavy-lift holds with orange: {p}");
 
@@ -176,7 +215,8 @@ fn a_payload_needs_more_thrust_and_the_iris_cannot_lift_orange() {
     m.vehicles.get_mut(&uav1()).unwrap().preset = "iris".into();
     let mut w = hovering(&m, at);
     let face = at - DVec3::Z * w.uav(&uav1()).unwrap().model.gripper_offset_m;
-    w.teleport_brick(orange, Frame::yaw(face - DVec3::Z * (h / 2.0 + 0.005), 0.0)).unwrap();
+    w.teleport_brick(orange, Frame::yaw(face - DVec3::Z * (h / 2.0 + 0.005), 0.0))
+        .unwrap();
     w.set_magnet(&uav1(), true).unwrap();
     w.step(3.0).unwrap();
     let p = w.vehicle_frame(&uav1()).unwrap().p_m;

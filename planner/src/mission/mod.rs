@@ -22,9 +22,9 @@ pub use site::{
     WallSegment, Zone,
 };
 pub use vehicles::{
-    AgentId, ArmModel, Camera, DhRow, FrontPdGains, GRAVITY_MPS2, MountLink, PdGains, Pid, Rotor, Spin, UavGains,
-    UavLimits, UavModel, UgvLimits, UgvModel, Vehicle, VehicleModel, VisionPdGains, heavy_lift, husky_ur5,
-    iris, ur5_dh,
+    AgentId, ArmModel, Camera, DhRow, FrontPdGains, GRAVITY_MPS2, MountLink, PdGains, Pid, Rotor, Spin,
+    UavGains, UavLimits, UavModel, UgvLimits, UgvModel, Vehicle, VehicleModel, VisionPdGains, heavy_lift,
+    husky_ur5, iris, ur5_dh,
 };
 
 use crate::colour::WallKind;

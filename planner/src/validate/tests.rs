@@ -245,7 +245,10 @@ fn simulation_settings_are_checked() {
         ("not-probability", "simulation.magnet_attach_fail_prob"),
         ("not-positive", "simulation.camera_noise.centre_sigma_px"),
     ] {
-        assert!(found.contains(&(expected.0, expected.1.into())), "{expected:?} not in {found:?}");
+        assert!(
+            found.contains(&(expected.0, expected.1.into())),
+            "{expected:?} not in {found:?}"
+        );
     }
     assert!(validate(&Mission::default()).is_empty());
 }

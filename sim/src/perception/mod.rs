@@ -76,11 +76,26 @@ pub struct PlaceTarget {
 /// The detectors the behaviours call. Each returns `Ok(None)` when nothing is seen.
 pub trait Perception {
     /// The white plate the pick camera sees (of a brick of `colour`, if given): the largest.
-    fn pick(&mut self, world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError>;
+    fn pick(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Option<Colour>,
+    ) -> Result<Option<BlobDetection>, SimError>;
     /// The channel, or the last laid brick's edge, of `target`.
-    fn place(&mut self, world: &World, camera: &CameraId, target: PlaceTarget) -> Result<Option<EdgeDetection>, SimError>;
+    fn place(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        target: PlaceTarget,
+    ) -> Result<Option<EdgeDetection>, SimError>;
     /// A brick of `colour` in the UGV's front camera: the largest.
-    fn front(&mut self, world: &World, camera: &CameraId, colour: Colour) -> Result<Option<BlobDetection>, SimError>;
+    fn front(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Colour,
+    ) -> Result<Option<BlobDetection>, SimError>;
 }
 
 impl World {
@@ -95,7 +110,11 @@ impl World {
             return Err(SimError::NoSuchCamera {
                 agent: id.agent.clone(),
                 camera: id.camera.clone(),
-                available: cameras.iter().map(|c| c.name.as_str()).collect::<Vec<_>>().join(", "),
+                available: cameras
+                    .iter()
+                    .map(|c| c.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", "),
             });
         };
         let camera = PinholeCamera::new(spec);
@@ -139,7 +158,8 @@ impl Oracle {
     fn noisy(&mut self, b: BlobDetection) -> BlobDetection {
         let n = self.noise.clone();
         BlobDetection {
-            centre_px: b.centre_px + DVec2::new(gaussian(&mut self.rng), gaussian(&mut self.rng)) * n.centre_sigma_px,
+            centre_px: b.centre_px
+                + DVec2::new(gaussian(&mut self.rng), gaussian(&mut self.rng)) * n.centre_sigma_px,
             yaw_deg: normalise_axis_deg(b.yaw_deg + gaussian(&mut self.rng) * n.yaw_sigma_deg),
             area_px: b.area_px * (1.0 + gaussian(&mut self.rng) * n.area_sigma).max(0.0),
         }
@@ -155,15 +175,27 @@ impl Oracle {
 }
 
 /// Bricks a camera of `agent` can see: all but the one its own gripper holds.
-fn visible<'a>(world: &'a World, agent: &'a AgentId, colour: Option<Colour>) -> impl Iterator<Item = &'a Brick> + 'a {
+fn visible<'a>(
+    world: &'a World,
+    agent: &'a AgentId,
+    colour: Option<Colour>,
+) -> impl Iterator<Item = &'a Brick> + 'a {
     world.bricks().iter().filter(move |b| {
-        !matches!(&b.state, BrickState::Gripped { agent: a } if a == agent) && colour.is_none_or(|c| c == b.colour)
+        !matches!(&b.state, BrickState::Gripped { agent: a } if a == agent)
+            && colour.is_none_or(|c| c == b.colour)
     })
 }
 
 /// The blob a convex world polygon makes in the image, clipped; `None` if none of it shows.
-pub fn project_polygon(camera: &PinholeCamera, optical: &Frame, world_pts: &[DVec3]) -> Option<BlobDetection> {
-    let local: Vec<DVec3> = world_pts.iter().map(|p| optical.inverse_transform_point(*p)).collect();
+pub fn project_polygon(
+    camera: &PinholeCamera,
+    optical: &Frame,
+    world_pts: &[DVec3],
+) -> Option<BlobDetection> {
+    let local: Vec<DVec3> = world_pts
+        .iter()
+        .map(|p| optical.inverse_transform_point(*p))
+        .collect();
     let front = clip_near(&local, NEAR_M);
     let px: Vec<DVec2> = front.iter().filter_map(|p| camera.project_optical(*p)).collect();
     let clipped = clip_rect(&px, f64::from(camera.width_px), f64::from(camera.height_px));
@@ -176,7 +208,11 @@ pub fn project_polygon(camera: &PinholeCamera, optical: &Frame, world_pts: &[DVe
 }
 
 /// Ground truth for the pick detector: the largest plate blob facing the camera.
-pub fn true_pick(world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError> {
+pub fn true_pick(
+    world: &World,
+    camera: &CameraId,
+    colour: Option<Colour>,
+) -> Result<Option<BlobDetection>, SimError> {
     let (cam, optical) = world.camera(camera)?;
     let view = optical.q * DVec3::Z;
     let mut best: Option<BlobDetection> = None;
@@ -201,7 +237,11 @@ pub fn true_pick(world: &World, camera: &CameraId, colour: Option<Colour>) -> Re
 }
 
 /// Ground truth for the UGV's front detector: the largest brick silhouette of `colour`.
-pub fn true_front(world: &World, camera: &CameraId, colour: Colour) -> Result<Option<BlobDetection>, SimError> {
+pub fn true_front(
+    world: &World,
+    camera: &CameraId,
+    colour: Colour,
+) -> Result<Option<BlobDetection>, SimError> {
     let (cam, optical) = world.camera(camera)?;
     let mut best: Option<BlobDetection> = None;
     for b in visible(world, &camera.agent, Some(colour)) {
@@ -238,7 +278,11 @@ pub fn true_front(world: &World, camera: &CameraId, colour: Colour) -> Result<Op
 }
 
 /// Ground truth for the place detector.
-pub fn true_place(world: &World, camera: &CameraId, target: PlaceTarget) -> Result<Option<EdgeDetection>, SimError> {
+pub fn true_place(
+    world: &World,
+    camera: &CameraId,
+    target: PlaceTarget,
+) -> Result<Option<EdgeDetection>, SimError> {
     let (cam, optical) = world.camera(camera)?;
     let Some(run) = world.layout().run(target.wall, target.run) else {
         return Ok(None);
@@ -266,7 +310,9 @@ pub fn true_place(world: &World, camera: &CameraId, target: PlaceTarget) -> Resu
                 .slots
                 .iter()
                 .find(|s| s.wall == target.wall && s.run == target.run && s.layer == target.layer)
-                .map_or(0.0, |s| s.pose.p_m.z - run.start_m.z - world.mission().bricks.get(s.colour).height_m / 2.0);
+                .map_or(0.0, |s| {
+                    s.pose.p_m.z - run.start_m.z - world.mission().bricks.get(s.colour).height_m / 2.0
+                });
             (EdgeKind::Channel, run.point(0.0, height))
         }
     };
@@ -292,12 +338,22 @@ pub fn true_place(world: &World, camera: &CameraId, target: PlaceTarget) -> Resu
 }
 
 impl Perception for Oracle {
-    fn pick(&mut self, world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError> {
+    fn pick(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Option<Colour>,
+    ) -> Result<Option<BlobDetection>, SimError> {
         let truth = true_pick(world, camera, colour)?;
         Ok(self.finish(truth))
     }
 
-    fn place(&mut self, world: &World, camera: &CameraId, target: PlaceTarget) -> Result<Option<EdgeDetection>, SimError> {
+    fn place(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        target: PlaceTarget,
+    ) -> Result<Option<EdgeDetection>, SimError> {
         let Some(truth) = true_place(world, camera, target)? else {
             return Ok(None);
         };
@@ -306,13 +362,19 @@ impl Perception for Oracle {
         }
         let n = self.noise.clone();
         Ok(Some(EdgeDetection {
-            point_px: truth.point_px + DVec2::new(gaussian(&mut self.rng), gaussian(&mut self.rng)) * n.centre_sigma_px,
+            point_px: truth.point_px
+                + DVec2::new(gaussian(&mut self.rng), gaussian(&mut self.rng)) * n.centre_sigma_px,
             angle_deg: truth.angle_deg + gaussian(&mut self.rng) * n.yaw_sigma_deg,
             ..truth
         }))
     }
 
-    fn front(&mut self, world: &World, camera: &CameraId, colour: Colour) -> Result<Option<BlobDetection>, SimError> {
+    fn front(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Colour,
+    ) -> Result<Option<BlobDetection>, SimError> {
         let truth = true_front(world, camera, colour)?;
         Ok(self.finish(truth))
     }

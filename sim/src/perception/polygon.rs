@@ -57,7 +57,11 @@ pub fn convex_hull(points: &[DVec2]) -> Vec<DVec2> {
     let mut hull: Vec<DVec2> = Vec::with_capacity(p.len() * 2);
     for pass in 0..2 {
         let start = hull.len();
-        let iter: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 { Box::new(p.iter()) } else { Box::new(p.iter().rev()) };
+        let iter: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 {
+            Box::new(p.iter())
+        } else {
+            Box::new(p.iter().rev())
+        };
         for q in iter {
             while hull.len() >= start + 2 && cross(hull[hull.len() - 2], hull[hull.len() - 1], *q) <= 0.0 {
                 hull.pop();
@@ -140,9 +144,14 @@ mod tests {
             let m = Moments::of(&rect(DVec2::new(100.0, 50.0), 40.0, 10.0, angle)).unwrap();
             assert!((m.area - 400.0).abs() < 1e-9);
             assert!((m.centroid - DVec2::new(100.0, 50.0)).length() < 1e-9);
-            assert!((m.yaw_deg() - normalise_axis_deg(angle)).abs() < 1e-9, "{angle}: {}", m.yaw_deg());
+            assert!(
+                (m.yaw_deg() - normalise_axis_deg(angle)).abs() < 1e-9,
+                "{angle}: {}",
+                m.yaw_deg()
+            );
             // Major axis variance of a uniform bar: L^2 / 12.
-            let major = (m.mu20 + m.mu02) / 2.0 + (((m.mu20 - m.mu02) / 2.0).powi(2) + m.mu11 * m.mu11).sqrt();
+            let major =
+                (m.mu20 + m.mu02) / 2.0 + (((m.mu20 - m.mu02) / 2.0).powi(2) + m.mu11 * m.mu11).sqrt();
             assert!((major - 40.0 * 40.0 / 12.0).abs() < 1e-9);
         }
     }

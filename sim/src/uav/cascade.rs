@@ -45,6 +45,8 @@ pub struct ControlTrace {
     pub torque_demand: DVec3,
     pub collective_n: f64,
     pub yaw_sp_rad: f64,
+    /// The attitude the thrust vector asks for (tilt-limited).
+    pub attitude_sp: DQuat,
 }
 
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -125,7 +127,10 @@ impl Cascade {
                     yaw_rad,
                 )
             }
-            UavSetpoint::Velocity { v_mps, yaw_rate_rad_s } => {
+            UavSetpoint::Velocity {
+                v_mps,
+                yaw_rate_rad_s,
+            } => {
                 let rate = yaw_rate_rad_s.clamp(
                     -limits.max_yaw_rate_deg_s.to_radians(),
                     limits.max_yaw_rate_deg_s.to_radians(),
@@ -137,19 +142,30 @@ impl Cascade {
             }
         };
         self.yaw_sp_rad = Some(yaw_sp);
-        let v_sp = limit_velocity(v_sp, limits.max_horizontal_speed_mps, limits.max_up_mps, limits.max_down_mps);
+        let v_sp = limit_velocity(
+            v_sp,
+            limits.max_horizontal_speed_mps,
+            limits.max_up_mps,
+            limits.max_down_mps,
+        );
         let last = self.v_sp_smoothed.unwrap_or(state.v_mps);
         let step = v_sp - last;
         let h = step.truncate();
         let max_h = SETPOINT_ACCEL_XY_MPS2 * dt;
-        let h = if h.length() > max_h { h.normalize() * max_h } else { h };
+        let h = if h.length() > max_h {
+            h.normalize() * max_h
+        } else {
+            h
+        };
         let max_z = SETPOINT_ACCEL_Z_MPS2 * dt;
         let v_sp = last + DVec3::new(h.x, h.y, step.z.clamp(-max_z, max_z));
         self.v_sp_smoothed = Some(v_sp);
 
         // Velocity PID to an acceleration, then the thrust vector m (a - g).
         let g = &model.gains;
-        let a_sp = self.velocity.update(g.velocity_xy, g.velocity_z, v_sp - state.v_mps, dt, 3.0);
+        let a_sp = self
+            .velocity
+            .update(g.velocity_xy, g.velocity_z, v_sp - state.v_mps, dt, 3.0);
         let mass = model.mass_kg + self.payload_estimate_kg;
         let mut thrust = (a_sp + DVec3::Z * GRAVITY) * mass;
         thrust.z = thrust.z.max(0.1 * mass * GRAVITY);
@@ -191,7 +207,12 @@ impl Cascade {
         let forces = mixer.mix(collective, torque_demand * mixer.max_torque_nm);
         let omegas = forces
             .iter()
-            .map(|f| (f / model.thrust_coef).max(0.0).sqrt().min(model.max_rotor_speed_rad_s))
+            .map(|f| {
+                (f / model.thrust_coef)
+                    .max(0.0)
+                    .sqrt()
+                    .min(model.max_rotor_speed_rad_s)
+            })
             .collect();
         (
             omegas,
@@ -202,6 +223,7 @@ impl Cascade {
                 torque_demand,
                 collective_n: collective,
                 yaw_sp_rad: yaw_sp,
+                attitude_sp: desired,
             },
         )
     }
@@ -216,7 +238,11 @@ pub fn yaw_of(attitude: DQuat) -> f64 {
 /// The 15 km/h rule and the climb and descent limits, applied to a velocity set point.
 pub fn limit_velocity(v: DVec3, max_h: f64, max_up: f64, max_down: f64) -> DVec3 {
     let h = v.truncate();
-    let h = if h.length() > max_h { h.normalize() * max_h } else { h };
+    let h = if h.length() > max_h {
+        h.normalize() * max_h
+    } else {
+        h
+    };
     DVec3::new(h.x, h.y, v.z.clamp(-max_down, max_up))
 }
 
@@ -253,7 +279,12 @@ impl Mixer {
                     Spin::Ccw => -1.0,
                     Spin::Cw => 1.0,
                 };
-                DVec4::new(1.0, r.position_flu_m.y, -r.position_flu_m.x, spin * model.moment_coef_m)
+                DVec4::new(
+                    1.0,
+                    r.position_flu_m.y,
+                    -r.position_flu_m.x,
+                    spin * model.moment_coef_m,
+                )
             })
             .collect();
         // Pseudo-inverse A^T (A A^T)^-1, A being 4 x n with the effects as columns.
@@ -264,7 +295,8 @@ impl Mixer {
         let inv = aat.inverse();
         let pinv = effect.iter().map(|e| inv * *e).collect();
         let max_rotor_n = model.thrust_coef * model.max_rotor_speed_rad_s.powi(2);
-        let half = |f: &dyn Fn(&DVec4) -> f64| effect.iter().map(|e| f(e).max(0.0)).sum::<f64>() * max_rotor_n;
+        let half =
+            |f: &dyn Fn(&DVec4) -> f64| effect.iter().map(|e| f(e).max(0.0)).sum::<f64>() * max_rotor_n;
         let max_torque_nm = DVec3::new(half(&|e| e.y), half(&|e| e.z), half(&|e| e.w));
         Self {
             effect,
@@ -371,7 +403,7 @@ mod tests {
         let mut c = Cascade::new();
         let state = UavState {
             p_m: DVec3::ZERO,
-            v_mps: DVec3::ZERO,
+            v_mps: DVec3::new(-4.0, 0.0, 0.0),
             attitude: DQuat::IDENTITY,
             rate_body_rad_s: DVec3::ZERO,
         };
@@ -379,14 +411,17 @@ mod tests {
             v_mps: DVec3::new(100.0, 0.0, 0.0),
             yaw_rate_rad_s: 0.0,
         };
-        let (_, trace) = c.step(&model, &state, &sp, 0.005);
-        let tilt = attitude_from_thrust(
-            DVec3::new(trace.a_sp_mps2.x, trace.a_sp_mps2.y, trace.a_sp_mps2.z + GRAVITY),
-            0.0,
-        );
-        // The demanded acceleration would tilt more than 45 degrees; the rate set point is
-        // bounded by the roll/pitch rate limit.
-        assert!((tilt * DVec3::Z).z < 45f64.to_radians().cos());
+        let mut trace = ControlTrace::default();
+        for _ in 0..400 {
+            trace = c.step(&model, &state, &sp, 0.005).1;
+        }
+        // The demanded acceleration would tilt far beyond 45 degrees; the attitude set point
+        // stops at the limit, and the rate set point at the rate limit.
+        let demand = trace.a_sp_mps2 + DVec3::Z * GRAVITY;
+        assert!(demand.angle_between(DVec3::Z) > 50f64.to_radians(), "{demand}");
+        let tilt = (trace.attitude_sp * DVec3::Z).angle_between(DVec3::Z);
+        assert!((tilt - 45f64.to_radians()).abs() < 1e-9, "{}", tilt.to_degrees());
         assert!(trace.rate_sp_rad_s.y.abs() <= 220f64.to_radians() + 1e-12);
+        assert!(trace.v_sp_mps.x <= 15.0 / 3.6 + 1e-12);
     }
 }

@@ -63,12 +63,20 @@ impl Uav {
             (PAD_SIDE_M / 2.0) as f32,
             (PAD_THICKNESS_M / 2.0) as f32,
         )
-        .translation(Vec3::new(0.0, 0.0, (-model.gripper_offset_m + PAD_THICKNESS_M / 2.0) as f32))
+        .translation(Vec3::new(
+            0.0,
+            0.0,
+            (-model.gripper_offset_m + PAD_THICKNESS_M / 2.0) as f32,
+        ))
         .density(0.0)
         .friction(0.8);
         let body = physics.bodies.insert(body);
-        physics.colliders.insert_with_parent(frame, body, &mut physics.bodies);
-        physics.colliders.insert_with_parent(pad, body, &mut physics.bodies);
+        physics
+            .colliders
+            .insert_with_parent(frame, body, &mut physics.bodies);
+        physics
+            .colliders
+            .insert_with_parent(pad, body, &mut physics.bodies);
         let n = model.rotors.len();
         Uav {
             agent,
@@ -110,12 +118,17 @@ impl Uav {
     /// Fraction of full rotor speed, averaged over the rotors: what PX4 calls throttle when the
     /// thrust curve maps commands linearly to rotor speed.
     pub fn throttle(&self) -> f64 {
-        self.rotor_rad_s.iter().sum::<f64>() / self.rotor_rad_s.len() as f64 / self.model.max_rotor_speed_rad_s
+        self.rotor_rad_s.iter().sum::<f64>()
+            / self.rotor_rad_s.len() as f64
+            / self.model.max_rotor_speed_rad_s
     }
 
     /// Total rotor thrust now.
     pub fn thrust_n(&self) -> f64 {
-        self.rotor_rad_s.iter().map(|w| self.model.thrust_coef * w * w).sum()
+        self.rotor_rad_s
+            .iter()
+            .map(|w| self.model.thrust_coef * w * w)
+            .sum()
     }
 
     /// One control and actuation step: run the cascade, lag the motors, and put the rotor
@@ -127,7 +140,11 @@ impl Uav {
         self.trace = trace;
         let m = &self.model;
         for (w, c) in self.rotor_rad_s.iter_mut().zip(&self.rotor_cmd_rad_s) {
-            let tau = if c > w { m.motor_tau_up_secs } else { m.motor_tau_down_secs };
+            let tau = if c > w {
+                m.motor_tau_up_secs
+            } else {
+                m.motor_tau_down_secs
+            };
             *w += (c - *w) * (1.0 - (-dt / tau).exp());
         }
         let body = &mut bodies[self.body];

@@ -20,7 +20,9 @@ pub const HOME_RAD: [f64; 6] = [
 pub enum ArmError {
     #[error("the arm's DH table has {0} rows, expected 6")]
     DhRows(usize),
-    #[error("no inverse-kinematics solution puts the tool at {target_m:?} (in the arm base) within the joint limits")]
+    #[error(
+        "no inverse-kinematics solution puts the tool at {target_m:?} (in the arm base) within the joint limits"
+    )]
     Unreachable { target_m: DVec3 },
 }
 
@@ -36,7 +38,11 @@ pub struct Trajectory {
 
 impl Trajectory {
     pub fn new(from: [f64; 6], to: [f64; 6], max_speed_rad_s: f64) -> Self {
-        let largest = from.iter().zip(&to).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
+        let largest = from
+            .iter()
+            .zip(&to)
+            .map(|(a, b)| (b - a).abs())
+            .fold(0.0, f64::max);
         Self {
             from,
             to,
@@ -69,7 +75,11 @@ pub struct Arm {
 
 impl Arm {
     pub fn new(model: &ArmModel) -> Result<Arm, ArmError> {
-        let dh: [DhRow; 6] = model.dh.clone().try_into().map_err(|v: Vec<DhRow>| ArmError::DhRows(v.len()))?;
+        let dh: [DhRow; 6] = model
+            .dh
+            .clone()
+            .try_into()
+            .map_err(|v: Vec<DhRow>| ArmError::DhRows(v.len()))?;
         Ok(Arm {
             dh,
             q_rad: HOME_RAD,
@@ -159,8 +169,15 @@ mod tests {
             a.step(dt);
             peak = a.q_rate_rad_s.iter().fold(peak, |m, r| m.max(r.abs()));
         }
-        assert!(peak <= a.max_speed_rad_s * 1.001, "{peak} > {}", a.max_speed_rad_s);
-        assert!(peak > a.max_speed_rad_s * 0.95, "the slowest joint should use the limit: {peak}");
+        assert!(
+            peak <= a.max_speed_rad_s * 1.001,
+            "{peak} > {}",
+            a.max_speed_rad_s
+        );
+        assert!(
+            peak > a.max_speed_rad_s * 0.95,
+            "the slowest joint should use the limit: {peak}"
+        );
         assert_eq!(a.q_rad, goal);
     }
 
@@ -175,7 +192,11 @@ mod tests {
             let q = a.solve_face_down(target, yaw).unwrap();
             a.q_rad = q;
             let tool = a.tool();
-            assert!((position(&tool) - target).length() < 1e-9, "{target} -> {}", position(&tool));
+            assert!(
+                (position(&tool) - target).length() < 1e-9,
+                "{target} -> {}",
+                position(&tool)
+            );
             assert!((tool.z_axis.truncate() - DVec3::NEG_Z).length() < 1e-9);
         }
     }

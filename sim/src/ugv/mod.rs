@@ -23,12 +23,18 @@ pub const TOOL_PAD_SIDE_M: f64 = 0.1;
 
 /// Differential-drive wheel speeds (left, right) for a forward speed and yaw rate.
 pub fn wheel_speeds(v_mps: f64, w_rad_s: f64, effective_track_m: f64) -> (f64, f64) {
-    (v_mps - w_rad_s * effective_track_m / 2.0, v_mps + w_rad_s * effective_track_m / 2.0)
+    (
+        v_mps - w_rad_s * effective_track_m / 2.0,
+        v_mps + w_rad_s * effective_track_m / 2.0,
+    )
 }
 
 /// Forward speed and yaw rate from wheel speeds: v = (vr + vl) / 2, w = (vr - vl) / W.
 pub fn body_rates(left_mps: f64, right_mps: f64, effective_track_m: f64) -> (f64, f64) {
-    ((right_mps + left_mps) / 2.0, (right_mps - left_mps) / effective_track_m)
+    (
+        (right_mps + left_mps) / 2.0,
+        (right_mps - left_mps) / effective_track_m,
+    )
 }
 
 /// The base's commanded and actual forward speed and yaw rate.
@@ -46,7 +52,9 @@ impl Drive {
     pub fn step(&mut self, limits: &UgvLimits, dt: f64) {
         let toward = |x: f64, target: f64, rate: f64| x + (target - x).clamp(-rate * dt, rate * dt);
         let v_cmd = self.cmd_v_mps.clamp(-limits.max_speed_mps, limits.max_speed_mps);
-        let w_cmd = self.cmd_w_rad_s.clamp(-limits.max_yaw_rate_rad_s, limits.max_yaw_rate_rad_s);
+        let w_cmd = self
+            .cmd_w_rad_s
+            .clamp(-limits.max_yaw_rate_rad_s, limits.max_yaw_rate_rad_s);
         self.v_mps = toward(self.v_mps, v_cmd, limits.max_accel_mps2);
         self.w_rad_s = toward(self.w_rad_s, w_cmd, limits.max_yaw_accel_rad_s2);
     }
@@ -73,11 +81,18 @@ pub struct Ugv {
 }
 
 impl Ugv {
-    pub fn spawn(physics: &mut PhysicsWorld, agent: AgentId, model: UgvModel, start: Frame) -> Result<Ugv, ArmError> {
+    pub fn spawn(
+        physics: &mut PhysicsWorld,
+        agent: AgentId,
+        model: UgvModel,
+        start: Frame,
+    ) -> Result<Ugv, ArmError> {
         let arm = Arm::new(&model.arm)?;
-        let base = physics
-            .bodies
-            .insert(RigidBodyBuilder::kinematic_velocity_based().pose(start.to_pose()).build());
+        let base = physics.bodies.insert(
+            RigidBodyBuilder::kinematic_velocity_based()
+                .pose(start.to_pose())
+                .build(),
+        );
         let size = model.size_m;
         let chassis = ColliderBuilder::cuboid(
             (size.x / 2.0) as f32,
@@ -86,10 +101,14 @@ impl Ugv {
         )
         .translation(Vec3::new(0.0, 0.0, ((size.z + CLEARANCE_M) / 2.0) as f32))
         .friction(0.8);
-        physics.colliders.insert_with_parent(chassis, base, &mut physics.bodies);
-        let tool = physics
-            .bodies
-            .insert(RigidBodyBuilder::kinematic_position_based().pose(start.to_pose()).build());
+        physics
+            .colliders
+            .insert_with_parent(chassis, base, &mut physics.bodies);
+        let tool = physics.bodies.insert(
+            RigidBodyBuilder::kinematic_position_based()
+                .pose(start.to_pose())
+                .build(),
+        );
         let pad = ColliderBuilder::cuboid(
             (TOOL_PAD_SIDE_M / 2.0) as f32,
             (TOOL_PAD_SIDE_M / 2.0) as f32,
@@ -97,7 +116,9 @@ impl Ugv {
         )
         .translation(Vec3::new(0.0, 0.0, -0.01))
         .friction(0.8);
-        physics.colliders.insert_with_parent(pad, tool, &mut physics.bodies);
+        physics
+            .colliders
+            .insert_with_parent(pad, tool, &mut physics.bodies);
         let ugv = Ugv {
             agent,
             deck: vec![None; model.deck_capacity as usize],
@@ -121,19 +142,25 @@ impl Ugv {
     /// The arm's DH base frame in the world, for a chassis at `chassis`.
     pub fn arm_base(&self, chassis: &Frame) -> Frame {
         let m = &self.model.arm;
-        chassis.compose(&Frame::new(m.mount_xyz_m, DQuat::from_rotation_z(m.mount_yaw_deg.to_radians())))
+        chassis.compose(&Frame::new(
+            m.mount_xyz_m,
+            DQuat::from_rotation_z(m.mount_yaw_deg.to_radians()),
+        ))
     }
 
     /// The gripper face frame (z along the flange's z, out of the face) in the world.
     pub fn tool_frame(&self, chassis: &Frame) -> Frame {
-        self.arm_base(chassis).compose(&Frame::from_mat4(&self.arm.tool()))
+        self.arm_base(chassis)
+            .compose(&Frame::from_mat4(&self.arm.tool()))
     }
 
     /// The tool frame turned so that z points back out of the face: the frame arm cameras are
     /// mounted in (x along the flange's x, z up when the tool points down).
     pub fn tool_mount_frame(&self, chassis: &Frame) -> Frame {
-        self.tool_frame(chassis)
-            .compose(&Frame::new(DVec3::ZERO, DQuat::from_rotation_x(std::f64::consts::PI)))
+        self.tool_frame(chassis).compose(&Frame::new(
+            DVec3::ZERO,
+            DQuat::from_rotation_x(std::f64::consts::PI),
+        ))
     }
 
     pub fn gripper_face(&self, bodies: &RigidBodySet) -> Face {
@@ -158,7 +185,12 @@ impl Ugv {
 
     /// Joint angles that put the gripper face at `face_world_m`, pointing down, along `yaw_rad`
     /// (world heading), with the chassis where it is now.
-    pub fn solve_face_down(&self, chassis: &Frame, face_world_m: DVec3, yaw_rad: f64) -> Result<[f64; 6], ArmError> {
+    pub fn solve_face_down(
+        &self,
+        chassis: &Frame,
+        face_world_m: DVec3,
+        yaw_rad: f64,
+    ) -> Result<[f64; 6], ArmError> {
         let base = self.arm_base(chassis);
         let local = base.inverse_transform_point(face_world_m);
         let base_yaw = crate::bricks::brick_yaw(&base);
