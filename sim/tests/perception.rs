@@ -1,6 +1,10 @@
 //! The oracle perception: ground truth through the pinhole model, in the conventions of
 //! vehicles.md, with noise and dropouts from the mission.
 
+// clippy's test allowance covers `#[test]` functions, not the helpers beside them; a failure
+// in a helper is a failed test all the same.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use glam::{DVec2, DVec3};
 use mason_planner::colour::{Colour, WallKind};
 use mason_planner::mission::{AgentId, CameraNoise, Mission};

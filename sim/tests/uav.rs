@@ -1,5 +1,9 @@
 //! The quadrotor in the physics world: hover, loop step responses, speed limits and payload.
 
+// clippy's test allowance covers `#[test]` functions, not the helpers beside them; a failure
+// in a helper is a failed test all the same.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use glam::DVec3;
 use mason_planner::mission::{AgentId, Mission, VehicleModel, iris};
 use mason_sim::uav::UavSetpoint;

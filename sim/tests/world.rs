@@ -1,6 +1,10 @@
 //! The physical world: piles at rest, bricks in channels, the magnet, the UGV and its arm,
 //! determinism, and the ledger.
 
+// clippy's test allowance covers `#[test]` functions, not the helpers beside them; a failure
+// in a helper is a failed test all the same.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 use glam::{DVec2, DVec3};
 use mason_planner::colour::{Colour, WallKind};
 use mason_planner::mission::{AgentId, Mission};
@@ -340,8 +344,10 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
 #[test]
 fn the_same_mission_and_seed_give_identical_state_traces() {
     let trace = |seed: u64| {
-        let mut m = Mission::default();
-        m.seed = seed;
+        let m = Mission {
+            seed,
+            ..Mission::default()
+        };
         let mut w = World::new(&m).unwrap();
         let red = first(&w, Colour::Red, WallKind::Uav);
         w.command_uav(

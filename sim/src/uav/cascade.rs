@@ -324,7 +324,14 @@ impl Mixer {
             rp.iter_mut().for_each(|f| *f *= s);
         }
         let (lo, hi) = span(&rp);
-        let base = (collective_n / n).clamp(-lo, self.max_rotor_n - hi);
+        // The collective share that keeps every rotor in range; when roll and pitch use the
+        // whole range (the bounds meet, up to rounding) it is the one level that fits.
+        let (floor, ceiling) = (-lo, self.max_rotor_n - hi);
+        let base = if floor < ceiling {
+            (collective_n / n).clamp(floor, ceiling)
+        } else {
+            (floor + ceiling) / 2.0
+        };
         // The largest share of the yaw demand that keeps every rotor within its range.
         let mut k: f64 = 1.0;
         for (f, y) in rp.iter().zip(&yaw) {
@@ -377,6 +384,16 @@ mod tests {
         assert!((w.y - torque.x).abs() < 1e-9, "roll kept: {w}");
         assert!(w.w < torque.z, "yaw reduced: {w}");
         assert!(f.iter().all(|f| (0.0..=mixer.max_rotor_n + 1e-9).contains(f)));
+    }
+
+    #[test]
+    fn mixer_survives_a_roll_demand_that_uses_the_whole_range() {
+        let model = heavy_lift();
+        let mixer = Mixer::new(&model);
+        for scale in [1.0, 1.0 + 1e-12, 3.0, 1e6] {
+            let f = mixer.mix(model.max_thrust_n() * 0.5, DVec3::new(mixer.max_torque_nm.x * scale, 0.0, 0.0));
+            assert!(f.iter().all(|f| f.is_finite() && (0.0..=mixer.max_rotor_n).contains(f)), "{f:?}");
+        }
     }
 
     #[test]
