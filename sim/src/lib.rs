@@ -10,11 +10,16 @@
 pub mod bricks;
 pub mod camera;
 pub mod convert;
+pub mod faults;
 pub mod magnet;
+pub mod link;
 pub mod noise;
+pub mod onboard;
 pub mod perception;
 pub mod rehearsal;
+pub mod scoring;
 pub mod site;
+pub mod trial;
 pub mod uav;
 pub mod ugv;
 pub mod world;
@@ -23,6 +28,7 @@ pub use bricks::{Balance, BrickId, BrickState};
 pub use convert::Frame;
 pub use perception::{BlobDetection, CameraId, EdgeDetection, Oracle, Perception, PlaceTarget};
 pub use rehearsal::{Fault, Rehearsal, RehearsalParams, RehearsalReport};
+pub use trial::{Trial, TrialError, TrialReport};
 pub use world::{SimError, Vehicle, World, WorldEvent, WorldEventKind};
 
 /// Standard gravity, as the mission states it.

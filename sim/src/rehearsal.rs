@@ -13,11 +13,13 @@ use mason_planner::colour::Colour;
 use mason_planner::geometry::Pose2;
 use mason_planner::layout::SitePoses;
 use mason_planner::messages::{
-    Command, Envelope, FailReason, OperatorCommand, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry,
+    Command, Envelope, FailReason, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry,
     ToStation, ToVehicle,
 };
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_planner::station::{GroundStation, StationError};
+
+pub use crate::faults::Fault;
 
 /// A query with no answer is sent again after this long.
 const QUERY_RESEND_SECS: f64 = 3.0;
@@ -44,36 +46,6 @@ impl Default for RehearsalParams {
             discovery_radius_m: 8.0,
         }
     }
-}
-
-/// A scripted fault.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "fault", rename_all = "kebab-case")]
-pub enum Fault {
-    /// No message gets through to or from `agent` between the two times.
-    CommLoss {
-        agent: AgentId,
-        from_secs: f64,
-        to_secs: f64,
-    },
-    /// The agent's `nth` pick (1-based) fails to attach.
-    AttachFail { agent: AgentId, nth: u32 },
-    /// The brick slips during the agent's `nth` place and falls beside the wall, intact.
-    PlaceSlip { agent: AgentId, nth: u32 },
-    /// The agent crashes at `at_secs` (losing what it carries) and reboots `reboot_secs` later.
-    Crash {
-        agent: AgentId,
-        at_secs: f64,
-        reboot_secs: f64,
-    },
-    /// Two agents report touching each other.
-    Collision {
-        agent: AgentId,
-        other: AgentId,
-        at_secs: f64,
-    },
-    /// The operator at the ground station.
-    Operator { at_secs: f64, command: OperatorCommand },
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -454,6 +454,49 @@ impl World {
         Ok(())
     }
 
+    /// Lets go of what the magnet holds now, without waiting for the next step (a crash, the
+    /// crew taking a brick off); the brick then falls or can be moved. Returns it.
+    pub fn release_now(&mut self, agent: &AgentId) -> Result<Option<BrickId>, SimError> {
+        let i = *self.index.get(agent).ok_or_else(|| SimError::NoSuchAgent(agent.clone()))?;
+        let m = self.vehicles[i].magnet_mut();
+        m.on = false;
+        let Some(held) = m.held else { return Ok(None) };
+        self.release(i, held);
+        Ok(Some(held.brick))
+    }
+
+    /// Takes a brick out of a UGV's deck fixture (the crew unloading it); it counts as dropped
+    /// until it is put somewhere.
+    pub fn unclamp(&mut self, agent: &AgentId, brick: BrickId) -> Result<(), SimError> {
+        let u = self.ugv_mut(agent)?;
+        let Some(slot) = u.deck.iter().position(|d| d.is_some_and(|d| d.brick == brick)) else {
+            return Ok(());
+        };
+        if let Some(item) = u.deck[slot].take() {
+            self.physics.remove_impulse_joint(item.joint);
+        }
+        let at = self.brick_frame(brick).p_m;
+        self.bricks[brick.0 as usize].state = BrickState::Dropped { at_m: at };
+        Ok(())
+    }
+
+    /// Like [`World::command_arm_face_down`], with the face and heading in the chassis frame:
+    /// what a vehicle computes from its own cameras and joint encoders.
+    pub fn command_arm_face_down_chassis(&mut self, agent: &AgentId, face_m: DVec3, yaw_rad: f64) -> Result<[f64; 6], SimError> {
+        let u = self.ugv_mut(agent)?;
+        let q = u.solve_face_down(&Frame::IDENTITY, face_m, yaw_rad).map_err(|source| SimError::Arm {
+            agent: agent.clone(),
+            source,
+        })?;
+        u.arm.move_joints(q);
+        Ok(q)
+    }
+
+    /// Whether the UGV's arm is still moving.
+    pub fn arm_moving(&self, agent: &AgentId) -> Result<bool, SimError> {
+        Ok(self.ugv(agent)?.arm.moving())
+    }
+
     /// Injects a fault: the magnet's next attach fails.
     pub fn fail_next_attach(&mut self, agent: &AgentId) -> Result<(), SimError> {
         self.vehicle_mut(agent)?.magnet_mut().fail_next = true;
@@ -753,6 +796,17 @@ impl World {
                 (chassis, Some(mount))
             }
         })
+    }
+
+    /// Gives a vehicle a sudden velocity change (a bump).
+    pub fn push_vehicle(&mut self, agent: &AgentId, dv_mps: DVec3) -> Result<(), SimError> {
+        if let Vehicle::Uav(u) = self.vehicle(agent)? {
+            let handle = u.body;
+            let body = &mut self.physics.bodies[handle];
+            let v = body.linvel();
+            body.set_linvel(v + v32(dv_mps), true);
+        }
+        Ok(())
     }
 
     /// Moves a vehicle's body (tests): keeps its velocity at zero.

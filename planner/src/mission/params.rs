@@ -224,6 +224,12 @@ pub struct SimulationParams {
     pub magnet_attach_fail_prob: f64,
     /// Largest gap between the gripper face and a plate at which the magnet still grips.
     pub magnet_reach_m: f64,
+    /// One-way delay of the radio link between the ground station and each vehicle.
+    pub link_latency_secs: f64,
+    /// Chance that a message on the link is lost.
+    pub link_loss_prob: f64,
+    /// How often each vehicle sends its heartbeat and telemetry.
+    pub telemetry_period_secs: f64,
 }
 
 impl Default for SimulationParams {
@@ -235,6 +241,9 @@ impl Default for SimulationParams {
             camera_noise: CameraNoise::default(),
             magnet_attach_fail_prob: 0.0,
             magnet_reach_m: 0.02,
+            link_latency_secs: 0.05,
+            link_loss_prob: 0.01,
+            telemetry_period_secs: 0.5,
         }
     }
 }

@@ -246,6 +246,13 @@ pub struct UgvLimits {
 pub struct FrontPdGains {
     pub kp_v: f64,
     pub yaw: PdGains,
+    /// The seed's d_area: the target brick's area in the front image at the stand-off.
+    #[serde(default = "default_front_area_px")]
+    pub desired_area_px: f64,
+}
+
+fn default_front_area_px() -> f64 {
+    60_000.0
 }
 
 /// A serial arm given by standard DH rows (T_i = Rz(theta) Tz(d) Tx(a) Rx(alpha)).
@@ -469,7 +476,7 @@ pub fn husky_ur5() -> UgvModel {
             joint_speed_deg_s: 180.0,
             payload_kg: 5.0,
             reach_m: 0.85,
-            mount_xyz_m: DVec3::new(0.3, 0.0, 0.39),
+            mount_xyz_m: DVec3::new(0.38, 0.0, 0.39),
             mount_yaw_deg: 0.0,
             tool_length_m: 0.05,
         },
@@ -477,6 +484,7 @@ pub fn husky_ur5() -> UgvModel {
         front_pd: FrontPdGains {
             kp_v: 1.0e-4,
             yaw: PdGains { kp: 0.004, kd: 0.001 },
+            desired_area_px: default_front_area_px(),
         },
         cameras: vec![
             camera(

@@ -220,6 +220,7 @@ fn check_simulation(m: &Mission, f: &mut Findings) {
         ("simulation.gps_sigma_xy_m", s.gps_sigma_xy_m),
         ("simulation.gps_sigma_z_m", s.gps_sigma_z_m),
         ("simulation.magnet_reach_m", s.magnet_reach_m),
+        ("simulation.link_latency_secs", s.link_latency_secs),
         ("simulation.camera_noise.centre_sigma_px", n.centre_sigma_px),
         ("simulation.camera_noise.yaw_sigma_deg", n.yaw_sigma_deg),
         ("simulation.camera_noise.area_sigma", n.area_sigma),
@@ -233,6 +234,14 @@ fn check_simulation(m: &Mission, f: &mut Findings) {
                 format!("is {value}, expected zero or more"),
             );
         }
+    }
+    if !(s.telemetry_period_secs > 0.0 && s.telemetry_period_secs.is_finite()) {
+        f.push(
+            "not-positive",
+            Severity::Error,
+            "simulation.telemetry_period_secs",
+            format!("is {}, expected a positive period", s.telemetry_period_secs),
+        );
     }
     if !(s.step_hz >= 50.0 && s.step_hz <= 2000.0) {
         f.push(
@@ -248,6 +257,7 @@ fn check_simulation(m: &Mission, f: &mut Findings) {
     for (field, p) in [
         ("simulation.magnet_attach_fail_prob", s.magnet_attach_fail_prob),
         ("simulation.camera_noise.dropout_prob", n.dropout_prob),
+        ("simulation.link_loss_prob", s.link_loss_prob),
     ] {
         if !(0.0..=1.0).contains(&p) {
             f.push(

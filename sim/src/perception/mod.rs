@@ -75,7 +75,8 @@ pub struct PlaceTarget {
 
 /// The detectors the behaviours call. Each returns `Ok(None)` when nothing is seen.
 pub trait Perception {
-    /// The white plate the pick camera sees (of a brick of `colour`, if given): the largest.
+    /// The white plate the pick camera sees (of a brick of `colour`, if given): of the large
+    /// blobs, the one nearest the image centre.
     fn pick(
         &mut self,
         world: &World,
@@ -89,7 +90,7 @@ pub trait Perception {
         camera: &CameraId,
         target: PlaceTarget,
     ) -> Result<Option<EdgeDetection>, SimError>;
-    /// A brick of `colour` in the UGV's front camera: the largest.
+    /// A brick of `colour` in the UGV's front camera (see [`right_candidate`]).
     fn front(
         &mut self,
         world: &World,
@@ -186,6 +187,19 @@ fn visible<'a>(
     })
 }
 
+/// Whether another brick lies on the point `p` of `brick`'s top (a plate under a brick above it
+/// cannot be seen).
+fn covered(world: &World, brick: &Brick, p: DVec3) -> bool {
+    world.bricks().iter().any(|other| {
+        if other.id == brick.id {
+            return false;
+        }
+        let local = world.brick_frame(other.id).inverse_transform_point(p);
+        let h = other.size_m / 2.0;
+        local.x.abs() <= h.x && local.y.abs() <= h.y && local.z >= -h.z - 0.05 && local.z <= h.z
+    })
+}
+
 /// The blob a convex world polygon makes in the image, clipped; `None` if none of it shows.
 pub fn project_polygon(
     camera: &PinholeCamera,
@@ -207,15 +221,13 @@ pub fn project_polygon(
     })
 }
 
-/// Ground truth for the pick detector: the largest plate blob facing the camera.
-pub fn true_pick(
-    world: &World,
-    camera: &CameraId,
-    colour: Option<Colour>,
-) -> Result<Option<BlobDetection>, SimError> {
+/// Ground truth for the pick detector: of the plate blobs facing the camera, the one nearest the
+/// image centre among those at least half as large as the largest. Taking the plain largest
+/// would jump between an orange brick's three equal plates; this keeps the one being aimed at.
+pub fn true_pick(world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError> {
     let (cam, optical) = world.camera(camera)?;
     let view = optical.q * DVec3::Z;
-    let mut best: Option<BlobDetection> = None;
+    let mut blobs: Vec<BlobDetection> = Vec::new();
     for b in visible(world, &camera.agent, colour) {
         let pose = world.brick_frame(b.id);
         let up = pose.q * DVec3::Z;
@@ -224,26 +236,26 @@ pub fn true_pick(
         }
         for plate in &b.plates {
             let (hl, hw, z) = (plate.length_m / 2.0, plate.width_m / 2.0, b.size_m.z / 2.0);
+            if covered(world, b, pose.transform_point(DVec3::new(plate.offset_m, 0.0, z))) {
+                continue;
+            }
             let corners = [(-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw)]
                 .map(|(x, y)| pose.transform_point(DVec3::new(plate.offset_m + x, y, z)));
-            if let Some(blob) = project_polygon(&cam, &optical, &corners)
-                && best.is_none_or(|b| blob.area_px > b.area_px)
-            {
-                best = Some(blob);
-            }
+            blobs.extend(project_polygon(&cam, &optical, &corners));
         }
     }
-    Ok(best)
+    Ok(right_candidate(blobs, DVec2::new(cam.cx_px, cam.cy_px)))
 }
 
-/// Ground truth for the UGV's front detector: the largest brick silhouette of `colour`.
+/// Ground truth for the UGV's front detector: the silhouette of a brick of `colour`, chosen as
+/// [`right_candidate`] does.
 pub fn true_front(
     world: &World,
     camera: &CameraId,
     colour: Colour,
 ) -> Result<Option<BlobDetection>, SimError> {
     let (cam, optical) = world.camera(camera)?;
-    let mut best: Option<BlobDetection> = None;
+    let mut blobs: Vec<BlobDetection> = Vec::new();
     for b in visible(world, &camera.agent, Some(colour)) {
         let pose = world.brick_frame(b.id);
         let h = b.size_m / 2.0;
@@ -264,17 +276,25 @@ pub fn true_front(
         let px: Vec<DVec2> = corners.iter().filter_map(|p| cam.project_optical(*p)).collect();
         let hull = convex_hull(&px);
         let clipped = clip_rect(&hull, f64::from(cam.width_px), f64::from(cam.height_px));
-        if let Some(m) = Moments::of(&clipped)
-            && best.is_none_or(|b| m.area > b.area_px)
-        {
-            best = Some(BlobDetection {
+        if let Some(m) = Moments::of(&clipped) {
+            blobs.push(BlobDetection {
                 centre_px: m.centroid,
                 yaw_deg: m.yaw_deg(),
                 area_px: m.area,
             });
         }
     }
-    Ok(best)
+    Ok(right_candidate(blobs, DVec2::new(cam.cx_px, cam.cy_px)))
+}
+
+/// Of several blobs, the one nearest the image centre among those at least half as large as
+/// the largest: the target being aimed at, not whichever neighbour happens to be biggest.
+pub fn right_candidate(blobs: Vec<BlobDetection>, centre: DVec2) -> Option<BlobDetection> {
+    let largest = blobs.iter().map(|b| b.area_px).fold(0.0, f64::max);
+    blobs
+        .into_iter()
+        .filter(|b| b.area_px >= largest / 2.0)
+        .min_by(|a, b| a.centre_px.distance(centre).total_cmp(&b.centre_px.distance(centre)))
 }
 
 /// Ground truth for the place detector.

@@ -1,0 +1,22 @@
+//! Runs a headless trial of the default mission and prints progress: a development aid.
+//! `cargo run -p mason-sim --example trial -- [LIMIT_SECS]`
+
+use mason_planner::mission::Mission;
+use mason_sim::Trial;
+
+fn main() {
+    let limit: f64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(300.0);
+    let mission = Mission::default();
+    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let mut last = 0usize;
+    let report = trial
+        .run(limit, |t| {
+            let n = t.station().events().len();
+            for e in &t.station().events()[last..] {
+                println!("{:7.1} {:?} {:?}", e.t_secs, e.agent.as_ref().map(|a| a.0.as_str()), e.kind);
+            }
+            last = n;
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
+}

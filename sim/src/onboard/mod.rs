@@ -1,0 +1,273 @@
+//! Onboard autonomy: one state machine per vehicle. It hears the ground station only through
+//! the link, sees the world only through its sensors (GPS fix, the magnet's status, the
+//! `Perception` detectors) and acts only through the world's vehicle commands.
+
+pub mod pd;
+pub mod route;
+pub mod uav;
+pub mod ugv;
+
+use glam::{DVec2, DVec3};
+use mason_planner::colour::Colour;
+use mason_planner::layout::Layout;
+use mason_planner::messages::{Command, FailReason, ReportedStatus, TaskId, TaskKind, Telemetry, ToStation, ToVehicle};
+use mason_planner::mission::AgentId;
+use serde::Serialize;
+
+use crate::perception::Perception;
+use crate::world::{SimError, World};
+
+/// A query with no answer is sent again after this long.
+pub const QUERY_RESEND_SECS: f64 = 3.0;
+
+/// What a vehicle's controller is doing now, for plots and the report: the seed's image errors
+/// and the commands its PD laws produced.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct ControlSample {
+    pub e_cx_px: f64,
+    pub e_cy_px: f64,
+    pub e_yaw_deg: f64,
+    pub e_area_px: f64,
+    pub cmd_v_mps: [f64; 3],
+    pub cmd_yaw_rate_rad_s: f64,
+    /// A detection was used this frame.
+    pub seen: bool,
+}
+
+/// What the behaviours need each step.
+#[allow(missing_debug_implementations)]
+pub struct Ctx<'a> {
+    pub now: f64,
+    pub dt: f64,
+    pub world: &'a mut World,
+    pub perception: &'a mut dyn Perception,
+    pub layout: &'a Layout,
+    pub out: &'a mut Vec<ToStation>,
+}
+
+/// How a stage of a task ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StageResult {
+    Running,
+    Done,
+    Failed(FailReason),
+}
+
+/// Faults the trial arms on a vehicle.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Armed {
+    /// The magnet lets go during the final descent of the next place.
+    pub slip_next_place: bool,
+}
+
+#[derive(Debug, Clone)]
+pub enum Machine {
+    Uav(uav::UavMachine),
+    Ugv(ugv::UgvMachine),
+}
+
+/// One vehicle's onboard computer.
+#[derive(Debug, Clone)]
+pub struct Onboard {
+    pub agent: AgentId,
+    pub machine: Machine,
+    /// The task in hand.
+    pub task: Option<(TaskId, TaskKind)>,
+    pub frozen: bool,
+    pub down_until: Option<f64>,
+    pub picks: u32,
+    pub places: u32,
+    pub armed: Armed,
+    pub control: ControlSample,
+    pub home_m: DVec2,
+    query_at: f64,
+    next_telemetry: f64,
+    telemetry_period: f64,
+}
+
+impl Onboard {
+    pub fn new(agent: AgentId, machine: Machine, home_m: DVec2, telemetry_period: f64) -> Self {
+        Self {
+            agent,
+            machine,
+            task: None,
+            frozen: false,
+            down_until: None,
+            picks: 0,
+            places: 0,
+            armed: Armed::default(),
+            control: ControlSample::default(),
+            home_m,
+            query_at: 0.0,
+            next_telemetry: 0.0,
+            telemetry_period,
+        }
+    }
+
+    pub fn is_down(&self) -> bool {
+        self.down_until.is_some()
+    }
+
+    /// A message from the station.
+    pub fn receive(&mut self, now: f64, world: &mut World, msg: ToVehicle, out: &mut Vec<ToStation>) -> Result<(), SimError> {
+        if self.is_down() {
+            return Ok(());
+        }
+        match msg {
+            ToVehicle::Assign { task, kind } => {
+                if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
+                    // A repeat of the assignment we are doing: confirm again.
+                } else {
+                    match &mut self.machine {
+                        Machine::Uav(m) => m.start(world, &self.agent, &kind)?,
+                        Machine::Ugv(m) => m.start(world, &self.agent, &kind)?,
+                    }
+                    if matches!(kind, TaskKind::Pick { .. }) {
+                        self.picks += 1;
+                    }
+                    if matches!(kind, TaskKind::Place { .. }) {
+                        self.places += 1;
+                    }
+                    self.task = Some((task, kind));
+                }
+                out.push(ToStation::TaskStatus {
+                    agent: self.agent.clone(),
+                    task,
+                    status: ReportedStatus::Engaged,
+                });
+            }
+            ToVehicle::NoTask { retry_after_secs, .. } => {
+                if self.task.is_none() {
+                    self.query_at = now + retry_after_secs;
+                }
+            }
+            ToVehicle::Command(command) => match command {
+                Command::Hold { .. } | Command::Yield { .. } => self.frozen = true,
+                Command::Resume => self.frozen = false,
+                Command::Cancel { task } => {
+                    if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
+                        self.task = None;
+                        self.idle(world)?;
+                        self.query_at = now + 0.5;
+                    }
+                }
+                Command::Reset { home_m } => {
+                    self.reset(world, home_m)?;
+                    self.query_at = now + 1.0;
+                }
+            },
+        }
+        Ok(())
+    }
+
+    fn idle(&mut self, world: &mut World) -> Result<(), SimError> {
+        match &mut self.machine {
+            Machine::Uav(m) => m.hover_here(world, &self.agent),
+            Machine::Ugv(m) => m.stop(world, &self.agent),
+        }
+    }
+
+    /// The operator's reset: the crew carries the vehicle to `home_m`, takes off what it carries,
+    /// and it starts afresh.
+    pub fn reset(&mut self, world: &mut World, home_m: DVec2) -> Result<(), SimError> {
+        self.task = None;
+        self.frozen = false;
+        match &mut self.machine {
+            Machine::Uav(m) => m.reset(world, &self.agent, home_m)?,
+            Machine::Ugv(m) => m.reset(world, &self.agent, home_m)?,
+        }
+        Ok(())
+    }
+
+    /// A crash: motors off, the magnet lets go, the radio is silent until the reboot.
+    pub fn crash(&mut self, world: &mut World, until: f64) -> Result<(), SimError> {
+        self.task = None;
+        self.down_until = Some(until);
+        world.set_magnet(&self.agent, false)?;
+        match &mut self.machine {
+            Machine::Uav(m) => m.crash(world, &self.agent),
+            Machine::Ugv(m) => m.stop(world, &self.agent),
+        }
+    }
+
+    /// One control step.
+    pub fn step(&mut self, ctx: &mut Ctx<'_>) -> Result<(), SimError> {
+        if let Some(until) = self.down_until {
+            if ctx.now < until {
+                return Ok(());
+            }
+            // Rebooted at home: it remembers nothing and asks for work.
+            self.down_until = None;
+            let home = self.home_m;
+            self.reset(ctx.world, home)?;
+            self.query_at = ctx.now;
+        }
+        if ctx.now >= self.next_telemetry {
+            self.next_telemetry = ctx.now + self.telemetry_period;
+            ctx.out.push(ToStation::Heartbeat { agent: self.agent.clone() });
+            ctx.out.push(self.telemetry(ctx.world)?);
+        }
+        if self.frozen {
+            return match &mut self.machine {
+                Machine::Uav(m) => m.hold(ctx.world, &self.agent),
+                Machine::Ugv(m) => m.stop(ctx.world, &self.agent),
+            };
+        }
+        let Some((task, kind)) = self.task.clone() else {
+            if ctx.now >= self.query_at {
+                self.query_at = ctx.now + QUERY_RESEND_SECS;
+                ctx.out.push(ToStation::TaskQuery { agent: self.agent.clone() });
+            }
+            return Ok(());
+        };
+        let slip = std::mem::take(&mut self.armed.slip_next_place) && matches!(kind, TaskKind::Place { .. });
+        let agent = self.agent.clone();
+        let result = match &mut self.machine {
+            Machine::Uav(m) => {
+                if slip {
+                    m.slip_armed = true;
+                }
+                m.step(ctx, &agent, &kind, &mut self.control)?
+            }
+            Machine::Ugv(m) => {
+                if slip {
+                    m.slip_armed = true;
+                }
+                m.step(ctx, &agent, &kind, &mut self.control)?
+            }
+        };
+        let status = match result {
+            StageResult::Running => return Ok(()),
+            StageResult::Done => ReportedStatus::Completed,
+            StageResult::Failed(reason) => ReportedStatus::Failed(reason),
+        };
+        self.task = None;
+        self.query_at = ctx.now;
+        ctx.out.push(ToStation::TaskStatus { agent, task, status });
+        ctx.out.push(self.telemetry(ctx.world)?);
+        Ok(())
+    }
+
+    /// What the vehicle believes of itself: GPS position, velocity, heading, what it carries.
+    pub fn telemetry(&self, world: &World) -> Result<ToStation, SimError> {
+        let frame = world.vehicle_frame(&self.agent)?;
+        let carrying: Vec<Colour> = match &self.machine {
+            Machine::Uav(m) => m.carrying.into_iter().collect(),
+            Machine::Ugv(m) => m.carrying(),
+        };
+        Ok(ToStation::Telemetry {
+            agent: self.agent.clone(),
+            telemetry: Telemetry {
+                position_m: world.gps_fix(&self.agent)?,
+                velocity_mps: world.vehicle_velocity(&self.agent)?,
+                yaw_rad: crate::bricks::brick_yaw(&frame),
+                carrying,
+            },
+        })
+    }
+}
+
+/// Moves along `path` (each point reached within `tol_m`); true when the last is reached.
+pub fn reached(p: DVec3, target: DVec3, tol_m: f64) -> bool {
+    p.distance(target) <= tol_m
+}

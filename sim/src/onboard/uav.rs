@@ -1,0 +1,550 @@
+//! The UAV's onboard behaviour: take off, lawn-mower exploration reporting what the down camera
+//! sees, corridor transits, the seed's camera PD alignment over a plate, grip and confirm, the
+//! place camera's channel or edge detection with the drop pose update, release and report.
+
+use std::collections::VecDeque;
+
+use glam::{DVec2, DVec3};
+use mason_planner::colour::{Colour, WallKind};
+use mason_planner::geometry::wrap_angle;
+use mason_planner::layout::Layout;
+use mason_planner::messages::{FailReason, PlaceReference, SiteObject, TaskKind, ToStation};
+use mason_planner::mission::{AgentId, UavModel, VehicleModel};
+
+use super::pd::Pd;
+use super::{ControlSample, Ctx, StageResult};
+use crate::convert::Frame;
+use crate::magnet::MagnetStatus;
+use crate::perception::{CameraId, EdgeKind, PlaceTarget, polygon::normalise_axis_deg};
+use crate::uav::UavSetpoint;
+use crate::world::{SimError, World};
+
+/// Height of the down camera above a plate while the seed's PD laws align over it.
+pub const ALIGN_HEIGHT_M: f64 = 1.0;
+/// Height of the down camera above a plate when the alignment starts.
+pub const APPROACH_HEIGHT_M: f64 = 1.6;
+/// Speed of the final descent onto a plate.
+pub const TOUCH_DOWN_MPS: f64 = 0.35;
+/// Height of the place camera above the reference edge while it observes.
+pub const OBSERVE_HEIGHT_M: f64 = 1.5;
+/// How far above its resting place a brick is let go.
+pub const RELEASE_GAP_M: f64 = 0.04;
+/// Detections averaged for the drop pose update.
+pub const OBSERVE_FRAMES: usize = 8;
+
+#[derive(Debug, Clone, PartialEq)]
+enum Stage {
+    /// Through waypoints (GPS frame) with a heading; `explore` reports what it sees on the way.
+    Fly { path: VecDeque<DVec3>, yaw: f64, explore: bool, elapsed: f64 },
+    /// The seed's PD laws over the plate until centred, aligned and at the grip height.
+    AlignPick { colour: Colour, desired_area: f64, stable: f64, elapsed: f64 },
+    /// Magnet on, straight down at a fixed speed, still re-centring, until it holds.
+    TouchDown { colour: Colour, start_z: f64, elapsed: f64 },
+    /// The place camera's detections of the reference, averaged.
+    Observe { samples: Vec<(DVec3, f64)>, elapsed: f64 },
+    /// Magnet off above the drop pose; wait for the brick to leave.
+    Release { elapsed: f64 },
+    /// Down to the ground and motors off.
+    Land { elapsed: f64 },
+}
+
+#[derive(Debug, Clone)]
+pub struct UavMachine {
+    pub model: UavModel,
+    stages: VecDeque<Stage>,
+    /// What the vehicle believes it carries.
+    pub carrying: Option<Colour>,
+    pub slip_armed: bool,
+    slipped_at: Option<DVec3>,
+    next_frame: f64,
+    pd: [Pd; 4],
+    /// Heading the vehicle holds while hovering.
+    hold: Option<(DVec3, f64)>,
+    reported: Vec<SiteObject>,
+}
+
+impl UavMachine {
+    pub fn new(model: UavModel) -> Self {
+        let g = model.vision_pd.clone();
+        Self {
+            pd: [Pd::new(g.centre), Pd::new(g.centre), Pd::new(g.yaw), Pd::new(g.area)],
+            model,
+            stages: VecDeque::new(),
+            carrying: None,
+            slip_armed: false,
+            slipped_at: None,
+            next_frame: 0.0,
+            hold: None,
+            reported: Vec::new(),
+        }
+    }
+
+    fn camera_period(&self, name: &str) -> f64 {
+        1.0 / self.model.cameras.iter().find(|c| c.name == name).map_or(30.0, |c| c.rate_hz)
+    }
+
+    fn down_camera_z(&self) -> f64 {
+        self.model.cameras.first().map_or(0.0, |c| c.mount_xyz_m.z)
+    }
+
+    fn estimate(world: &World, agent: &AgentId) -> Result<Frame, SimError> {
+        let truth = world.vehicle_frame(agent)?;
+        Ok(Frame::new(world.gps_fix(agent)?, truth.q))
+    }
+
+    pub fn hover_here(&mut self, world: &mut World, agent: &AgentId) -> Result<(), SimError> {
+        self.stages.clear();
+        self.hold = None;
+        self.hold(world, agent)
+    }
+
+    /// Hover where it is (held, yielding, or between tasks in the air).
+    pub fn hold(&mut self, world: &mut World, agent: &AgentId) -> Result<(), SimError> {
+        let est = Self::estimate(world, agent)?;
+        if est.p_m.z - self.model.gripper_offset_m < 0.1 {
+            return world.command_uav(agent, UavSetpoint::Off);
+        }
+        let (p, yaw) = *self.hold.get_or_insert((est.p_m, crate::bricks::brick_yaw(&est)));
+        world.command_uav(agent, UavSetpoint::Position { p_m: p, yaw_rad: yaw })
+    }
+
+    pub fn crash(&mut self, world: &mut World, agent: &AgentId) -> Result<(), SimError> {
+        self.stages.clear();
+        self.carrying = None;
+        world.command_uav(agent, UavSetpoint::Off)
+    }
+
+    pub fn reset(&mut self, world: &mut World, agent: &AgentId, home_m: DVec2) -> Result<(), SimError> {
+        self.stages.clear();
+        self.hold = None;
+        self.slip_armed = false;
+        if let Some(brick) = world.release_now(agent)? {
+            // The crew takes the brick off and lays it beside the take-off point.
+            world.teleport_brick(brick, Frame::yaw(home_m.extend(0.1) + DVec3::new(0.0, -1.5, 0.0), 0.0))?;
+        }
+        world.set_magnet(agent, false)?;
+        self.carrying = None;
+        world.teleport_vehicle(agent, Frame::yaw(home_m.extend(self.model.gripper_offset_m), 0.0))?;
+        world.command_uav(agent, UavSetpoint::Off)
+    }
+
+    /// Plans a task.
+    pub fn start(&mut self, world: &mut World, agent: &AgentId, kind: &TaskKind) -> Result<(), SimError> {
+        self.stages.clear();
+        self.hold = None;
+        self.slipped_at = None;
+        let est = Self::estimate(world, agent)?;
+        let here = est.p_m;
+        let yaw_now = crate::bricks::brick_yaw(&est);
+        let corridor = kind.corridor_m().unwrap_or(5.0).max(here.z);
+        let transit = |to: DVec2, arrive_z: f64| {
+            VecDeque::from(vec![here.truncate().extend(corridor), to.extend(corridor), to.extend(arrive_z)])
+        };
+        match kind {
+            TaskKind::Explore { waypoints_m } => {
+                let mut path: VecDeque<DVec3> = waypoints_m.iter().copied().collect();
+                if let Some(first) = path.front().copied() {
+                    path.push_front(here.truncate().extend(first.z));
+                }
+                self.stages.push_back(Stage::Fly { path, yaw: yaw_now, explore: true, elapsed: 0.0 });
+            }
+            TaskKind::Pick { colour, pose, .. } => {
+                let brick = world.mission().bricks.get(*colour).clone();
+                let top = pose.p_m.z + brick.height_m / 2.0;
+                let yaw = nearest_heading(pose.yaw_rad, yaw_now);
+                let approach = top + APPROACH_HEIGHT_M - self.down_camera_z();
+                self.stages.push_back(Stage::Fly {
+                    path: transit(pose.xy(), approach),
+                    yaw,
+                    explore: false,
+                    elapsed: 0.0,
+                });
+                let fx = self.down_fx();
+                let plate = brick.plates.iter().map(|p| p.length_m * p.width_m).fold(0.0, f64::max);
+                self.stages.push_back(Stage::AlignPick {
+                    colour: *colour,
+                    desired_area: fx * fx * plate / (ALIGN_HEIGHT_M * ALIGN_HEIGHT_M),
+                    stable: 0.0,
+                    elapsed: 0.0,
+                });
+                self.stages.push_back(Stage::TouchDown { colour: *colour, start_z: 0.0, elapsed: 0.0 });
+                self.stages.push_back(Stage::Fly {
+                    path: VecDeque::from(vec![pose.xy().extend(corridor)]),
+                    yaw,
+                    explore: false,
+                    elapsed: 0.0,
+                });
+            }
+            TaskKind::Place { slot, reference, .. } => {
+                let layout = world.layout();
+                let s = layout.slot(*slot);
+                let run = layout.run(s.wall, s.run).cloned();
+                let Some(run) = run else { return Ok(()) };
+                let reference = nominal_reference(world, layout, s.wall, s.run, s.layer, *reference);
+                // Beyond the reference along the run, facing back at it: the side camera looks
+                // along the body's left, down at 60 degrees.
+                let side = self.model.cameras.get(1).map_or(DVec3::new(0.0, 0.25, -0.1), |c| c.mount_xyz_m);
+                let ahead = OBSERVE_HEIGHT_M / 60f64.to_radians().tan() + side.y;
+                let obs = reference.truncate() + run.dir * ahead;
+                let obs_z = reference.z + OBSERVE_HEIGHT_M - side.z;
+                let obs_yaw = run.yaw_rad() + std::f64::consts::FRAC_PI_2;
+                self.stages.push_back(Stage::Fly {
+                    path: transit(obs, obs_z),
+                    yaw: obs_yaw,
+                    explore: false,
+                    elapsed: 0.0,
+                });
+                self.stages.push_back(Stage::Observe { samples: Vec::new(), elapsed: 0.0 });
+            }
+            TaskKind::ReturnHome { position_m, .. } => {
+                self.stages.push_back(Stage::Fly {
+                    path: transit(*position_m, 1.0 + self.model.gripper_offset_m),
+                    yaw: yaw_now,
+                    explore: false,
+                    elapsed: 0.0,
+                });
+                self.stages.push_back(Stage::Land { elapsed: 0.0 });
+            }
+        }
+        Ok(())
+    }
+
+    fn down_fx(&self) -> f64 {
+        self.model
+            .cameras
+            .first()
+            .map_or(1.0, |c| f64::from(c.width_px) / 2.0 / (c.hfov_deg.to_radians() / 2.0).tan())
+    }
+
+    /// One control step of the task `kind`.
+    pub fn step(&mut self, ctx: &mut Ctx<'_>, agent: &AgentId, kind: &TaskKind, control: &mut ControlSample) -> Result<StageResult, SimError> {
+        if self.slip_due() {
+            // The injected slip: the magnet lets go on the way down to the drop.
+            self.slip_armed = false;
+            ctx.world.release_now(agent)?;
+        }
+        // A brick that left the gripper on the way is a slip, whatever the stage.
+        let holding = matches!(ctx.world.magnet_status(agent)?, MagnetStatus::Holding { .. });
+        if self.carrying.is_some() && !holding && !matches!(self.stages.front(), Some(Stage::Release { .. })) {
+            self.carrying = None;
+            let at = ctx.world.gps_fix(agent)?;
+            self.slipped_at.get_or_insert(at);
+        }
+        if let Some(at) = self.slipped_at
+            && matches!(kind, TaskKind::Place { .. })
+        {
+            self.slipped_at = None;
+            self.stages.clear();
+            self.hold = None;
+            return Ok(StageResult::Failed(FailReason::BrickSlipped {
+                dropped_at_m: DVec3::new(at.x, at.y, 0.1),
+                intact: true,
+            }));
+        }
+        let dt = ctx.dt;
+        let est = Self::estimate(ctx.world, agent)?;
+        let (down_period, side_period) = (self.camera_period("down"), self.camera_period("side"));
+        let Some(stage) = self.stages.front_mut() else {
+            return Ok(StageResult::Done);
+        };
+        let outcome = match stage {
+            Stage::Fly { path, yaw, explore, elapsed } => {
+                *elapsed += dt;
+                if *explore {
+                    report_sightings(ctx, agent, &mut self.reported)?;
+                }
+                let Some(target) = path.front().copied() else {
+                    return self.advance();
+                };
+                let last = path.len() == 1;
+                let speed = ctx.world.vehicle_velocity(agent)?.length();
+                let tol = if last { 0.12 } else { 0.6 };
+                if reached(est.p_m, target, tol) && (!last || speed < 0.25) {
+                    path.pop_front();
+                    *elapsed = 0.0;
+                    if path.is_empty() {
+                        return self.advance();
+                    }
+                }
+                if *elapsed > 120.0 {
+                    StageResult::Failed(FailReason::Aborted)
+                } else {
+                    ctx.world.command_uav(agent, UavSetpoint::Position { p_m: target, yaw_rad: *yaw })?;
+                    StageResult::Running
+                }
+            }
+            Stage::AlignPick { colour, desired_area, stable, elapsed } => {
+                *elapsed += dt;
+                let outcome = if *elapsed > 25.0 {
+                    StageResult::Failed(FailReason::NotFound)
+                } else if ctx.now >= self.next_frame {
+                    self.next_frame = ctx.now + down_period;
+                    let cam = CameraId::new(agent, "down");
+                    match ctx.perception.pick(ctx.world, &cam, Some(*colour))? {
+                        Some(d) => {
+                            let (cx, cy) = (320.0f64, 240.0f64);
+                            let (w, h) = self
+                                .model
+                                .cameras
+                                .first()
+                                .map_or((cx * 2.0, cy * 2.0), |c| (f64::from(c.width_px), f64::from(c.height_px)));
+                            let e_cx = d.centre_px.x - w / 2.0;
+                            let e_cy = d.centre_px.y - h / 2.0;
+                            // The plate's axis along the body's x is vertical in this image.
+                            let e_yaw = normalise_axis_deg(90.0 - d.yaw_deg);
+                            let e_area = d.area_px - *desired_area;
+                            let vx_b = -self.pd[1].update(e_cy);
+                            let vy_b = -self.pd[0].update(e_cx);
+                            let wz = self.pd[2].update(e_yaw);
+                            let vz = self.pd[3].update(e_area).clamp(-0.8, 0.8);
+                            let yaw = crate::bricks::brick_yaw(&est);
+                            let v = DVec2::from_angle(yaw).rotate(DVec2::new(vx_b, vy_b)).clamp_length_max(1.0);
+                            let cmd = DVec3::new(v.x, v.y, vz);
+                            *control = ControlSample {
+                                e_cx_px: e_cx,
+                                e_cy_px: e_cy,
+                                e_yaw_deg: e_yaw,
+                                e_area_px: e_area,
+                                cmd_v_mps: cmd.to_array(),
+                                cmd_yaw_rate_rad_s: wz.to_radians(),
+                                seen: true,
+                            };
+                            ctx.world.command_uav(agent, UavSetpoint::Velocity { v_mps: cmd, yaw_rate_rad_s: wz.to_radians() })?;
+                            let good = e_cx.abs() < 6.0 && e_cy.abs() < 6.0 && e_yaw.abs() < 2.0 && e_area.abs() < 0.08 * *desired_area;
+                            *stable = if good { *stable + down_period } else { 0.0 };
+                        }
+                        None => {
+                            control.seen = false;
+                            self.pd.iter_mut().for_each(Pd::reset);
+                            // Nothing in view: hold still and look again.
+                            ctx.world.command_uav(agent, UavSetpoint::Velocity { v_mps: DVec3::ZERO, yaw_rate_rad_s: 0.0 })?;
+                        }
+                    }
+                    StageResult::Running
+                } else {
+                    StageResult::Running
+                };
+                if *stable >= 0.5 {
+                    return self.advance();
+                }
+                outcome
+            }
+            Stage::TouchDown { colour, start_z, elapsed } => {
+                if *elapsed == 0.0 {
+                    *start_z = est.p_m.z;
+                    ctx.world.set_magnet(agent, true)?;
+                }
+                *elapsed += dt;
+                let status = ctx.world.magnet_status(agent)?;
+                if let MagnetStatus::Holding { .. } = status {
+                    self.carrying = Some(*colour);
+                    return self.advance();
+                }
+                let fell_short = est.p_m.z < *start_z - (ALIGN_HEIGHT_M + 0.3);
+                if matches!(status, MagnetStatus::Failed { .. }) || *elapsed > 8.0 || fell_short {
+                    ctx.world.set_magnet(agent, false)?;
+                    self.stages.clear();
+                    return Ok(StageResult::Failed(FailReason::AttachFailed));
+                }
+                let mut v = DVec3::new(0.0, 0.0, -TOUCH_DOWN_MPS);
+                if ctx.now >= self.next_frame {
+                    self.next_frame = ctx.now + down_period;
+                    let cam = CameraId::new(agent, "down");
+                    if let Some(d) = ctx.perception.pick(ctx.world, &cam, Some(*colour))? {
+                        let vx_b = -self.pd[1].update(d.centre_px.y - 240.0);
+                        let vy_b = -self.pd[0].update(d.centre_px.x - 320.0);
+                        let yaw = crate::bricks::brick_yaw(&est);
+                        let h = DVec2::from_angle(yaw).rotate(DVec2::new(vx_b, vy_b)).clamp_length_max(0.3);
+                        v = DVec3::new(h.x, h.y, v.z);
+                        control.cmd_v_mps = v.to_array();
+                    }
+                    ctx.world.command_uav(agent, UavSetpoint::Velocity { v_mps: v, yaw_rate_rad_s: 0.0 })?;
+                }
+                StageResult::Running
+            }
+            Stage::Observe { samples, elapsed } => {
+                *elapsed += dt;
+                let TaskKind::Place { slot, reference, colour, .. } = kind else {
+                    return self.advance();
+                };
+                let (slot, reference, colour) = (*slot, *reference, *colour);
+                if ctx.now >= self.next_frame {
+                    self.next_frame = ctx.now + side_period;
+                    let s = ctx.layout.slot(slot);
+                    let target = PlaceTarget { wall: s.wall, run: s.run, layer: s.layer };
+                    let cam = CameraId::new(agent, "side");
+                    if let Some(d) = ctx.perception.place(ctx.world, &cam, target)? {
+                        let expected = match reference {
+                            PlaceReference::Channel => EdgeKind::Channel,
+                            PlaceReference::LastBrick { .. } => EdgeKind::BrickEdge,
+                        };
+                        if d.kind == expected {
+                            let yaw = crate::bricks::brick_yaw(&est) + d.yaw_body_rad;
+                            samples.push((est.transform_point(d.point_body_m), yaw));
+                        }
+                    }
+                }
+                let n = samples.len();
+                if n >= OBSERVE_FRAMES || *elapsed > 4.0 {
+                    let found = (n > 0).then(|| {
+                        let p = samples.iter().map(|s| s.0).sum::<DVec3>() / n as f64;
+                        let (sx, sy) = samples.iter().fold((0.0, 0.0), |(x, y), s| (x + s.1.cos(), y + s.1.sin()));
+                        (p, sy.atan2(sx))
+                    });
+                    self.plan_drop(ctx.world, ctx.layout, slot, reference, colour, found, est)?;
+                    return self.advance();
+                }
+                ctx.world.command_uav(agent, UavSetpoint::Position { p_m: est.p_m, yaw_rad: crate::bricks::brick_yaw(&est) })?;
+                StageResult::Running
+            }
+            Stage::Release { elapsed } => {
+                if *elapsed == 0.0 {
+                    ctx.world.set_magnet(agent, false)?;
+                    self.carrying = None;
+                }
+                *elapsed += dt;
+                if *elapsed >= 0.6 {
+                    return self.advance();
+                }
+                StageResult::Running
+            }
+            Stage::Land { elapsed } => {
+                *elapsed += dt;
+                let low = est.p_m.z - self.model.gripper_offset_m < 0.05;
+                if low || *elapsed > 10.0 {
+                    ctx.world.command_uav(agent, UavSetpoint::Off)?;
+                    return self.advance();
+                }
+                ctx.world.command_uav(agent, UavSetpoint::Velocity { v_mps: DVec3::new(0.0, 0.0, -0.5), yaw_rate_rad_s: 0.0 })?;
+                StageResult::Running
+            }
+        };
+        if let StageResult::Failed(_) = outcome {
+            self.stages.clear();
+        }
+        Ok(outcome)
+    }
+
+    fn advance(&mut self) -> Result<StageResult, SimError> {
+        self.stages.pop_front();
+        self.pd.iter_mut().for_each(Pd::reset);
+        self.next_frame = 0.0;
+        self.hold = None;
+        Ok(if self.stages.is_empty() { StageResult::Done } else { StageResult::Running })
+    }
+
+    /// The drop pose update: the slot's nominal pose moved by how far the reference was seen
+    /// from where the layout puts it, turned to the run's seen heading; then down, let go, up.
+    #[allow(clippy::too_many_arguments)]
+    fn plan_drop(
+        &mut self,
+        world: &World,
+        layout: &Layout,
+        slot: mason_planner::layout::SlotId,
+        reference: PlaceReference,
+        colour: Colour,
+        seen: Option<(DVec3, f64)>,
+        est: Frame,
+    ) -> Result<(), SimError> {
+        let s = layout.slot(slot);
+        let nominal_ref = nominal_reference(world, layout, s.wall, s.run, s.layer, reference);
+        let (shift, yaw) = match seen {
+            Some((p, yaw)) => ((p - nominal_ref).truncate(), yaw),
+            None => (DVec2::ZERO, s.pose.yaw_rad),
+        };
+        let h = world.mission().bricks.get(colour).height_m;
+        let drop = (s.pose.p_m.truncate() + shift).extend(s.pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
+        let yaw = nearest_heading(yaw, crate::bricks::brick_yaw(&est));
+        let corridor = est.p_m.z.max(drop.z + 1.0);
+        let above = drop + DVec3::Z * 1.0;
+        self.stages.insert(
+            1,
+            Stage::Fly { path: VecDeque::from(vec![above, drop]), yaw, explore: false, elapsed: 0.0 },
+        );
+        self.stages.insert(2, Stage::Release { elapsed: 0.0 });
+        self.stages.insert(
+            3,
+            Stage::Fly {
+                path: VecDeque::from(vec![drop.truncate().extend(corridor)]),
+                yaw,
+                explore: false,
+                elapsed: 0.0,
+            },
+        );
+        Ok(())
+    }
+
+    /// True when the slip fault is due: the magnet lets go on the way down to the drop.
+    pub fn slip_due(&self) -> bool {
+        self.slip_armed && matches!(self.stages.front(), Some(Stage::Fly { path, .. }) if path.len() == 1) && self.carrying.is_some()
+    }
+
+}
+
+fn reached(p: DVec3, target: DVec3, tol: f64) -> bool {
+    super::reached(p, target, tol)
+}
+
+/// Of `yaw` and `yaw + pi` (a brick is symmetric), the heading nearer `current`.
+pub fn nearest_heading(yaw: f64, current: f64) -> f64 {
+    let a = wrap_angle(yaw);
+    let b = wrap_angle(yaw + std::f64::consts::PI);
+    if wrap_angle(a - current).abs() <= wrap_angle(b - current).abs() { a } else { b }
+}
+
+/// Where the layout puts the reference a placement is measured from: the start of the run at
+/// the layer's base, or the top of the previous brick's far end.
+pub fn nominal_reference(world: &World, layout: &Layout, wall: WallKind, run: u32, layer: u32, reference: PlaceReference) -> DVec3 {
+    let Some(r) = layout.run(wall, run) else {
+        return DVec3::ZERO;
+    };
+    let bricks = &world.mission().bricks;
+    match reference {
+        PlaceReference::LastBrick { slot } => {
+            let prev = layout.slot(slot);
+            r.point(prev.end_m, 0.0).truncate().extend(prev.pose.p_m.z + bricks.get(prev.colour).height_m / 2.0)
+        }
+        PlaceReference::Channel => {
+            let base = layout
+                .slots
+                .iter()
+                .find(|s| s.wall == wall && s.run == run && s.layer == layer)
+                .map_or(r.start_m.z, |s| s.pose.p_m.z - bricks.get(s.colour).height_m / 2.0);
+            r.point(0.0, 0.0).truncate().extend(base)
+        }
+    }
+}
+
+/// Objects of the site under the down camera: reported once each, at the pose the vehicle
+/// estimates (its GPS error included).
+fn report_sightings(ctx: &mut Ctx<'_>, agent: &AgentId, reported: &mut Vec<SiteObject>) -> Result<(), SimError> {
+    let (cam, optical) = ctx.world.camera(&CameraId::new(agent, "down"))?;
+    let gps_error = ctx.world.gps_fix(agent)? - ctx.world.vehicle_frame(agent)?.p_m;
+    let poses = ctx.world.layout().poses;
+    for (object, pose) in [
+        (SiteObject::UavPile, poses.uav_pile),
+        (SiteObject::UgvPile, poses.ugv_pile),
+        (SiteObject::UavWall, poses.uav_wall),
+        (SiteObject::UgvWall, poses.ugv_wall),
+    ] {
+        if reported.contains(&object) {
+            continue;
+        }
+        let seen = cam.project(&optical, pose.p_m.extend(0.0)).is_some_and(|px| cam.in_image(px));
+        if seen {
+            reported.push(object);
+            let mut pose = pose;
+            pose.p_m += gps_error.truncate();
+            ctx.out.push(ToStation::Discovery { agent: agent.clone(), object, pose });
+        }
+    }
+    Ok(())
+}
+
+/// The UAV model of `agent`, if it is one.
+pub fn model_of(world: &World, agent: &AgentId) -> Option<UavModel> {
+    match world.mission().model(agent) {
+        Some(VehicleModel::Uav(m)) => Some(m.clone()),
+        _ => None,
+    }
+}

@@ -1,0 +1,548 @@
+//! The UGV's onboard behaviour: routes around the site, the seed's front-camera approach (area
+//! to speed, centre error to yaw rate), picks with the arm camera and IK onto the deck, then
+//! from a base pose beside the wall places each brick by the last brick's edge.
+
+use std::collections::VecDeque;
+
+use glam::{DVec2, DVec3};
+use mason_planner::colour::{Colour, WallKind};
+use mason_planner::geometry::{Pose2, Rect, wrap_angle};
+use mason_planner::layout::{Layout, SlotId};
+use mason_planner::messages::{FailReason, PlaceReference, TaskKind};
+use mason_planner::mission::{AgentId, UgvModel};
+
+use super::pd::Pd;
+use super::route::Grid;
+use super::uav::nominal_reference;
+use super::{ControlSample, Ctx, StageResult};
+use crate::convert::Frame;
+use crate::magnet::MagnetStatus;
+use crate::perception::{CameraId, PlaceTarget};
+use crate::ugv::arm::HOME_RAD;
+use crate::world::{SimError, World};
+
+/// Gap kept between the bumper and a pile's brick ends at the end of the approach.
+pub const PILE_STANDOFF_M: f64 = 0.05;
+/// Where the front-camera approach starts, before the stand-off.
+pub const APPROACH_RUN_M: f64 = 1.5;
+/// Height of the gripper face above a target while the arm camera looks.
+pub const LOOK_HEIGHT_M: f64 = 0.35;
+/// Clearance kept around obstacles by routes: the chassis' half diagonal and a margin.
+pub const ROUTE_CLEARANCE_M: f64 = 0.75;
+
+/// Where a gripper-face target is, in the chassis frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Target {
+    Looked,
+    Deck(u32),
+    Drop,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Stage {
+    Drive { path: VecDeque<DVec2>, final_yaw: Option<f64>, elapsed: f64 },
+    Approach { colour: Colour, standoff: DVec2, elapsed: f64 },
+    /// Gripper face `up_m` above a target, pointing down.
+    Arm { to: Target, up_m: f64, started: bool, elapsed: f64 },
+    /// Face down over where the layout says a plate is, then the arm camera finds it.
+    LookPick { colour: Colour, expected: DVec3, expected_yaw: f64, started: bool, elapsed: f64 },
+    LookPlace { slot: SlotId, reference: PlaceReference, started: bool, samples: Vec<(DVec3, f64)>, elapsed: f64 },
+    Magnet { on: bool, elapsed: f64 },
+    WaitHold { elapsed: f64 },
+    /// The deck clamp reports what the arm let go over it.
+    CheckStowed { slot: u32, colour: Colour },
+    Unstowed { slot: u32 },
+    Home { started: bool },
+}
+
+#[derive(Debug, Clone)]
+pub struct UgvMachine {
+    pub model: UgvModel,
+    stages: VecDeque<Stage>,
+    pub slip_armed: bool,
+    /// What the vehicle believes is in each deck fixture.
+    pub deck: Vec<Option<Colour>>,
+    /// The last plate the arm camera found: face point and heading, chassis frame.
+    looked: Option<(DVec3, f64)>,
+    drop: Option<(DVec3, f64)>,
+    pd_yaw: Pd,
+    next_frame: f64,
+    grid: Option<Grid>,
+    slipped: Option<DVec3>,
+}
+
+impl UgvMachine {
+    pub fn new(model: UgvModel) -> Self {
+        Self {
+            deck: vec![None; model.deck_capacity as usize],
+            pd_yaw: Pd::new(model.front_pd.yaw),
+            model,
+            stages: VecDeque::new(),
+            slip_armed: false,
+            looked: None,
+            drop: None,
+            next_frame: 0.0,
+            grid: None,
+            slipped: None,
+        }
+    }
+
+    pub fn carrying(&self) -> Vec<Colour> {
+        self.deck.iter().flatten().copied().collect()
+    }
+
+    pub fn stop(&mut self, world: &mut World, agent: &AgentId) -> Result<(), SimError> {
+        world.command_drive(agent, 0.0, 0.0)
+    }
+
+    pub fn reset(&mut self, world: &mut World, agent: &AgentId, home_m: DVec2) -> Result<(), SimError> {
+        self.stages.clear();
+        world.command_drive(agent, 0.0, 0.0)?;
+        if let Some(brick) = world.release_now(agent)? {
+            world.teleport_brick(brick, Frame::yaw(home_m.extend(0.1) + DVec3::new(0.0, -1.5, 0.0), 0.0))?;
+        }
+        // The crew unloads the deck beside the start.
+        let on_deck: Vec<_> = world
+            .bricks()
+            .iter()
+            .filter(|b| matches!(&b.state, crate::BrickState::OnDeck { agent: a, .. } if a == agent))
+            .map(|b| b.id)
+            .collect();
+        for (k, b) in on_deck.into_iter().enumerate() {
+            world.unclamp(agent, b)?;
+            world.teleport_brick(b, Frame::yaw(home_m.extend(0.1) + DVec3::new(0.4 * k as f64, -2.5, 0.0), 0.0))?;
+        }
+        self.deck.iter_mut().for_each(|d| *d = None);
+        world.command_arm_joints(agent, HOME_RAD)?;
+        world.teleport_vehicle(agent, Frame::yaw(home_m.extend(0.0), 0.0))
+    }
+
+    fn estimate(world: &World, agent: &AgentId) -> Result<Frame, SimError> {
+        let truth = world.vehicle_frame(agent)?;
+        let gps = world.gps_fix(agent)?;
+        Ok(Frame::new(DVec3::new(gps.x, gps.y, 0.0), truth.q))
+    }
+
+    fn grid(&mut self, world: &World) -> &Grid {
+        self.grid.get_or_insert_with(|| {
+            let m = world.mission();
+            let layout = world.layout();
+            let mut obstacles: Vec<Rect> = layout.runs.iter().map(|r| r.footprint()).collect();
+            for b in &layout.pile_bricks {
+                let t = m.bricks.get(b.colour);
+                obstacles.push(Rect::new(b.pose.xy(), DVec2::new(t.length_m, t.width_m), b.pose.yaw_rad));
+            }
+            Grid::new(DVec2::ZERO, m.arena.size_m.truncate(), &obstacles, ROUTE_CLEARANCE_M)
+        })
+    }
+
+    /// A route to `entry` (then straight on to `goal`).
+    fn route(&mut self, world: &World, from: DVec2, entry: DVec2, goal: DVec2) -> VecDeque<DVec2> {
+        let mut path: VecDeque<DVec2> = self
+            .grid(world)
+            .route(from, entry)
+            .unwrap_or_else(|| vec![from, entry])
+            .into_iter()
+            .skip(1)
+            .collect();
+        if goal.distance(entry) > 1e-6 {
+            path.push_back(goal);
+        }
+        path
+    }
+
+    pub fn start(&mut self, world: &mut World, agent: &AgentId, kind: &TaskKind) -> Result<(), SimError> {
+        self.stages.clear();
+        self.slipped = None;
+        let est = Self::estimate(world, agent)?;
+        let here = est.p_m.truncate();
+        match kind {
+            TaskKind::Pick { colour, pose, .. } => {
+                let t = world.mission().bricks.get(*colour).clone();
+                let axis = DVec2::from_angle(pose.yaw_rad);
+                // Approach the brick's nearer end, facing along it.
+                let end = if (here - pose.xy()).dot(axis) < 0.0 { -1.0 } else { 1.0 };
+                let heading = -axis * end;
+                let front = self.model.size_m.x / 2.0;
+                let standoff = pose.xy() - heading * (t.length_m / 2.0 + PILE_STANDOFF_M + front);
+                let entry = standoff - heading * APPROACH_RUN_M;
+                let path = self.route(world, here, entry, entry);
+                self.stages.push_back(Stage::Drive { path, final_yaw: Some(heading.to_angle()), elapsed: 0.0 });
+                self.stages.push_back(Stage::Approach { colour: *colour, standoff, elapsed: 0.0 });
+                // The plate nearest the approached end.
+                let plate = t
+                    .plates
+                    .iter()
+                    .map(|p| p.offset_m)
+                    .min_by(|a, b| (a * end).total_cmp(&(b * end)).reverse())
+                    .unwrap_or(0.0);
+                let expected = (pose.xy() + axis * plate).extend(pose.p_m.z + t.height_m / 2.0);
+                let slot = self.deck.iter().position(Option::is_none).unwrap_or(0) as u32;
+                self.stages.extend([
+                    Stage::LookPick { colour: *colour, expected, expected_yaw: pose.yaw_rad, started: false, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Looked, up_m: 0.12, started: false, elapsed: 0.0 },
+                    Stage::Magnet { on: true, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Looked, up_m: 0.002, started: false, elapsed: 0.0 },
+                    Stage::WaitHold { elapsed: 0.0 },
+                    Stage::Arm { to: Target::Looked, up_m: 0.3, started: false, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Deck(slot), up_m: 0.25, started: false, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Deck(slot), up_m: 0.01, started: false, elapsed: 0.0 },
+                    Stage::Magnet { on: false, elapsed: 0.0 },
+                    Stage::CheckStowed { slot, colour: *colour },
+                    Stage::Home { started: false },
+                ]);
+            }
+            TaskKind::Place { slot, colour, reference, .. } => {
+                let Some(k) = self.deck.iter().position(|c| *c == Some(*colour)) else {
+                    return Ok(());
+                };
+                let Some(base) = base_pose(world, &self.model, *slot) else {
+                    return Ok(());
+                };
+                let heading = DVec2::from_angle(base.yaw_rad);
+                let entry = base.p_m - heading * 1.5;
+                let path = self.route(world, here, entry, base.p_m);
+                self.stages.extend([
+                    Stage::Drive { path, final_yaw: Some(base.yaw_rad), elapsed: 0.0 },
+                    Stage::Arm { to: Target::Deck(k as u32), up_m: 0.25, started: false, elapsed: 0.0 },
+                    Stage::Magnet { on: true, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Deck(k as u32), up_m: 0.002, started: false, elapsed: 0.0 },
+                    Stage::WaitHold { elapsed: 0.0 },
+                    Stage::Arm { to: Target::Deck(k as u32), up_m: 0.35, started: false, elapsed: 0.0 },
+                    Stage::Unstowed { slot: k as u32 },
+                    Stage::LookPlace { slot: *slot, reference: *reference, started: false, samples: Vec::new(), elapsed: 0.0 },
+                    Stage::Arm { to: Target::Drop, up_m: 0.2, started: false, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Drop, up_m: 0.015, started: false, elapsed: 0.0 },
+                    Stage::Magnet { on: false, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Drop, up_m: 0.25, started: false, elapsed: 0.0 },
+                    Stage::Home { started: false },
+                ]);
+            }
+            TaskKind::ReturnHome { position_m, .. } => {
+                let path = self.route(world, here, *position_m, *position_m);
+                self.stages.push_back(Stage::Drive { path, final_yaw: None, elapsed: 0.0 });
+            }
+            TaskKind::Explore { .. } => {}
+        }
+        Ok(())
+    }
+
+    fn face_target(&self, world: &World, agent: &AgentId, to: Target, up_m: f64) -> Result<Option<(DVec3, f64)>, SimError> {
+        let base = match to {
+            Target::Looked => self.looked,
+            Target::Drop => self.drop,
+            Target::Deck(k) => {
+                let u = world.ugv(agent)?;
+                let h = self.deck[k as usize].map_or(0.2, |c| world.mission().bricks.get(c).height_m);
+                let slot = u.deck_slot(k, h);
+                Some((slot.p_m + DVec3::Z * (h / 2.0), crate::bricks::brick_yaw(&slot)))
+            }
+        };
+        Ok(base.map(|(p, yaw)| (p + DVec3::Z * up_m, yaw)))
+    }
+
+    pub fn step(&mut self, ctx: &mut Ctx<'_>, agent: &AgentId, kind: &TaskKind, control: &mut ControlSample) -> Result<StageResult, SimError> {
+        if self.stages.is_empty() {
+            // A task that could not be planned (no brick of the colour on the deck, no base pose).
+            return Ok(match kind {
+                TaskKind::Place { .. } => StageResult::Failed(FailReason::PlaceAborted),
+                TaskKind::Pick { .. } => StageResult::Failed(FailReason::NotFound),
+                _ => StageResult::Done,
+            });
+        }
+        let dt = ctx.dt;
+        let est = Self::estimate(ctx.world, agent)?;
+        let chassis = ctx.world.vehicle_frame(agent)?;
+        let Some(stage) = self.stages.front_mut() else {
+            return Ok(StageResult::Done);
+        };
+        let result = match stage {
+            Stage::Drive { path, final_yaw, elapsed } => {
+                *elapsed += dt;
+                let heading = crate::bricks::brick_yaw(&est);
+                match path.front().copied() {
+                    Some(to) => {
+                        let d = to - est.p_m.truncate();
+                        let last = path.len() == 1;
+                        if d.length() < if last { 0.05 } else { 0.3 } {
+                            path.pop_front();
+                            StageResult::Running
+                        } else {
+                            let err = wrap_angle(d.to_angle() - heading);
+                            let w = (2.5 * err).clamp(-2.0, 2.0);
+                            let v = if err.abs() > 0.5 { 0.0 } else { (0.9 * d.length()).min(1.0) * err.cos() };
+                            ctx.world.command_drive(agent, v, w)?;
+                            StageResult::Running
+                        }
+                    }
+                    None => match final_yaw {
+                        Some(yaw) if wrap_angle(*yaw - heading).abs() > 0.01 => {
+                            let err = wrap_angle(*yaw - heading);
+                            ctx.world.command_drive(agent, 0.0, (2.5 * err).clamp(-1.5, 1.5))?;
+                            StageResult::Running
+                        }
+                        _ => {
+                            ctx.world.command_drive(agent, 0.0, 0.0)?;
+                            StageResult::Done
+                        }
+                    },
+                }
+                .pipe(|r| if *elapsed > 240.0 { StageResult::Failed(FailReason::Aborted) } else { r })
+            }
+            Stage::Approach { colour, standoff, elapsed } => {
+                *elapsed += dt;
+                let left = standoff.distance(est.p_m.truncate());
+                let toward = (*standoff - est.p_m.truncate()).dot(DVec2::from_angle(crate::bricks::brick_yaw(&est)));
+                if left < 0.03 || toward <= 0.0 || *elapsed > 30.0 {
+                    ctx.world.command_drive(agent, 0.0, 0.0)?;
+                    StageResult::Done
+                } else {
+                    if ctx.now >= self.next_frame {
+                        self.next_frame = ctx.now + 1.0 / self.model.cameras.first().map_or(15.0, |c| c.rate_hz);
+                        let cam = CameraId::new(agent, "front");
+                        let gains = &self.model.front_pd;
+                        let (v, w) = match ctx.perception.front(ctx.world, &cam, *colour)? {
+                            Some(d) => {
+                                let e_cx = d.centre_px.x - f64::from(self.model.cameras[0].width_px) / 2.0;
+                                let v = gains.kp_v * (gains.desired_area_px - d.area_px);
+                                // The image's x grows to the right; a positive yaw rate turns left.
+                                let w = -self.pd_yaw.update(e_cx);
+                                *control = ControlSample {
+                                    e_cx_px: e_cx,
+                                    e_area_px: d.area_px - gains.desired_area_px,
+                                    cmd_v_mps: [v, 0.0, 0.0],
+                                    cmd_yaw_rate_rad_s: w,
+                                    seen: true,
+                                    ..ControlSample::default()
+                                };
+                                (v, w)
+                            }
+                            None => {
+                                control.seen = false;
+                                (0.2, 0.0)
+                            }
+                        };
+                        // Never past the stand-off the layout gives, and gently near it.
+                        let v = v.clamp(0.05, 0.5).min(0.8 * left);
+                        ctx.world.command_drive(agent, v, w.clamp(-0.5, 0.5))?;
+                    }
+                    StageResult::Running
+                }
+            }
+            Stage::Arm { to, up_m, started, elapsed } => {
+                *elapsed += dt;
+                if !*started {
+                    *started = true;
+                    let (to, up) = (*to, *up_m);
+                    if self.slip_armed && matches!(to, Target::Drop) && up < 0.1 {
+                        // The injected slip: the magnet lets go before the brick is down.
+                        self.slip_armed = false;
+                        ctx.world.set_magnet(agent, false)?;
+                        let at = est.transform_point(self.drop.map_or(DVec3::ZERO, |d| d.0));
+                        self.slipped = Some(at);
+                    }
+                    match self.face_target(ctx.world, agent, to, up)? {
+                        Some((p, yaw)) => match ctx.world.command_arm_face_down_chassis(agent, p, yaw) {
+                            Ok(_) => StageResult::Running,
+                            Err(SimError::Arm { .. }) => StageResult::Failed(FailReason::PlaceAborted),
+                            Err(e) => return Err(e),
+                        },
+                        None => StageResult::Failed(FailReason::PlaceAborted),
+                    }
+                } else if !ctx.world.arm_moving(agent)? {
+                    StageResult::Done
+                } else {
+                    StageResult::Running
+                }
+            }
+            Stage::LookPick { colour, expected, expected_yaw, started, elapsed } => {
+                *elapsed += dt;
+                if !*started {
+                    *started = true;
+                    let p = est.inverse_transform_point(*expected) + DVec3::Z * LOOK_HEIGHT_M;
+                    let yaw = *expected_yaw - crate::bricks::brick_yaw(&est);
+                    match ctx.world.command_arm_face_down_chassis(agent, p, yaw) {
+                        Ok(_) => StageResult::Running,
+                        Err(SimError::Arm { .. }) => StageResult::Failed(FailReason::NotFound),
+                        Err(e) => return Err(e),
+                    }
+                } else if ctx.world.arm_moving(agent)? {
+                    StageResult::Running
+                } else {
+                    let colour = *colour;
+                    match locate_plate(ctx, agent, colour, &chassis)? {
+                        Some(found) => {
+                            self.looked = Some(found);
+                            StageResult::Done
+                        }
+                        None if *elapsed > 6.0 => StageResult::Failed(FailReason::NotFound),
+                        None => StageResult::Running,
+                    }
+                }
+            }
+            Stage::LookPlace { slot, reference, started, samples, elapsed } => {
+                *elapsed += dt;
+                let s = ctx.layout.slot(*slot).clone();
+                let nominal_ref = nominal_reference(ctx.world, ctx.layout, s.wall, s.run, s.layer, *reference);
+                if !*started {
+                    *started = true;
+                    let p = est.inverse_transform_point(nominal_ref) + DVec3::Z * LOOK_HEIGHT_M;
+                    let yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
+                    if ctx.world.command_arm_face_down_chassis(agent, p, yaw).is_err() {
+                        // Out of reach to look: place by the layout and the GPS alone.
+                        *elapsed = 1e9;
+                    }
+                    StageResult::Running
+                } else if ctx.world.arm_moving(agent)? && *elapsed < 1e8 {
+                    StageResult::Running
+                } else {
+                    let target = PlaceTarget { wall: s.wall, run: s.run, layer: s.layer };
+                    if *elapsed < 1e8
+                        && let Some(d) = ctx.perception.place(ctx.world, &CameraId::new(agent, "arm"), target)?
+                    {
+                        samples.push((d.point_body_m, d.yaw_body_rad));
+                    }
+                    if samples.len() >= 5 || *elapsed > 4.0 {
+                        let nominal_c = est.inverse_transform_point(nominal_ref);
+                        let slot_c = est.inverse_transform_point(s.pose.p_m);
+                        let run_yaw_c = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
+                        let (shift, yaw) = if samples.is_empty() {
+                            (DVec3::ZERO, run_yaw_c)
+                        } else {
+                            let n = samples.len() as f64;
+                            let p = samples.iter().map(|s| s.0).sum::<DVec3>() / n;
+                            let (c, sn) = samples.iter().fold((0.0, 0.0), |(c, s), x| (c + x.1.cos(), s + x.1.sin()));
+                            ((p - nominal_c) * DVec3::new(1.0, 1.0, 0.0), sn.atan2(c))
+                        };
+                        let h = ctx.world.mission().bricks.get(s.colour).height_m;
+                        let top = slot_c + shift + DVec3::Z * (h / 2.0);
+                        self.drop = Some((top, super::uav::nearest_heading(yaw, 0.0)));
+                        StageResult::Done
+                    } else {
+                        StageResult::Running
+                    }
+                }
+            }
+            Stage::Magnet { on, elapsed } => {
+                if *elapsed == 0.0 {
+                    ctx.world.set_magnet(agent, *on)?;
+                }
+                *elapsed += dt;
+                if *elapsed >= 0.3 { StageResult::Done } else { StageResult::Running }
+            }
+            Stage::WaitHold { elapsed } => {
+                *elapsed += dt;
+                match ctx.world.magnet_status(agent)? {
+                    MagnetStatus::Holding { .. } => StageResult::Done,
+                    MagnetStatus::Failed { .. } => StageResult::Failed(FailReason::AttachFailed),
+                    _ if *elapsed > 1.5 => StageResult::Failed(FailReason::AttachFailed),
+                    _ => StageResult::Running,
+                }
+            }
+            Stage::CheckStowed { slot, colour } => {
+                let (slot, colour) = (*slot, *colour);
+                let clamped = ctx.world.ugv(agent)?.deck.get(slot as usize).is_some_and(Option::is_some);
+                if clamped {
+                    self.deck[slot as usize] = Some(colour);
+                    StageResult::Done
+                } else {
+                    StageResult::Failed(FailReason::Aborted)
+                }
+            }
+            Stage::Unstowed { slot } => {
+                self.deck[*slot as usize] = None;
+                StageResult::Done
+            }
+            Stage::Home { started } => {
+                if !*started {
+                    *started = true;
+                    ctx.world.command_arm_joints(agent, HOME_RAD)?;
+                    StageResult::Running
+                } else if ctx.world.arm_moving(agent)? {
+                    StageResult::Running
+                } else {
+                    StageResult::Done
+                }
+            }
+        };
+        match result {
+            StageResult::Running => Ok(StageResult::Running),
+            StageResult::Done => {
+                self.stages.pop_front();
+                self.pd_yaw.reset();
+                if let Some(at) = self.slipped.take() {
+                    self.stages.clear();
+                    ctx.world.command_arm_joints(agent, HOME_RAD)?;
+                    return Ok(StageResult::Failed(FailReason::BrickSlipped { dropped_at_m: at, intact: true }));
+                }
+                Ok(if self.stages.is_empty() { StageResult::Done } else { StageResult::Running })
+            }
+            StageResult::Failed(reason) => {
+                self.stages.clear();
+                ctx.world.set_magnet(agent, false)?;
+                ctx.world.command_drive(agent, 0.0, 0.0)?;
+                ctx.world.command_arm_joints(agent, HOME_RAD)?;
+                Ok(StageResult::Failed(reason))
+            }
+        }
+    }
+}
+
+trait Pipe: Sized {
+    fn pipe<R>(self, f: impl FnOnce(Self) -> R) -> R {
+        f(self)
+    }
+}
+impl<T> Pipe for T {}
+
+/// The plate the arm camera sees: its centre on the plate's surface and its heading, both in
+/// the chassis frame, from the blob's centre, the depth its area gives, and its axis.
+fn locate_plate(ctx: &mut Ctx<'_>, agent: &AgentId, colour: Colour, chassis: &Frame) -> Result<Option<(DVec3, f64)>, SimError> {
+    let cam_id = CameraId::new(agent, "arm");
+    let Some(d) = ctx.perception.pick(ctx.world, &cam_id, Some(colour))? else {
+        return Ok(None);
+    };
+    let (cam, optical) = ctx.world.camera(&cam_id)?;
+    let plate = ctx.world.mission().bricks.get(colour).plates.iter().map(|p| p.length_m * p.width_m).fold(0.0, f64::max);
+    let z = cam.fx_px * (plate / d.area_px.max(1.0)).sqrt();
+    let at = |px: DVec2| chassis.inverse_transform_point(optical.transform_point(cam.ray(px) * z));
+    let axis = DVec2::from_angle(d.yaw_deg.to_radians()) * 30.0;
+    let a = at(d.centre_px - axis);
+    let b = at(d.centre_px + axis);
+    let yaw = (b - a).truncate().to_angle();
+    Ok(Some((at(d.centre_px), yaw)))
+}
+
+/// A chassis pose facing the wall from which the arm reaches the slot: the outer side of the L
+/// first, the slot straight ahead or 0.2 m to either side.
+pub fn base_pose(world: &World, model: &UgvModel, slot: SlotId) -> Option<Pose2> {
+    let layout: &Layout = world.layout();
+    let s = layout.slot(slot);
+    let run = layout.run(s.wall, s.run)?;
+    let dh: [mason_planner::kinematics::DhRow; 6] = model.arm.dh.clone().try_into().ok()?;
+    let h = world.mission().bricks.get(s.colour).height_m;
+    let top = s.pose.p_m + DVec3::Z * (h / 2.0);
+    let along = (s.start_m + s.end_m) / 2.0;
+    let side = run.dir.perp();
+    let others: Vec<DVec2> = layout
+        .runs
+        .iter()
+        .filter(|r| r.wall == WallKind::Ugv && r.number != run.number)
+        .map(|r| r.footprint().centre_m)
+        .collect();
+    let outer = if others.iter().any(|c| (*c - run.start_m.truncate()).dot(side) > 0.0) { -1.0 } else { 1.0 };
+    let standoff = run.width_m / 2.0 + mason_planner::reach::BASE_CLEARANCE_M + model.size_m.x / 2.0;
+    for sign in [outer, -outer] {
+        for shift in [0.0, -0.2, 0.2] {
+            let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * standoff);
+            let chassis = Pose2::new(p, (-side * sign).to_angle());
+            let limit = model.arm.joint_limit_deg.to_radians();
+            if mason_planner::reach::solve(&dh, model, &chassis, top + DVec3::Z * 0.25, s.pose.yaw_rad, limit).is_some()
+                && mason_planner::reach::solve(&dh, model, &chassis, top, s.pose.yaw_rad, limit).is_some()
+            {
+                return Some(chassis);
+            }
+        }
+    }
+    None
+}

@@ -1,0 +1,417 @@
+//! A whole headless trial: the physical world, the ground station, each vehicle's onboard
+//! autonomy, the radio link between them and a fault schedule, stepped at the world's fixed
+//! rate until the walls are built or the time runs out.
+
+use std::collections::BTreeMap;
+
+use glam::DVec3;
+use mason_planner::colour::WallKind;
+use mason_planner::messages::{TaskKind, ToStation};
+use mason_planner::mission::{AgentId, Mission, VehicleModel};
+use mason_planner::rng::{RunRng, subsystem_rng};
+use mason_planner::station::{GroundStation, StationError};
+use serde::Serialize;
+
+use crate::bricks::Balance;
+use crate::faults::Fault;
+use crate::link::{Link, LinkStats};
+use crate::onboard::{Ctx, Machine, Onboard, uav::UavMachine, ugv::UgvMachine};
+use crate::perception::{Oracle, Perception};
+use crate::scoring::{self, Score};
+use crate::world::{SimError, Vehicle, World};
+
+/// How often the ground station's planner runs.
+pub const STATION_TICK_SECS: f64 = 0.1;
+/// A UAV counts as flying above this height (for the separation figure).
+pub const AIRBORNE_M: f64 = 0.8;
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrialError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error(transparent)]
+    Station(#[from] StationError),
+}
+
+/// A fault of the schedule, when it fired and what the station did about it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaultRecord {
+    pub fault: Fault,
+    pub fired_at_secs: Option<f64>,
+    /// The station's events about the agent in the 60 s after the fault, by kind.
+    pub handled: Vec<String>,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+pub struct AgentCounts {
+    pub picks_started: u32,
+    pub places_started: u32,
+    pub placed: u32,
+}
+
+/// What a trial ended with.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TrialReport {
+    /// Every slot of the pattern was reported laid.
+    pub completed: bool,
+    pub points: f64,
+    pub max_points: f64,
+    pub placed_uav_wall: usize,
+    pub expected_uav_wall: usize,
+    pub placed_ugv_wall: usize,
+    pub expected_ugv_wall: usize,
+    pub sim_time_secs: f64,
+    /// When the station saw each wall's last brick laid.
+    pub uav_wall_done_secs: Option<f64>,
+    pub ugv_wall_done_secs: Option<f64>,
+    pub per_agent: BTreeMap<AgentId, AgentCounts>,
+    pub faults: Vec<FaultRecord>,
+    pub placement_errors: crate::scoring::ErrorStats,
+    /// The smallest distance between two flying UAVs, from their true positions.
+    pub min_uav_separation_m: f64,
+    pub ledger: Balance,
+    pub link_messages: u64,
+    pub link_lost: u64,
+    pub station_events: usize,
+    pub manual_mode: bool,
+}
+
+pub struct Trial {
+    world: World,
+    station: GroundStation,
+    link: Link,
+    link_rng: RunRng,
+    onboard: Vec<Onboard>,
+    perception: Box<dyn Perception>,
+    faults: Vec<Fault>,
+    fired: Vec<Option<f64>>,
+    next_tick: f64,
+    min_separation: f64,
+}
+
+impl std::fmt::Debug for Trial {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Trial").field("world", &self.world).finish_non_exhaustive()
+    }
+}
+
+impl Trial {
+    /// A trial of `mission` with the oracle perception.
+    pub fn new(mission: &Mission, faults: Vec<Fault>) -> Result<Trial, TrialError> {
+        let world = World::new(mission)?;
+        let oracle = Oracle::new(&world);
+        Self::with_perception(world, Box::new(oracle), faults)
+    }
+
+    /// A trial in a built world with the given perception (the app passes rendered cameras).
+    pub fn with_perception(world: World, perception: Box<dyn Perception>, faults: Vec<Fault>) -> Result<Trial, TrialError> {
+        let mission = world.mission().clone();
+        let station = GroundStation::new(&mission)?;
+        let sim = &mission.simulation;
+        let mut onboard = Vec::new();
+        for (agent, v) in &mission.vehicles {
+            let machine = match mission.model(agent) {
+                Some(VehicleModel::Uav(m)) => Machine::Uav(UavMachine::new(m.clone())),
+                Some(VehicleModel::Ugv(m)) => Machine::Ugv(UgvMachine::new(m.clone())),
+                None => continue,
+            };
+            onboard.push(Onboard::new(agent.clone(), machine, v.start_m, sim.telemetry_period_secs));
+        }
+        Ok(Trial {
+            link: Link::new(sim.link_latency_secs, sim.link_loss_prob),
+            link_rng: subsystem_rng(mission.seed, "link"),
+            fired: vec![None; faults.len()],
+            faults,
+            world,
+            station,
+            onboard,
+            perception,
+            next_tick: 0.0,
+            min_separation: f64::INFINITY,
+        })
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn station(&self) -> &GroundStation {
+        &self.station
+    }
+
+    pub fn onboard(&self) -> &[Onboard] {
+        &self.onboard
+    }
+
+    pub fn time_secs(&self) -> f64 {
+        self.world.time_secs()
+    }
+
+    pub fn finished(&self) -> bool {
+        self.station.finished()
+    }
+
+    /// Adds a fault to the schedule while the trial runs (the app's fault buttons).
+    pub fn inject(&mut self, fault: Fault) {
+        self.faults.push(fault);
+        self.fired.push(None);
+    }
+
+    fn cut_agents(&self, now: f64) -> Vec<AgentId> {
+        let mut cut: Vec<AgentId> = self
+            .faults
+            .iter()
+            .filter_map(|f| match f {
+                Fault::CommLoss { agent, from_secs, to_secs } if now >= *from_secs && now < *to_secs => Some(agent.clone()),
+                _ => None,
+            })
+            .collect();
+        cut.extend(self.onboard.iter().filter(|o| o.is_down()).map(|o| o.agent.clone()));
+        cut
+    }
+
+    fn fire_faults(&mut self, now: f64) -> Result<(), TrialError> {
+        for i in 0..self.faults.len() {
+            if self.fired[i].is_some() {
+                continue;
+            }
+            let fault = self.faults[i].clone();
+            let fired = match &fault {
+                Fault::CommLoss { from_secs, .. } => now >= *from_secs,
+                Fault::AttachFail { agent, nth } => {
+                    let due = self.onboard_of(agent).is_some_and(|o| {
+                        o.picks + 1 == *nth || (o.picks == *nth && matches!(o.task, Some((_, TaskKind::Pick { .. }))))
+                    });
+                    if due {
+                        self.world.fail_next_attach(agent)?;
+                    }
+                    due
+                }
+                Fault::PlaceSlip { agent, nth } => {
+                    let due = self.onboard_of(agent).is_some_and(|o| o.places == *nth && matches!(o.task, Some((_, TaskKind::Place { .. }))));
+                    if due && let Some(o) = self.onboard.iter_mut().find(|o| &o.agent == agent) {
+                        o.armed.slip_next_place = true;
+                    }
+                    due
+                }
+                Fault::Crash { agent, at_secs, reboot_secs } if now >= *at_secs => {
+                    if let Some(o) = self.onboard.iter_mut().find(|o| &o.agent == agent) {
+                        o.crash(&mut self.world, now + reboot_secs)?;
+                    }
+                    true
+                }
+                Fault::Collision { agent, other, at_secs } if now >= *at_secs => {
+                    // A bump: both are pushed apart, and each reports it.
+                    let a = self.world.vehicle_frame(agent)?.p_m;
+                    let b = self.world.vehicle_frame(other)?.p_m;
+                    let apart = (a - b).try_normalize().unwrap_or(DVec3::X);
+                    self.world.push_vehicle(agent, apart * 2.0)?;
+                    self.world.push_vehicle(other, -apart * 2.0)?;
+                    let cut = self.cut_agents(now);
+                    for (who, with, at) in [(agent, other, a), (other, agent, b)] {
+                        let msg = ToStation::Collision { agent: who.clone(), other: Some(with.clone()), position_m: at };
+                        self.link.send_up(now, msg, &mut self.link_rng, cut.contains(who));
+                    }
+                    true
+                }
+                Fault::Operator { at_secs, command } if now >= *at_secs => {
+                    let out = self.station.operator(now, command.clone());
+                    let cut = self.cut_agents(now);
+                    for env in out {
+                        let c = cut.contains(&env.to);
+                        self.link.send_down(now, env, &mut self.link_rng, c);
+                    }
+                    true
+                }
+                _ => false,
+            };
+            if fired {
+                self.fired[i] = Some(now);
+            }
+        }
+        Ok(())
+    }
+
+    fn onboard_of(&self, agent: &AgentId) -> Option<&Onboard> {
+        self.onboard.iter().find(|o| &o.agent == agent)
+    }
+
+    /// One step of the world's fixed rate.
+    pub fn step(&mut self) -> Result<(), TrialError> {
+        let now = self.world.time_secs();
+        let dt = self.world.step_secs();
+        self.fire_faults(now)?;
+        let cut = self.cut_agents(now);
+        let mut out: Vec<ToStation> = Vec::new();
+        for env in self.link.arrivals_down(now, |a| cut.contains(a)) {
+            if let Some(o) = self.onboard.iter_mut().find(|o| o.agent == env.to) {
+                o.receive(now, &mut self.world, env.message, &mut out)?;
+            }
+        }
+        let layout = self.world.layout().clone();
+        for o in &mut self.onboard {
+            let mut ctx = Ctx {
+                now,
+                dt,
+                world: &mut self.world,
+                perception: self.perception.as_mut(),
+                layout: &layout,
+                out: &mut out,
+            };
+            o.step(&mut ctx)?;
+        }
+        for msg in out {
+            let c = cut.contains(msg.agent());
+            self.link.send_up(now, msg, &mut self.link_rng, c);
+        }
+        self.world.step(dt)?;
+        let now = self.world.time_secs();
+        let cut = self.cut_agents(now);
+        for msg in self.link.arrivals_up(now, |a| cut.contains(a)) {
+            for env in self.station.handle(now, msg) {
+                let c = cut.contains(&env.to);
+                self.link.send_down(now, env, &mut self.link_rng, c);
+            }
+        }
+        if now >= self.next_tick {
+            self.next_tick = now + STATION_TICK_SECS;
+            for env in self.station.tick(now) {
+                let c = cut.contains(&env.to);
+                self.link.send_down(now, env, &mut self.link_rng, c);
+            }
+        }
+        self.track_separation();
+        Ok(())
+    }
+
+    fn track_separation(&mut self) {
+        let flying: Vec<DVec3> = self
+            .world
+            .vehicles()
+            .iter()
+            .filter_map(|v| match v {
+                Vehicle::Uav(u) => Some(u.frame(self.world.bodies()).p_m),
+                Vehicle::Ugv(_) => None,
+            })
+            .filter(|p| p.z > AIRBORNE_M)
+            .collect();
+        for (i, a) in flying.iter().enumerate() {
+            for b in &flying[i + 1..] {
+                self.min_separation = self.min_separation.min(a.distance(*b));
+            }
+        }
+    }
+
+    /// Runs until every slot is laid or `limit_secs` of sim time pass, then lets the last
+    /// bricks settle.
+    pub fn run(&mut self, limit_secs: f64, mut progress: impl FnMut(&Trial)) -> Result<TrialReport, TrialError> {
+        let mut next_progress = 0.0;
+        while self.time_secs() < limit_secs && !self.finished() {
+            self.step()?;
+            if self.time_secs() >= next_progress {
+                next_progress = self.time_secs() + 1.0;
+                progress(self);
+            }
+        }
+        for _ in 0..(1.0 / self.world.step_secs()) as usize {
+            self.step()?;
+        }
+        progress(self);
+        Ok(self.report())
+    }
+
+    pub fn score(&self) -> Score {
+        scoring::score(&self.world)
+    }
+
+    pub fn report(&self) -> TrialReport {
+        use mason_planner::dashboard::SlotStatus;
+        let score = self.score();
+        let d = self.station.dashboard();
+        let done = |w: WallKind| {
+            let of: Vec<_> = d.slots.iter().filter(|s| s.wall == w).collect();
+            of.iter()
+                .map(|s| match s.status {
+                    SlotStatus::Completed { at_secs, .. } => Some(at_secs),
+                    _ => None,
+                })
+                .try_fold(0.0f64, |m, t| t.map(|t| m.max(t)))
+        };
+        let mut per_agent = BTreeMap::new();
+        for o in &self.onboard {
+            let placed = self
+                .station
+                .events()
+                .iter()
+                .filter(|e| e.agent.as_ref() == Some(&o.agent) && matches!(e.kind, mason_planner::station::EventKind::Placed { .. }))
+                .count() as u32;
+            per_agent.insert(
+                o.agent.clone(),
+                AgentCounts {
+                    picks_started: o.picks,
+                    places_started: o.places,
+                    placed,
+                },
+            );
+        }
+        let faults = self
+            .faults
+            .iter()
+            .zip(&self.fired)
+            .map(|(f, t)| FaultRecord {
+                fault: f.clone(),
+                fired_at_secs: *t,
+                handled: t.map(|t| self.handling(f, t)).unwrap_or_default(),
+            })
+            .collect();
+        TrialReport {
+            completed: self.station.finished(),
+            points: score.points,
+            max_points: score.max_points,
+            placed_uav_wall: score.uav_wall.placed,
+            expected_uav_wall: score.uav_wall.expected,
+            placed_ugv_wall: score.ugv_wall.placed,
+            expected_ugv_wall: score.ugv_wall.expected,
+            sim_time_secs: self.time_secs(),
+            uav_wall_done_secs: done(WallKind::Uav),
+            ugv_wall_done_secs: done(WallKind::Ugv),
+            per_agent,
+            faults,
+            placement_errors: score.errors,
+            min_uav_separation_m: self.min_separation,
+            ledger: self.world.balance(),
+            link_messages: self.link.stats.sent,
+            link_lost: self.link.stats.lost_random + self.link.stats.lost_cut,
+            station_events: self.station.events().len(),
+            manual_mode: self.station.manual_mode(),
+        }
+    }
+
+    /// The kinds of the station's events about a fault's agent in the minute after it fired.
+    fn handling(&self, fault: &Fault, at: f64) -> Vec<String> {
+        let agent = match fault {
+            Fault::CommLoss { agent, .. }
+            | Fault::AttachFail { agent, .. }
+            | Fault::PlaceSlip { agent, .. }
+            | Fault::Crash { agent, .. }
+            | Fault::Collision { agent, .. } => Some(agent),
+            Fault::Operator { .. } => None,
+        };
+        let mut kinds: Vec<String> = Vec::new();
+        for e in self.station.events() {
+            if e.t_secs < at || e.t_secs > at + 60.0 || (agent.is_some() && e.agent.as_ref() != agent) {
+                continue;
+            }
+            let name = format!("{:?}", e.kind);
+            let name = name.split([' ', '{', '(']).next().unwrap_or_default().to_string();
+            if !kinds.contains(&name) {
+                kinds.push(name);
+            }
+        }
+        kinds
+    }
+
+    pub fn link_stats(&self) -> &LinkStats {
+        &self.link.stats
+    }
+}

@@ -1,0 +1,133 @@
+//! Each onboard behaviour on its own, driven without the station: a UAV picks and places, the
+//! UGV picks onto its deck and places from it.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use mason_planner::colour::{Colour, WallKind};
+use mason_planner::geometry::Pose3;
+use mason_planner::layout::SlotId;
+use mason_planner::messages::{PlaceReference, TaskKind, ToStation};
+use mason_planner::mission::{AgentId, Mission, VehicleModel};
+use mason_sim::onboard::{ControlSample, Ctx, StageResult, uav::UavMachine, ugv::UgvMachine};
+use mason_sim::{BrickState, Oracle, World};
+
+enum M {
+    Uav(UavMachine),
+    Ugv(UgvMachine),
+}
+
+fn run(world: &mut World, oracle: &mut Oracle, m: &mut M, agent: &AgentId, kind: &TaskKind, limit: f64) -> (StageResult, f64) {
+    match m {
+        M::Uav(u) => u.start(world, agent, kind).unwrap(),
+        M::Ugv(u) => u.start(world, agent, kind).unwrap(),
+    }
+    let layout = world.layout().clone();
+    let start = world.time_secs();
+    let mut control = ControlSample::default();
+    loop {
+        let mut out: Vec<ToStation> = Vec::new();
+        let now = world.time_secs();
+        let dt = world.step_secs();
+        let mut ctx = Ctx {
+            now,
+            dt,
+            world,
+            perception: oracle,
+            layout: &layout,
+            out: &mut out,
+        };
+        let r = match m {
+            M::Uav(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
+            M::Ugv(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
+        };
+        if r != StageResult::Running || now - start > limit {
+            return (r, now - start);
+        }
+        world.step(dt).unwrap();
+    }
+}
+
+fn uav(world: &World, name: &str) -> UavMachine {
+    match world.mission().model(&AgentId::new(name)) {
+        Some(VehicleModel::Uav(m)) => UavMachine::new(m.clone()),
+        _ => unreachable!(),
+    }
+}
+
+fn pick_task(world: &World, pile: WallKind, colour: Colour) -> TaskKind {
+    let spot = world.layout().spots.iter().find(|s| s.pile == pile && s.colour == colour).unwrap();
+    let b = world.layout().pile_bricks[spot.bricks[0].0 as usize].clone();
+    TaskKind::Pick {
+        spot: spot.id,
+        brick: b.id,
+        colour,
+        pose: b.pose,
+        corridor_m: (pile == WallKind::Uav).then_some(5.0),
+    }
+}
+
+fn place_task(world: &World, slot: SlotId, corridor: Option<f64>) -> TaskKind {
+    let s = world.layout().slot(slot).clone();
+    TaskKind::Place {
+        slot,
+        colour: s.colour,
+        pose: Pose3 { p_m: s.pose.p_m, yaw_rad: s.pose.yaw_rad },
+        reference: match s.predecessor {
+            Some(p) => PlaceReference::LastBrick { slot: p },
+            None => PlaceReference::Channel,
+        },
+        corridor_m: corridor,
+    }
+}
+
+#[test]
+fn a_uav_picks_with_the_pd_laws_and_places_by_the_channel() {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("uav1");
+    let mut m = M::Uav(uav(&world, "uav1"));
+    let first = world.layout().slots.iter().find(|s| s.wall == WallKind::Uav).unwrap().clone();
+    let pick = pick_task(&world, WallKind::Uav, first.colour);
+    let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 120.0);
+    eprintln!("pick: {r:?} after {t:.1} s");
+    assert_eq!(r, StageResult::Done);
+    let held = world.bricks().iter().find(|b| b.state == BrickState::Gripped { agent: agent.clone() }).map(|b| b.id);
+    assert!(held.is_some());
+    let place = place_task(&world, first.id, Some(5.0));
+    let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &place, 120.0);
+    eprintln!("place: {r:?} after {t:.1} s");
+    assert_eq!(r, StageResult::Done);
+    world.step(2.0).unwrap();
+    let id = held.unwrap();
+    let b = &world.bricks()[id.0 as usize];
+    let f = world.brick_frame(id);
+    eprintln!("brick at {} vs slot {}: {:?}", f.p_m, first.pose.p_m, b.state);
+    assert_eq!(b.state, BrickState::Placed { slot: first.id });
+}
+
+#[test]
+fn the_ugv_picks_onto_its_deck_and_places_from_it() {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("ugv1");
+    let model = match world.mission().model(&agent) {
+        Some(VehicleModel::Ugv(m)) => m.clone(),
+        _ => unreachable!(),
+    };
+    let mut m = M::Ugv(UgvMachine::new(model));
+    let first = world.layout().slots.iter().find(|s| s.wall == WallKind::Ugv).unwrap().clone();
+    let pick = pick_task(&world, WallKind::Ugv, first.colour);
+    let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 200.0);
+    eprintln!("pick: {r:?} after {t:.1} s; balance {:?}", world.balance());
+    assert_eq!(r, StageResult::Done);
+    let held = world.bricks().iter().find(|b| matches!(&b.state, BrickState::OnDeck { agent: a, .. } if *a == agent)).unwrap().id;
+    let place = place_task(&world, first.id, None);
+    let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
+    eprintln!("place: {r:?} after {t:.1} s");
+    assert_eq!(r, StageResult::Done);
+    world.step(2.0).unwrap();
+    let f = world.brick_frame(held);
+    eprintln!("brick at {} vs slot {}: {:?}", f.p_m, first.pose.p_m, world.bricks()[held.0 as usize].state);
+    assert_eq!(world.bricks()[held.0 as usize].state, BrickState::Placed { slot: first.id });
+    assert_eq!(world.balance().dropped, 0, "{:?}", world.balance());
+}
