@@ -16,6 +16,12 @@ fn main() {
                 println!("{:7.1} {:?} {:?}", e.t_secs, e.agent.as_ref().map(|a| a.0.as_str()), e.kind);
             }
             last = n;
+            if std::env::var("TRACE").is_ok() {
+                for o in t.onboard() {
+                    let f = t.world().vehicle_frame(&o.agent).unwrap_or_else(|e| panic!("{e}"));
+                    println!("        {} {:?} at {:.2?} frozen {} control {:?}", o.agent, o.task.as_ref().map(|t| t.1.name()), f.p_m, o.frozen, o.control);
+                }
+            }
         })
         .unwrap_or_else(|e| panic!("{e}"));
     println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());

@@ -20,7 +20,7 @@ pub struct Drift {
 }
 
 /// Correlation time of the GPS drift.
-pub const GPS_CORRELATION_SECS: f64 = 10.0;
+pub const GPS_CORRELATION_SECS: f64 = 60.0;
 
 impl Drift {
     pub fn step(&mut self, rng: &mut RunRng, sigma_m: DVec3, dt_secs: f64) {

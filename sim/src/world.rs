@@ -653,14 +653,14 @@ impl World {
             brick,
         });
         // A UGV letting go over a free deck fixture clamps the brick there.
-        let height = self.bricks[brick.0 as usize].size_m.z;
+        let size = self.bricks[brick.0 as usize].size_m;
         let Vehicle::Ugv(u) = &self.vehicles[i] else {
             return;
         };
         let chassis = u.chassis(&self.physics.bodies);
         let slot = (0..u.deck.len() as u32).find(|s| {
             u.deck[*s as usize].is_none()
-                && chassis.compose(&u.deck_slot(*s, height)).p_m.distance(frame.p_m) <= DECK_CAPTURE_M
+                && chassis.compose(&u.deck_slot(*s, size.x, size.z)).p_m.distance(frame.p_m) <= DECK_CAPTURE_M
         });
         let Some(slot) = slot else { return };
         let base = u.base;

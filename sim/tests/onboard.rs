@@ -131,3 +131,37 @@ fn the_ugv_picks_onto_its_deck_and_places_from_it() {
     assert_eq!(world.bricks()[held.0 as usize].state, BrickState::Placed { slot: first.id });
     assert_eq!(world.balance().dropped, 0, "{:?}", world.balance());
 }
+
+#[test]
+fn every_pickup_spot_can_be_picked_from() {
+    let mut failures = Vec::new();
+    let spots: Vec<_> = World::new(&Mission::default()).unwrap().layout().spots.clone();
+    for spot in spots {
+        let mut world = World::new(&Mission::default()).unwrap();
+        let mut oracle = Oracle::new(&world);
+        let (agent, mut m) = if spot.pile == WallKind::Uav {
+            (AgentId::new("uav1"), M::Uav(uav(&world, "uav1")))
+        } else {
+            let model = match world.mission().model(&AgentId::new("ugv1")) {
+                Some(VehicleModel::Ugv(m)) => m.clone(),
+                _ => unreachable!(),
+            };
+            (AgentId::new("ugv1"), M::Ugv(UgvMachine::new(model)))
+        };
+        let b = world.layout().pile_bricks[spot.bricks[0].0 as usize].clone();
+        let task = TaskKind::Pick {
+            spot: spot.id,
+            brick: b.id,
+            colour: spot.colour,
+            pose: b.pose,
+            corridor_m: (spot.pile == WallKind::Uav).then_some(5.0),
+        };
+        let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &task, 200.0);
+        let b = world.balance();
+        eprintln!("{:?} {:?} partition {}: {r:?} after {t:.1} s, {b:?}", spot.pile, spot.colour, spot.partition);
+        if r != StageResult::Done || b.dropped > 0 {
+            failures.push((spot.id, r));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
+}

@@ -307,8 +307,9 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
     w.step(3.0).unwrap();
     let chassis = w.vehicle_frame(&ugv1).unwrap();
     let u = w.ugv(&ugv1).unwrap();
-    let h = w.bricks()[id.0 as usize].size_m.z;
-    let slot = chassis.compose(&u.deck_slot(0, h));
+    let size = w.bricks()[id.0 as usize].size_m;
+    let h = size.z;
+    let slot = chassis.compose(&u.deck_slot(0, size.x, h));
     let slot_yaw = mason_sim::bricks::brick_yaw(&slot);
     let slot_top = slot.p_m + DVec3::Z * (h / 2.0);
     w.command_arm_face_down(&ugv1, slot_top + DVec3::Z * 0.2, slot_yaw)
@@ -331,7 +332,7 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
     w.command_drive(&ugv1, 1.0, 0.3).unwrap();
     w.step(5.0).unwrap();
     let chassis = w.vehicle_frame(&ugv1).unwrap();
-    let expected = chassis.compose(&w.ugv(&ugv1).unwrap().deck_slot(0, h));
+    let expected = chassis.compose(&w.ugv(&ugv1).unwrap().deck_slot(0, size.x, h));
     assert!(
         w.brick_frame(id).p_m.distance(expected.p_m) < 0.03,
         "{} vs {}",

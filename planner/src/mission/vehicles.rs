@@ -361,8 +361,8 @@ fn vision_pd() -> VisionPdGains {
         centre: PdGains { kp: 0.004, kd: 0.001 },
         yaw: PdGains { kp: 0.02, kd: 0.005 },
         area: PdGains {
-            kp: 2.0e-5,
-            kd: 5.0e-6,
+            kp: 2.0e-4,
+            kd: 5.0e-5,
         },
     }
 }

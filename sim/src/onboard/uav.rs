@@ -167,13 +167,8 @@ impl UavMachine {
                     stable: 0.0,
                     elapsed: 0.0,
                 });
+                // Done once the magnet holds: the place task climbs out in its corridor.
                 self.stages.push_back(Stage::TouchDown { colour: *colour, start_z: 0.0, elapsed: 0.0 });
-                self.stages.push_back(Stage::Fly {
-                    path: VecDeque::from(vec![pose.xy().extend(corridor)]),
-                    yaw,
-                    explore: false,
-                    elapsed: 0.0,
-                });
             }
             TaskKind::Place { slot, reference, .. } => {
                 let layout = world.layout();

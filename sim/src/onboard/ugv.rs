@@ -22,7 +22,10 @@ use crate::ugv::arm::HOME_RAD;
 use crate::world::{SimError, World};
 
 /// Gap kept between the bumper and a pile's brick ends at the end of the approach.
-pub const PILE_STANDOFF_M: f64 = 0.05;
+pub const PILE_STANDOFF_M: f64 = 0.08;
+/// Inside this distance of the stand-off the approach holds its heading instead of steering
+/// by the image (the brick fills the view, and a turn there would sweep the pile).
+pub const APPROACH_HOLD_M: f64 = 0.6;
 /// Where the front-camera approach starts, before the stand-off.
 pub const APPROACH_RUN_M: f64 = 1.5;
 /// Height of the gripper face above a target while the arm camera looks.
@@ -41,17 +44,19 @@ enum Target {
 #[derive(Debug, Clone, PartialEq)]
 enum Stage {
     Drive { path: VecDeque<DVec2>, final_yaw: Option<f64>, elapsed: f64 },
-    Approach { colour: Colour, standoff: DVec2, elapsed: f64 },
+    Approach { colour: Colour, standoff: DVec2, heading: f64, elapsed: f64 },
     /// Gripper face `up_m` above a target, pointing down.
     Arm { to: Target, up_m: f64, started: bool, elapsed: f64 },
     /// Face down over where the layout says a plate is, then the arm camera finds it.
-    LookPick { colour: Colour, expected: DVec3, expected_yaw: f64, started: bool, elapsed: f64 },
+    LookPick { colour: Colour, expected: DVec3, plate_offset_m: f64, expected_yaw: f64, started: bool, elapsed: f64 },
     LookPlace { slot: SlotId, reference: PlaceReference, started: bool, samples: Vec<(DVec3, f64)>, elapsed: f64 },
     Magnet { on: bool, elapsed: f64 },
     WaitHold { elapsed: f64 },
     /// The deck clamp reports what the arm let go over it.
     CheckStowed { slot: u32, colour: Colour },
     Unstowed { slot: u32 },
+    /// Which plate of a deck brick the magnet will take.
+    ChooseDeckPlate { slot: u32 },
     Home { started: bool },
 }
 
@@ -64,6 +69,11 @@ pub struct UgvMachine {
     pub deck: Vec<Option<Colour>>,
     /// The last plate the arm camera found: face point and heading, chassis frame.
     looked: Option<(DVec3, f64)>,
+    /// The colour in the gripper, between the pile and the deck.
+    holding: Option<Colour>,
+    /// Where the gripped brick's centre is from the gripper face, in the tool's heading frame
+    /// (an orange brick is taken by its end plate from the pile).
+    grip_offset: DVec2,
     drop: Option<(DVec3, f64)>,
     pd_yaw: Pd,
     next_frame: f64,
@@ -80,6 +90,8 @@ impl UgvMachine {
             stages: VecDeque::new(),
             slip_armed: false,
             looked: None,
+            holding: None,
+            grip_offset: DVec2::ZERO,
             drop: None,
             next_frame: 0.0,
             grid: None,
@@ -168,7 +180,7 @@ impl UgvMachine {
                 let entry = standoff - heading * APPROACH_RUN_M;
                 let path = self.route(world, here, entry, entry);
                 self.stages.push_back(Stage::Drive { path, final_yaw: Some(heading.to_angle()), elapsed: 0.0 });
-                self.stages.push_back(Stage::Approach { colour: *colour, standoff, elapsed: 0.0 });
+                self.stages.push_back(Stage::Approach { colour: *colour, standoff, heading: heading.to_angle(), elapsed: 0.0 });
                 // The plate nearest the approached end.
                 let plate = t
                     .plates
@@ -179,7 +191,14 @@ impl UgvMachine {
                 let expected = (pose.xy() + axis * plate).extend(pose.p_m.z + t.height_m / 2.0);
                 let slot = self.deck.iter().position(Option::is_none).unwrap_or(0) as u32;
                 self.stages.extend([
-                    Stage::LookPick { colour: *colour, expected, expected_yaw: pose.yaw_rad, started: false, elapsed: 0.0 },
+                    Stage::LookPick {
+                        colour: *colour,
+                        expected,
+                        plate_offset_m: plate.abs(),
+                        expected_yaw: pose.yaw_rad,
+                        started: false,
+                        elapsed: 0.0,
+                    },
                     Stage::Arm { to: Target::Looked, up_m: 0.12, started: false, elapsed: 0.0 },
                     Stage::Magnet { on: true, elapsed: 0.0 },
                     Stage::Arm { to: Target::Looked, up_m: 0.002, started: false, elapsed: 0.0 },
@@ -204,6 +223,7 @@ impl UgvMachine {
                 let path = self.route(world, here, entry, base.p_m);
                 self.stages.extend([
                     Stage::Drive { path, final_yaw: Some(base.yaw_rad), elapsed: 0.0 },
+                    Stage::ChooseDeckPlate { slot: k as u32 },
                     Stage::Arm { to: Target::Deck(k as u32), up_m: 0.25, started: false, elapsed: 0.0 },
                     Stage::Magnet { on: true, elapsed: 0.0 },
                     Stage::Arm { to: Target::Deck(k as u32), up_m: 0.002, started: false, elapsed: 0.0 },
@@ -227,18 +247,54 @@ impl UgvMachine {
         Ok(())
     }
 
+    /// The gripper face target for `to`, `up_m` above it, in the chassis frame. The brick's
+    /// centre goes where the target says; the face sits at the plate held, and of the two
+    /// headings that put it there, the one that brings the face nearer the arm is taken.
     fn face_target(&self, world: &World, agent: &AgentId, to: Target, up_m: f64) -> Result<Option<(DVec3, f64)>, SimError> {
+        let u = world.ugv(agent)?;
+        let arm = u.model.arm.mount_xyz_m.truncate();
+        let centred = |centre: DVec3, yaw: f64, offset: DVec2| {
+            [yaw, yaw + std::f64::consts::PI]
+                .into_iter()
+                .map(|y| (centre - DVec2::from_angle(y).rotate(offset).extend(0.0), wrap_angle(y)))
+                .min_by(|a, b| a.0.truncate().distance(arm).total_cmp(&b.0.truncate().distance(arm)))
+        };
         let base = match to {
             Target::Looked => self.looked,
-            Target::Drop => self.drop,
+            Target::Drop => self.drop.and_then(|(c, yaw)| centred(c, yaw, self.grip_offset)),
             Target::Deck(k) => {
-                let u = world.ugv(agent)?;
-                let h = self.deck[k as usize].map_or(0.2, |c| world.mission().bricks.get(c).height_m);
-                let slot = u.deck_slot(k, h);
-                Some((slot.p_m + DVec3::Z * (h / 2.0), crate::bricks::brick_yaw(&slot)))
+                let colour = self.deck[k as usize].or(self.holding);
+                let t = world.mission().bricks.get(colour.unwrap_or(Colour::Red));
+                let slot = u.deck_slot(k, t.length_m, t.height_m);
+                let top = slot.p_m + DVec3::Z * (t.height_m / 2.0);
+                centred(top, crate::bricks::brick_yaw(&slot), self.grip_offset)
             }
         };
         Ok(base.map(|(p, yaw)| (p + DVec3::Z * up_m, yaw)))
+    }
+
+    /// Before taking a brick off the deck: the plate nearest the arm, so that the long orange
+    /// brick is reached by an end plate.
+    fn choose_deck_plate(&mut self, world: &World, agent: &AgentId, k: u32) -> Result<(), SimError> {
+        let u = world.ugv(agent)?;
+        let arm = u.model.arm.mount_xyz_m.truncate();
+        let Some(colour) = self.deck[k as usize] else { return Ok(()) };
+        let t = world.mission().bricks.get(colour);
+        let slot = u.deck_slot(k, t.length_m, t.height_m);
+        let axis = DVec2::from_angle(crate::bricks::brick_yaw(&slot));
+        let best = t
+            .plates
+            .iter()
+            .map(|p| p.offset_m)
+            .min_by(|a, b| {
+                let pa = slot.p_m.truncate() + axis * *a;
+                let pb = slot.p_m.truncate() + axis * *b;
+                pa.distance(arm).total_cmp(&pb.distance(arm))
+            })
+            .unwrap_or(0.0);
+        // Centre from face, in the slot's heading frame.
+        self.grip_offset = DVec2::new(-best, 0.0);
+        Ok(())
     }
 
     pub fn step(&mut self, ctx: &mut Ctx<'_>, agent: &AgentId, kind: &TaskKind, control: &mut ControlSample) -> Result<StageResult, SimError> {
@@ -289,7 +345,7 @@ impl UgvMachine {
                 }
                 .pipe(|r| if *elapsed > 240.0 { StageResult::Failed(FailReason::Aborted) } else { r })
             }
-            Stage::Approach { colour, standoff, elapsed } => {
+            Stage::Approach { colour, standoff, heading, elapsed } => {
                 *elapsed += dt;
                 let left = standoff.distance(est.p_m.truncate());
                 let toward = (*standoff - est.p_m.truncate()).dot(DVec2::from_angle(crate::bricks::brick_yaw(&est)));
@@ -324,7 +380,12 @@ impl UgvMachine {
                         };
                         // Never past the stand-off the layout gives, and gently near it.
                         let v = v.clamp(0.05, 0.5).min(0.8 * left);
-                        ctx.world.command_drive(agent, v, w.clamp(-0.5, 0.5))?;
+                        let w = if left < APPROACH_HOLD_M {
+                            2.0 * wrap_angle(*heading - crate::bricks::brick_yaw(&est))
+                        } else {
+                            w.clamp(-0.3, 0.3)
+                        };
+                        ctx.world.command_drive(agent, v, w)?;
                     }
                     StageResult::Running
                 }
@@ -355,24 +416,30 @@ impl UgvMachine {
                     StageResult::Running
                 }
             }
-            Stage::LookPick { colour, expected, expected_yaw, started, elapsed } => {
+            Stage::LookPick { colour, expected, plate_offset_m, expected_yaw, started, elapsed } => {
                 *elapsed += dt;
                 if !*started {
                     *started = true;
-                    let p = est.inverse_transform_point(*expected) + DVec3::Z * LOOK_HEIGHT_M;
                     let yaw = *expected_yaw - crate::bricks::brick_yaw(&est);
-                    match ctx.world.command_arm_face_down_chassis(agent, p, yaw) {
-                        Ok(_) => StageResult::Running,
-                        Err(SimError::Arm { .. }) => StageResult::Failed(FailReason::NotFound),
-                        Err(e) => return Err(e),
-                    }
+                    let at = est.inverse_transform_point(*expected);
+                    // As high as the arm reaches, for the widest view.
+                    let reached = [LOOK_HEIGHT_M, 0.25, 0.15]
+                        .iter()
+                        .any(|h| ctx.world.command_arm_face_down_chassis(agent, at + DVec3::Z * *h, yaw).is_ok());
+                    if reached { StageResult::Running } else { StageResult::Failed(FailReason::NotFound) }
                 } else if ctx.world.arm_moving(agent)? {
                     StageResult::Running
                 } else {
                     let colour = *colour;
+                    let offset = *plate_offset_m;
                     match locate_plate(ctx, agent, colour, &chassis)? {
                         Some(found) => {
                             self.looked = Some(found);
+                            self.holding = Some(colour);
+                            // The brick's centre lies along its axis, away from the chassis.
+                            let axis = DVec2::from_angle(found.1);
+                            let away = if axis.dot(found.0.truncate()) >= 0.0 { 1.0 } else { -1.0 };
+                            self.grip_offset = DVec2::new(away * offset, 0.0);
                             StageResult::Done
                         }
                         None if *elapsed > 6.0 => StageResult::Failed(FailReason::NotFound),
@@ -435,13 +502,21 @@ impl UgvMachine {
                 match ctx.world.magnet_status(agent)? {
                     MagnetStatus::Holding { .. } => StageResult::Done,
                     MagnetStatus::Failed { .. } => StageResult::Failed(FailReason::AttachFailed),
-                    _ if *elapsed > 1.5 => StageResult::Failed(FailReason::AttachFailed),
+                    _ if *elapsed > 1.5 => {
+                        let u = ctx.world.ugv(agent)?;
+                        let face = u.gripper_face(ctx.world.bodies());
+                        eprintln!("DEBUG hold failed: face {:?} looked {:?} chassis {:?}", face, self.looked.map(|l| chassis.transform_point(l.0)), chassis);
+                        for b in ctx.world.bricks() { let f = ctx.world.brick_frame(b.id); if f.p_m.distance(face.centre_m) < 0.5 { eprintln!("  brick {:?} {:?} at {} yaw {}", b.id, b.colour, f.p_m, crate::bricks::brick_yaw(&f)); } }
+                        StageResult::Failed(FailReason::AttachFailed)
+                    }
                     _ => StageResult::Running,
                 }
             }
             Stage::CheckStowed { slot, colour } => {
                 let (slot, colour) = (*slot, *colour);
                 let clamped = ctx.world.ugv(agent)?.deck.get(slot as usize).is_some_and(Option::is_some);
+                self.grip_offset = DVec2::ZERO;
+                self.holding = None;
                 if clamped {
                     self.deck[slot as usize] = Some(colour);
                     StageResult::Done
@@ -450,7 +525,12 @@ impl UgvMachine {
                 }
             }
             Stage::Unstowed { slot } => {
-                self.deck[*slot as usize] = None;
+                self.holding = self.deck[*slot as usize].take();
+                StageResult::Done
+            }
+            Stage::ChooseDeckPlate { slot } => {
+                let k = *slot;
+                self.choose_deck_plate(ctx.world, agent, k)?;
                 StageResult::Done
             }
             Stage::Home { started } => {

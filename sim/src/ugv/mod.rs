@@ -16,8 +16,10 @@ pub use arm::{Arm, ArmError, Trajectory};
 
 /// Ground clearance under the chassis box.
 pub const CLEARANCE_M: f64 = 0.03;
-/// Deck fixtures: columns along the chassis behind the arm, stacked in levels beyond them.
-pub const DECK_COLUMNS_X_M: [f64; 3] = [0.02, -0.20, -0.42];
+/// Deck fixtures: two lanes along the chassis either side of the arm's base, stacked in levels;
+/// a brick lies along the chassis with its front end just behind the front bumper.
+pub const DECK_LANES_Y_M: [f64; 2] = [-0.23, 0.23];
+pub const DECK_FRONT_GAP_M: f64 = 0.02;
 /// Tool body: a pad like the UAV's, its face at the tool frame's origin.
 pub const TOOL_PAD_SIDE_M: f64 = 0.1;
 
@@ -171,16 +173,14 @@ impl Ugv {
         }
     }
 
-    /// Where deck slot `slot` clamps a brick of `height_m`: its centre in the chassis frame,
-    /// bricks across the chassis.
-    pub fn deck_slot(&self, slot: u32, height_m: f64) -> Frame {
-        let columns = DECK_COLUMNS_X_M.len() as u32;
-        let (level, column) = (slot / columns, slot % columns);
+    /// Where deck slot `slot` clamps a brick of `length_m` by `height_m`: its centre in the
+    /// chassis frame, the brick along the chassis.
+    pub fn deck_slot(&self, slot: u32, length_m: f64, height_m: f64) -> Frame {
+        let lanes = DECK_LANES_Y_M.len() as u32;
+        let (level, lane) = (slot / lanes, slot % lanes);
         let z = self.model.size_m.z + height_m * (f64::from(level) + 0.5);
-        Frame::yaw(
-            DVec3::new(DECK_COLUMNS_X_M[column as usize], 0.0, z),
-            std::f64::consts::FRAC_PI_2,
-        )
+        let x = self.model.size_m.x / 2.0 - DECK_FRONT_GAP_M - length_m / 2.0;
+        Frame::yaw(DVec3::new(x, DECK_LANES_Y_M[lane as usize], z), 0.0)
     }
 
     /// Joint angles that put the gripper face at `face_world_m`, pointing down, along `yaw_rad`
