@@ -24,5 +24,10 @@ fn main() {
             }
         })
         .unwrap_or_else(|e| panic!("{e}"));
+    for b in trial.world().bricks() {
+        if let mason_sim::BrickState::Dropped { at_m } = b.state {
+            println!("dropped {} {:?} from the {:?} pile at {:.2}", b.id, b.colour, b.pile, at_m);
+        }
+    }
     println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());
 }

@@ -105,8 +105,7 @@ fn a_uav_picks_with_the_pd_laws_and_places_by_the_channel() {
     assert_eq!(b.state, BrickState::Placed { slot: first.id });
 }
 
-#[test]
-fn the_ugv_picks_onto_its_deck_and_places_from_it() {
+fn ugv_pick_and_place(colour: Colour) {
     let mut world = World::new(&Mission::default()).unwrap();
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("ugv1");
@@ -115,12 +114,23 @@ fn the_ugv_picks_onto_its_deck_and_places_from_it() {
         _ => unreachable!(),
     };
     let mut m = M::Ugv(UgvMachine::new(model));
-    let first = world.layout().slots.iter().find(|s| s.wall == WallKind::Ugv).unwrap().clone();
+    let first = world
+        .layout()
+        .slots
+        .iter()
+        .find(|s| s.wall == WallKind::Ugv && s.colour == colour && s.layer == 1)
+        .unwrap()
+        .clone();
     let pick = pick_task(&world, WallKind::Ugv, first.colour);
     let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 200.0);
     eprintln!("pick: {r:?} after {t:.1} s; balance {:?}", world.balance());
     assert_eq!(r, StageResult::Done);
-    let held = world.bricks().iter().find(|b| matches!(&b.state, BrickState::OnDeck { agent: a, .. } if *a == agent)).unwrap().id;
+    let held = world
+        .bricks()
+        .iter()
+        .find(|b| matches!(&b.state, BrickState::OnDeck { agent: a, .. } if *a == agent))
+        .unwrap()
+        .id;
     let place = place_task(&world, first.id, None);
     let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
     eprintln!("place: {r:?} after {t:.1} s");
@@ -130,6 +140,16 @@ fn the_ugv_picks_onto_its_deck_and_places_from_it() {
     eprintln!("brick at {} vs slot {}: {:?}", f.p_m, first.pose.p_m, world.bricks()[held.0 as usize].state);
     assert_eq!(world.bricks()[held.0 as usize].state, BrickState::Placed { slot: first.id });
     assert_eq!(world.balance().dropped, 0, "{:?}", world.balance());
+}
+
+#[test]
+fn the_ugv_picks_onto_its_deck_and_places_from_it() {
+    ugv_pick_and_place(Colour::Red);
+}
+
+#[test]
+fn the_ugv_places_an_orange_brick_held_by_its_end_plate_from_alongside() {
+    ugv_pick_and_place(Colour::Orange);
 }
 
 #[test]

@@ -19,6 +19,9 @@ use crate::world::{SimError, World};
 
 /// A query with no answer is sent again after this long.
 pub const QUERY_RESEND_SECS: f64 = 3.0;
+/// A task's final status is sent this many times, a telemetry period apart, before the
+/// vehicle asks for new work: one lost report must not look like a vehicle that forgot its task.
+pub const STATUS_REPEATS: u32 = 3;
 
 /// What a vehicle's controller is doing now, for plots and the report: the seed's image errors
 /// and the commands its PD laws produced.
@@ -82,6 +85,8 @@ pub struct Onboard {
     pub home_m: DVec2,
     query_at: f64,
     next_telemetry: f64,
+    /// The last final status, still being repeated.
+    unconfirmed: Option<(ToStation, u32)>,
     telemetry_period: f64,
 }
 
@@ -100,6 +105,7 @@ impl Onboard {
             home_m,
             query_at: 0.0,
             next_telemetry: 0.0,
+            unconfirmed: None,
             telemetry_period,
         }
     }
@@ -206,6 +212,13 @@ impl Onboard {
             self.next_telemetry = ctx.now + self.telemetry_period;
             ctx.out.push(ToStation::Heartbeat { agent: self.agent.clone() });
             ctx.out.push(self.telemetry(ctx.world)?);
+            if let Some((msg, left)) = &mut self.unconfirmed {
+                ctx.out.push(msg.clone());
+                *left -= 1;
+                if *left == 0 {
+                    self.unconfirmed = None;
+                }
+            }
         }
         if self.frozen {
             return match &mut self.machine {
@@ -214,7 +227,7 @@ impl Onboard {
             };
         }
         let Some((task, kind)) = self.task.clone() else {
-            if ctx.now >= self.query_at {
+            if ctx.now >= self.query_at && self.unconfirmed.is_none() {
                 self.query_at = ctx.now + QUERY_RESEND_SECS;
                 ctx.out.push(ToStation::TaskQuery { agent: self.agent.clone() });
             }
@@ -243,8 +256,10 @@ impl Onboard {
         };
         self.task = None;
         self.query_at = ctx.now;
-        ctx.out.push(ToStation::TaskStatus { agent, task, status });
+        let report = ToStation::TaskStatus { agent, task, status };
+        ctx.out.push(report.clone());
         ctx.out.push(self.telemetry(ctx.world)?);
+        self.unconfirmed = Some((report, STATUS_REPEATS - 1));
         Ok(())
     }
 

@@ -30,6 +30,8 @@ pub const APPROACH_HOLD_M: f64 = 0.6;
 pub const APPROACH_RUN_M: f64 = 1.5;
 /// Height of the gripper face above a target while the arm camera looks.
 pub const LOOK_HEIGHT_M: f64 = 0.35;
+/// How far the UGV backs out of a stand-off before it routes anywhere.
+pub const BACK_OUT_M: f64 = 1.2;
 /// Clearance kept around obstacles by routes: the chassis' half diagonal and a margin.
 pub const ROUTE_CLEARANCE_M: f64 = 0.75;
 
@@ -44,6 +46,8 @@ enum Target {
 #[derive(Debug, Clone, PartialEq)]
 enum Stage {
     Drive { path: VecDeque<DVec2>, final_yaw: Option<f64>, elapsed: f64 },
+    /// Straight back out of a stand-off, the way it came in.
+    Reverse { from: DVec2, distance_m: f64, elapsed: f64 },
     Approach { colour: Colour, standoff: DVec2, heading: f64, elapsed: f64 },
     /// Gripper face `up_m` above a target, pointing down.
     Arm { to: Target, up_m: f64, started: bool, elapsed: f64 },
@@ -167,7 +171,13 @@ impl UgvMachine {
         self.stages.clear();
         self.slipped = None;
         let est = Self::estimate(world, agent)?;
-        let here = est.p_m.truncate();
+        let mut here = est.p_m.truncate();
+        // Close to a pile or a wall (after a pick or a place), back out before routing.
+        if !self.grid(world).is_free(here) {
+            let back = BACK_OUT_M;
+            self.stages.push_back(Stage::Reverse { from: here, distance_m: back, elapsed: 0.0 });
+            here -= DVec2::from_angle(crate::bricks::brick_yaw(&est)) * back;
+        }
         match kind {
             TaskKind::Pick { colour, pose, .. } => {
                 let t = world.mission().bricks.get(*colour).clone();
@@ -207,19 +217,29 @@ impl UgvMachine {
                     Stage::Arm { to: Target::Deck(slot), up_m: 0.25, started: false, elapsed: 0.0 },
                     Stage::Arm { to: Target::Deck(slot), up_m: 0.01, started: false, elapsed: 0.0 },
                     Stage::Magnet { on: false, elapsed: 0.0 },
-                    Stage::CheckStowed { slot, colour: *colour },
                     Stage::Home { started: false },
+                    Stage::CheckStowed { slot, colour: *colour },
                 ]);
             }
             TaskKind::Place { slot, colour, reference, .. } => {
                 let Some(k) = self.deck.iter().position(|c| *c == Some(*colour)) else {
                     return Ok(());
                 };
-                let Some(base) = base_pose(world, &self.model, *slot) else {
+                // The plate the arm will take off the deck decides how the base must stand.
+                let t = world.mission().bricks.get(*colour);
+                let centre_plate = t.plates.iter().any(|p| p.offset_m.abs() < 1e-6);
+                let lane_slot = self.model.size_m.x / 2.0 - crate::ugv::DECK_FRONT_GAP_M - t.length_m / 2.0;
+                let arm_x = self.model.arm.mount_xyz_m.x;
+                let near_plate = t
+                    .plates
+                    .iter()
+                    .map(|p| p.offset_m)
+                    .min_by(|a, b| (lane_slot + a - arm_x).abs().total_cmp(&(lane_slot + b - arm_x).abs()))
+                    .unwrap_or(0.0);
+                let grip = if centre_plate && (lane_slot - arm_x).abs() < 0.7 { 0.0 } else { near_plate };
+                let Some((base, entry)) = base_pose(world, &self.model, *slot, grip.abs()) else {
                     return Ok(());
                 };
-                let heading = DVec2::from_angle(base.yaw_rad);
-                let entry = base.p_m - heading * 1.5;
                 let path = self.route(world, here, entry, base.p_m);
                 self.stages.extend([
                     Stage::Drive { path, final_yaw: Some(base.yaw_rad), elapsed: 0.0 },
@@ -344,6 +364,16 @@ impl UgvMachine {
                     },
                 }
                 .pipe(|r| if *elapsed > 240.0 { StageResult::Failed(FailReason::Aborted) } else { r })
+            }
+            Stage::Reverse { from, distance_m, elapsed } => {
+                *elapsed += dt;
+                if est.p_m.truncate().distance(*from) >= *distance_m || *elapsed > 10.0 {
+                    ctx.world.command_drive(agent, 0.0, 0.0)?;
+                    StageResult::Done
+                } else {
+                    ctx.world.command_drive(agent, -0.5, 0.0)?;
+                    StageResult::Running
+                }
             }
             Stage::Approach { colour, standoff, heading, elapsed } => {
                 *elapsed += dt;
@@ -593,9 +623,11 @@ fn locate_plate(ctx: &mut Ctx<'_>, agent: &AgentId, colour: Colour, chassis: &Fr
     Ok(Some((at(d.centre_px), yaw)))
 }
 
-/// A chassis pose facing the wall from which the arm reaches the slot: the outer side of the L
-/// first, the slot straight ahead or 0.2 m to either side.
-pub fn base_pose(world: &World, model: &UgvModel, slot: SlotId) -> Option<Pose2> {
+/// A chassis pose from which the arm reaches the slot, and the free point it is driven to
+/// from. A brick held by its centre is placed facing the wall (the outer side of the L first, the
+/// slot ahead or 0.2 m to either side); one held `grip_offset_m` off centre (the orange brick by an
+/// end plate) is placed from alongside the run, driven in straight from beyond its far end.
+pub fn base_pose(world: &World, model: &UgvModel, slot: SlotId, grip_offset_m: f64) -> Option<(Pose2, DVec2)> {
     let layout: &Layout = world.layout();
     let s = layout.slot(slot);
     let run = layout.run(s.wall, s.run)?;
@@ -611,18 +643,41 @@ pub fn base_pose(world: &World, model: &UgvModel, slot: SlotId) -> Option<Pose2>
         .map(|r| r.footprint().centre_m)
         .collect();
     let outer = if others.iter().any(|c| (*c - run.start_m.truncate()).dot(side) > 0.0) { -1.0 } else { 1.0 };
-    let standoff = run.width_m / 2.0 + mason_planner::reach::BASE_CLEARANCE_M + model.size_m.x / 2.0;
+    let limit = model.arm.joint_limit_deg.to_radians();
+    let reaches = |chassis: &Pose2, face: DVec3| {
+        mason_planner::reach::solve(&dh, model, chassis, face + DVec3::Z * 0.2, s.pose.yaw_rad, limit).is_some()
+            && mason_planner::reach::solve(&dh, model, chassis, face, s.pose.yaw_rad, limit).is_some()
+    };
+    let axis = run.dir.extend(0.0);
+    if grip_offset_m < 1e-6 {
+        let standoff = run.width_m / 2.0 + mason_planner::reach::BASE_CLEARANCE_M + model.size_m.x / 2.0;
+        for sign in [outer, -outer] {
+            for shift in [0.0, -0.2, 0.2] {
+                let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * standoff);
+                let chassis = Pose2::new(p, (-side * sign).to_angle());
+                if reaches(&chassis, top) {
+                    return Some((chassis, p - DVec2::from_angle(chassis.yaw_rad) * 1.5));
+                }
+            }
+        }
+        return None;
+    }
+    // Alongside, heading back towards the run's start, the arm beside one end plate.
+    let lateral = run.width_m / 2.0 + ALONGSIDE_CLEARANCE_M + model.size_m.y / 2.0;
     for sign in [outer, -outer] {
-        for shift in [0.0, -0.2, 0.2] {
-            let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * standoff);
-            let chassis = Pose2::new(p, (-side * sign).to_angle());
-            let limit = model.arm.joint_limit_deg.to_radians();
-            if mason_planner::reach::solve(&dh, model, &chassis, top + DVec3::Z * 0.25, s.pose.yaw_rad, limit).is_some()
-                && mason_planner::reach::solve(&dh, model, &chassis, top, s.pose.yaw_rad, limit).is_some()
-            {
-                return Some(chassis);
+        for k in 0..=20 {
+            let shift = -1.0 + 0.1 * f64::from(k);
+            let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * lateral);
+            let chassis = Pose2::new(p, (-run.dir).to_angle());
+            let ends = [top + axis * grip_offset_m, top - axis * grip_offset_m];
+            if ends.iter().any(|e| reaches(&chassis, *e)) {
+                let beyond = run.length_m - (along + shift) + 2.0;
+                return Some((chassis, p + run.dir * beyond));
             }
         }
     }
     None
 }
+
+/// Space between the chassis' side and the wall's base when placing from alongside.
+pub const ALONGSIDE_CLEARANCE_M: f64 = 0.05;
