@@ -25,6 +25,8 @@ pub struct Held {
     pub brick: BrickId,
     pub plate: usize,
     pub joint: ImpulseJointHandle,
+    /// Where the brick sits in the gripper body's frame while held.
+    pub local: Frame,
 }
 
 /// What the magnet is doing, as its driver reports it.

@@ -26,6 +26,12 @@ pub const REST_SPIN_RAD_S: f64 = 0.05;
 /// How close the tool must bring a brick to a deck fixture for it to clamp.
 pub const DECK_CAPTURE_M: f64 = 0.06;
 pub const BRICK_FRICTION: f32 = 0.7;
+/// Spacing of the joint-space steps of a straight-line arm move.
+pub const ARM_LINE_STEP_M: f64 = 0.04;
+/// Fastest a held brick's far corner may move from the arm's rotation.
+pub const ARM_TIP_SPEED_MPS: f64 = 1.0;
+/// A gripped brick forced this far from where the magnet holds it has been torn off.
+pub const MAGNET_TEAR_M: f64 = 0.03;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
@@ -130,6 +136,11 @@ pub enum WorldEventKind {
         brick: BrickId,
     },
     Released {
+        agent: AgentId,
+        brick: BrickId,
+    },
+    /// The brick was forced off the magnet (jammed against something while held).
+    TornOff {
         agent: AgentId,
         brick: BrickId,
     },
@@ -492,6 +503,38 @@ impl World {
         Ok(q)
     }
 
+    /// The gripper face along a straight line to `face_m` (chassis frame), pointing down.
+    pub fn command_arm_line_chassis(&mut self, agent: &AgentId, face_m: DVec3, yaw_rad: f64) -> Result<(), SimError> {
+        self.limit_arm_speed(agent)?;
+        let u = self.ugv_mut(agent)?;
+        let base = u.arm_base(&Frame::IDENTITY);
+        let local = base.inverse_transform_point(face_m);
+        let yaw = yaw_rad - crate::bricks::brick_yaw(&base);
+        u.arm.move_face_down_line(local, yaw, ARM_LINE_STEP_M).map_err(|source| SimError::Arm {
+            agent: agent.clone(),
+            source,
+        })
+    }
+
+    /// While the magnet holds a brick, the joints slow so that no point of the brick moves
+    /// faster than [`ARM_TIP_SPEED_MPS`] from joint rotation.
+    fn limit_arm_speed(&mut self, agent: &AgentId) -> Result<(), SimError> {
+        let lever = match self.ugv(agent)?.magnet.held {
+            Some(held) => {
+                let half = self.bricks[held.brick.0 as usize].size_m / 2.0;
+                held.local.p_m.truncate().length() + half.x.hypot(half.y)
+            }
+            None => 0.0,
+        };
+        let u = self.ugv_mut(agent)?;
+        let reach = lever + u.model.arm.reach_m;
+        u.arm.speed_rad_s = u.arm.max_speed_rad_s.min(ARM_TIP_SPEED_MPS / reach.max(1e-3)).max(0.05);
+        if lever == 0.0 {
+            u.arm.speed_rad_s = u.arm.max_speed_rad_s;
+        }
+        Ok(())
+    }
+
     /// Whether the UGV's arm is still moving.
     pub fn arm_moving(&self, agent: &AgentId) -> Result<bool, SimError> {
         Ok(self.ugv(agent)?.arm.moving())
@@ -562,6 +605,7 @@ impl World {
         }
         self.physics.step();
         self.steps += 1;
+        self.tear_off_jammed();
         self.time_secs = self.steps as f64 * dt;
         self.settle_bricks();
         self.balance = self.check_ledger()?;
@@ -615,11 +659,12 @@ impl World {
                 slot,
             });
         }
-        let joint = self.fix(
-            self.vehicles[i].gripper_body(),
-            self.bricks[brick.0 as usize].body,
-        );
-        self.vehicles[i].magnet_mut().held = Some(Held { brick, plate, joint });
+        let (gripper, body) = (self.vehicles[i].gripper_body(), self.bricks[brick.0 as usize].body);
+        let local = Frame::from_pose(self.physics.bodies[gripper].position())
+            .inverse()
+            .compose(&Frame::from_pose(self.physics.bodies[body].position()));
+        let joint = self.fix(gripper, body);
+        self.vehicles[i].magnet_mut().held = Some(Held { brick, plate, joint, local });
         if let Vehicle::Uav(u) = &mut self.vehicles[i] {
             u.cascade.payload_estimate_kg = self.bricks[brick.0 as usize].mass_kg;
         }
@@ -673,6 +718,29 @@ impl World {
             slot,
         };
         self.event(WorldEventKind::Stowed { agent, brick, slot });
+    }
+
+    /// A magnet holds with a finite force: a brick pushed well away from where it is held (the
+    /// arm or the vehicle forcing it into something) comes off.
+    fn tear_off_jammed(&mut self) {
+        // Held and clamped bricks move with their vehicle: never let them fall asleep.
+        for b in &self.bricks {
+            if matches!(b.state, BrickState::Gripped { .. } | BrickState::OnDeck { .. }) {
+                self.physics.bodies[b.body].wake_up(true);
+            }
+        }
+        for i in 0..self.vehicles.len() {
+            let Some(held) = self.vehicles[i].magnet().held else { continue };
+            let gripper = Frame::from_pose(self.physics.bodies[self.vehicles[i].gripper_body()].position());
+            let expected = gripper.compose(&held.local).p_m;
+            let actual = self.brick_frame(held.brick).p_m;
+            if expected.distance(actual) > MAGNET_TEAR_M {
+                let agent = self.vehicles[i].agent().clone();
+                self.vehicles[i].magnet_mut().on = false;
+                self.release(i, held);
+                self.event(WorldEventKind::TornOff { agent, brick: held.brick });
+            }
+        }
     }
 
     /// Reclassifies free bricks that have come to rest.

@@ -40,6 +40,11 @@ fn run(world: &mut World, oracle: &mut Oracle, m: &mut M, agent: &AgentId, kind:
             M::Uav(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
             M::Ugv(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
         };
+        for e in world.drain_events() {
+            if matches!(e.kind, mason_sim::WorldEventKind::TornOff { .. } | mason_sim::WorldEventKind::Released { .. }) {
+                eprintln!("{:.2} {:?}", e.time_secs, e.kind);
+            }
+        }
         if r != StageResult::Running || now - start > limit {
             return (r, now - start);
         }

@@ -213,8 +213,8 @@ impl UgvMachine {
                     Stage::Magnet { on: true, elapsed: 0.0 },
                     Stage::Arm { to: Target::Looked, up_m: 0.002, started: false, elapsed: 0.0 },
                     Stage::WaitHold { elapsed: 0.0 },
-                    Stage::Arm { to: Target::Looked, up_m: 0.3, started: false, elapsed: 0.0 },
-                    Stage::Arm { to: Target::Deck(slot), up_m: 0.25, started: false, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Looked, up_m: 0.45, started: false, elapsed: 0.0 },
+                    Stage::Arm { to: Target::Deck(slot), up_m: 0.3, started: false, elapsed: 0.0 },
                     Stage::Arm { to: Target::Deck(slot), up_m: 0.01, started: false, elapsed: 0.0 },
                     Stage::Magnet { on: false, elapsed: 0.0 },
                     Stage::Home { started: false },
@@ -432,14 +432,23 @@ impl UgvMachine {
                         let at = est.transform_point(self.drop.map_or(DVec3::ZERO, |d| d.0));
                         self.slipped = Some(at);
                     }
-                    match self.face_target(ctx.world, agent, to, up)? {
-                        Some((p, yaw)) => match ctx.world.command_arm_face_down_chassis(agent, p, yaw) {
-                            Ok(_) => StageResult::Running,
-                            Err(SimError::Arm { .. }) => StageResult::Failed(FailReason::PlaceAborted),
+                    // A lift or approach height the arm cannot reach is lowered, 10 cm at a time,
+                    // down to 15 cm (or the height asked, if lower).
+                    let mut result = StageResult::Failed(FailReason::PlaceAborted);
+                    let mut h = up;
+                    loop {
+                        let Some((p, yaw)) = self.face_target(ctx.world, agent, to, h)? else { break };
+                        match ctx.world.command_arm_line_chassis(agent, p, yaw) {
+                            Ok(()) => {
+                                result = StageResult::Running;
+                                break;
+                            }
+                            Err(SimError::Arm { .. }) if h - 0.1 >= 0.15_f64.min(up) - 1e-9 => h -= 0.1,
+                            Err(SimError::Arm { .. }) => break,
                             Err(e) => return Err(e),
-                        },
-                        None => StageResult::Failed(FailReason::PlaceAborted),
+                        }
                     }
+                    result
                 } else if !ctx.world.arm_moving(agent)? {
                     StageResult::Done
                 } else {
@@ -485,7 +494,7 @@ impl UgvMachine {
                     *started = true;
                     let p = est.inverse_transform_point(nominal_ref) + DVec3::Z * LOOK_HEIGHT_M;
                     let yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
-                    if ctx.world.command_arm_face_down_chassis(agent, p, yaw).is_err() {
+                    if ctx.world.command_arm_line_chassis(agent, p, yaw).is_err() {
                         // Out of reach to look: place by the layout and the GPS alone.
                         *elapsed = 1e9;
                     }
@@ -532,13 +541,7 @@ impl UgvMachine {
                 match ctx.world.magnet_status(agent)? {
                     MagnetStatus::Holding { .. } => StageResult::Done,
                     MagnetStatus::Failed { .. } => StageResult::Failed(FailReason::AttachFailed),
-                    _ if *elapsed > 1.5 => {
-                        let u = ctx.world.ugv(agent)?;
-                        let face = u.gripper_face(ctx.world.bodies());
-                        eprintln!("DEBUG hold failed: face {:?} looked {:?} chassis {:?}", face, self.looked.map(|l| chassis.transform_point(l.0)), chassis);
-                        for b in ctx.world.bricks() { let f = ctx.world.brick_frame(b.id); if f.p_m.distance(face.centre_m) < 0.5 { eprintln!("  brick {:?} {:?} at {} yaw {}", b.id, b.colour, f.p_m, crate::bricks::brick_yaw(&f)); } }
-                        StageResult::Failed(FailReason::AttachFailed)
-                    }
+                    _ if *elapsed > 1.5 => StageResult::Failed(FailReason::AttachFailed),
                     _ => StageResult::Running,
                 }
             }

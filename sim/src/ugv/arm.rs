@@ -2,6 +2,8 @@
 //! `kinematics`, and synchronised joint-space moves within the joint speed limit.
 
 use glam::{DMat4, DVec3};
+#[cfg(test)]
+use glam::DVec2;
 use mason_planner::geometry::wrap_angle;
 use mason_planner::kinematics::{self, DhRow};
 use mason_planner::mission::ArmModel;
@@ -25,6 +27,9 @@ pub enum ArmError {
     )]
     Unreachable { target_m: DVec3 },
 }
+
+/// Largest turn of the gripper about the vertical in one step of a line move.
+pub const MAX_TURN_STEP_RAD: f64 = 0.1;
 
 /// A joint-space move: every joint starts and stops together, on a cubic so velocity is zero at
 /// both ends and peaks at 1.5 times the mean.
@@ -68,9 +73,14 @@ pub struct Arm {
     pub q_rad: [f64; 6],
     pub q_rate_rad_s: [f64; 6],
     pub trajectory: Option<Trajectory>,
+    /// Further moves after the one in progress (a Cartesian line as joint-space steps).
+    pub queued: std::collections::VecDeque<[f64; 6]>,
     pub limit_rad: f64,
     pub max_speed_rad_s: f64,
     pub tool_length_m: f64,
+    /// Joint speed used for moves, at most `max_speed_rad_s`: lower while a long brick is held,
+    /// so its far end does not whip round (and tear off the magnet).
+    pub speed_rad_s: f64,
 }
 
 impl Arm {
@@ -85,8 +95,10 @@ impl Arm {
             q_rad: HOME_RAD,
             q_rate_rad_s: [0.0; 6],
             trajectory: None,
+            queued: std::collections::VecDeque::new(),
             limit_rad: model.joint_limit_deg.to_radians(),
             max_speed_rad_s: model.joint_speed_deg_s.to_radians(),
+            speed_rad_s: model.joint_speed_deg_s.to_radians(),
             tool_length_m: model.tool_length_m,
         })
     }
@@ -103,36 +115,60 @@ impl Arm {
 
     /// Starts a joint-space move to `q_rad`.
     pub fn move_joints(&mut self, q_rad: [f64; 6]) {
-        self.trajectory = Some(Trajectory::new(self.q_rad, q_rad, self.max_speed_rad_s));
+        self.queued.clear();
+        self.trajectory = Some(Trajectory::new(self.q_rad, q_rad, self.speed_rad_s));
+    }
+
+    /// Moves the gripper face along the straight line to `face_m`, pointing down, turning
+    /// evenly to `yaw_rad`, as joint-space steps of at most `step_m`: what a careful pick or
+    /// place needs, where a plain joint move would sweep the brick sideways.
+    pub fn move_face_down_line(&mut self, face_m: DVec3, yaw_rad: f64, step_m: f64) -> Result<(), ArmError> {
+        let tool = self.tool();
+        let from = tool.w_axis.truncate();
+        let from_yaw = tool.x_axis.y.atan2(tool.x_axis.x);
+        let dyaw = wrap_angle(yaw_rad - from_yaw);
+        // Steps short in distance and in turn: a long brick held by one end sweeps far.
+        let by_turn = (dyaw.abs() / MAX_TURN_STEP_RAD).ceil() as usize;
+        let n = ((face_m.distance(from) / step_m).ceil() as usize).max(by_turn).clamp(1, 400);
+        let mut reference = self.q_rad;
+        let mut path = std::collections::VecDeque::with_capacity(n);
+        for k in 1..=n {
+            let t = k as f64 / n as f64;
+            let q = self.solve_face_down_from(from.lerp(face_m, t), from_yaw + dyaw * t, &reference)?;
+            path.push_back(q);
+            reference = q;
+        }
+        let first = path.pop_front().unwrap_or(self.q_rad);
+        self.trajectory = Some(Trajectory::new(self.q_rad, first, self.speed_rad_s));
+        self.queued = path;
+        Ok(())
     }
 
     pub fn moving(&self) -> bool {
-        self.trajectory.as_ref().is_some_and(|t| !t.done())
+        self.trajectory.as_ref().is_some_and(|t| !t.done()) || !self.queued.is_empty()
     }
 
     /// Joint angles that put the gripper face at `face_m` (DH base frame) pointing straight down,
     /// its x axis at `yaw_rad`: of the (up to 8) analytic solutions within the limits, the one
     /// nearest the present joints, shifted by whole turns to the shortest move.
     pub fn solve_face_down(&self, face_m: DVec3, yaw_rad: f64) -> Result<[f64; 6], ArmError> {
+        self.solve_face_down_from(face_m, yaw_rad, &self.q_rad)
+    }
+
+    /// As [`Arm::solve_face_down`], nearest `reference` instead of the present joints.
+    pub fn solve_face_down_from(&self, face_m: DVec3, yaw_rad: f64, reference: &[f64; 6]) -> Result<[f64; 6], ArmError> {
         let flange = face_m + DVec3::Z * self.tool_length_m;
         let pose = kinematics::flange_down_pose(flange, yaw_rad);
         let solutions: Vec<[f64; 6]> = kinematics::inverse(&self.dh, &pose)
             .into_iter()
-            .map(|q| self.shortest(q))
+            .map(|q| shortest(q, reference, self.limit_rad))
             .filter(|q| kinematics::within_limits(q, self.limit_rad))
             .collect();
-        kinematics::nearest(&solutions, &self.q_rad)
-            .map(|q| self.shortest(q))
+        kinematics::nearest(&solutions, reference)
+            .map(|q| shortest(q, reference, self.limit_rad))
             .ok_or(ArmError::Unreachable { target_m: face_m })
     }
 
-    /// `q` moved by whole turns, joint by joint, to lie nearest the present joints.
-    fn shortest(&self, q: [f64; 6]) -> [f64; 6] {
-        std::array::from_fn(|i| {
-            let near = self.q_rad[i] + wrap_angle(q[i] - self.q_rad[i]);
-            if near.abs() <= self.limit_rad { near } else { q[i] }
-        })
-    }
 
     /// Advances the move in progress by `dt`.
     pub fn step(&mut self, dt: f64) {
@@ -140,9 +176,22 @@ impl Arm {
         if let Some(t) = &mut self.trajectory {
             t.elapsed_secs += dt;
             self.q_rad = t.at(t.elapsed_secs);
+            if t.done()
+                && let Some(next) = self.queued.pop_front()
+            {
+                self.trajectory = Some(Trajectory::new(self.q_rad, next, self.speed_rad_s));
+            }
         }
         self.q_rate_rad_s = std::array::from_fn(|i| (self.q_rad[i] - before[i]) / dt);
     }
+}
+
+/// `q` moved by whole turns, joint by joint, to lie nearest `reference`.
+fn shortest(q: [f64; 6], reference: &[f64; 6], limit_rad: f64) -> [f64; 6] {
+    std::array::from_fn(|i| {
+        let near = reference[i] + wrap_angle(q[i] - reference[i]);
+        if near.abs() <= limit_rad { near } else { q[i] }
+    })
 }
 
 #[cfg(test)]
@@ -199,6 +248,23 @@ mod tests {
             );
             assert!((tool.z_axis.truncate() - DVec3::NEG_Z).length() < 1e-9);
         }
+    }
+
+    #[test]
+    fn a_line_move_keeps_the_face_on_the_line() {
+        let mut a = arm();
+        let start = DVec3::new(0.5, 0.1, 0.0);
+        a.q_rad = a.solve_face_down(start, 0.2).unwrap();
+        let end = DVec3::new(0.5, 0.1, -0.35);
+        a.move_face_down_line(end, 0.2, 0.05).unwrap();
+        let mut worst: f64 = 0.0;
+        while a.moving() {
+            a.step(0.005);
+            let p = a.tool().w_axis.truncate();
+            worst = worst.max(DVec2::new(p.x - 0.5, p.y - 0.1).length());
+        }
+        assert!(worst < 0.005, "strays {worst} m off the line");
+        assert!((a.tool().w_axis.truncate() - end).length() < 1e-9);
     }
 
     #[test]

@@ -213,8 +213,13 @@ impl Ugv {
             chassis.p_m + flat * self.drive.v_mps * dt,
             (DQuat::from_rotation_z(self.drive.w_rad_s * dt) * chassis.q).normalize(),
         );
-        let tool = self.tool_frame(&next);
-        bodies[self.tool].set_next_kinematic_position(tool.to_pose());
+        let mut tool = self.tool_frame(&next).to_pose();
+        // The same rotation as -q: keep the sign of the present one, or rapier reads the flip as
+        // a whole turn in one step and spins whatever the tool holds.
+        if tool.rotation.dot(*bodies[self.tool].rotation()) < 0.0 {
+            tool.rotation = -tool.rotation;
+        }
+        bodies[self.tool].set_next_kinematic_position(tool);
     }
 
     /// The DH base and every link frame (1 to 6, the last the flange) in the world, to draw the arm.
