@@ -11,6 +11,7 @@
 
 mod cli;
 mod locate;
+mod record;
 
 use std::process::ExitCode;
 
@@ -36,6 +37,8 @@ enum Command {
     Mission(cli::mission::Command),
     /// Rehearse the whole trial with the planner and kinematic stand-in vehicles (no physics).
     Plan(cli::plan::Args),
+    /// Run a whole trial in the rigid-body world: onboard autonomy, the planner, faults, score.
+    Run(cli::run::Args),
 }
 
 impl Command {
@@ -45,6 +48,7 @@ impl Command {
             Command::Pattern(command) => cli::pattern::run(&command),
             Command::Mission(command) => cli::mission::run(&command),
             Command::Plan(args) => cli::plan::run(&args),
+            Command::Run(args) => cli::run::run(&args),
         }
     }
 }

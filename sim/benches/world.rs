@@ -19,10 +19,14 @@ fn active(w: &mut World, t: f64) {
         let phase = ((t / 12.0).floor() as usize + k) % 2;
         let x = if phase == 0 { 12.0 } else { 34.0 };
         let p = DVec3::new(x, 12.0 + 8.0 * k as f64, 5.0 + 2.0 * k as f64);
-        w.command_uav(&AgentId::new(name), UavSetpoint::Position { p_m: p, yaw_rad: 0.0 })
-            .unwrap_or_else(|e| panic!("{e}"));
+        w.command_uav(
+            &AgentId::new(name),
+            UavSetpoint::Position { p_m: p, yaw_rad: 0.0 },
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
     }
-    w.command_drive(&AgentId::new("ugv1"), 0.8, 0.3).unwrap_or_else(|e| panic!("{e}"));
+    w.command_drive(&AgentId::new("ugv1"), 0.8, 0.3)
+        .unwrap_or_else(|e| panic!("{e}"));
 }
 
 fn run(with_vehicles: bool) -> (f64, u64) {

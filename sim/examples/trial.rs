@@ -5,28 +5,52 @@ use mason_planner::mission::Mission;
 use mason_sim::Trial;
 
 fn main() {
-    let limit: f64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(300.0);
+    let limit: f64 = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(300.0);
     let mission = Mission::default();
     let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
     let mut last = 0usize;
     let report = trial
         .run(limit, |t| {
+            if t.world().steps() % 200 != 0 {
+                return;
+            }
             let n = t.station().events().len();
             for e in &t.station().events()[last..] {
-                println!("{:7.1} {:?} {:?}", e.t_secs, e.agent.as_ref().map(|a| a.0.as_str()), e.kind);
+                println!(
+                    "{:7.1} {:?} {:?}",
+                    e.t_secs,
+                    e.agent.as_ref().map(|a| a.0.as_str()),
+                    e.kind
+                );
             }
             last = n;
             if std::env::var("TRACE").is_ok() {
                 for o in t.onboard() {
-                    let f = t.world().vehicle_frame(&o.agent).unwrap_or_else(|e| panic!("{e}"));
-                    println!("        {} {:?} at {:.2?} frozen {} control {:?}", o.agent, o.task.as_ref().map(|t| t.1.name()), f.p_m, o.frozen, o.control);
+                    let f = t
+                        .world()
+                        .vehicle_frame(&o.agent)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    println!(
+                        "        {} {:?} at {:.2?} frozen {} control {:?}",
+                        o.agent,
+                        o.task.as_ref().map(|t| t.1.name()),
+                        f.p_m,
+                        o.frozen,
+                        o.control
+                    );
                 }
             }
         })
         .unwrap_or_else(|e| panic!("{e}"));
     for b in trial.world().bricks() {
         if let mason_sim::BrickState::Dropped { at_m } = b.state {
-            println!("dropped {} {:?} from the {:?} pile at {:.2}", b.id, b.colour, b.pile, at_m);
+            println!(
+                "dropped {} {:?} from the {:?} pile at {:.2}",
+                b.id, b.colour, b.pile, at_m
+            );
         }
     }
     println!("{}", serde_json::to_string_pretty(&report).unwrap_or_default());

@@ -34,4 +34,3 @@ pub enum Fault {
     /// The operator at the ground station.
     Operator { at_secs: f64, command: OperatorCommand },
 }
-

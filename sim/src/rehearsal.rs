@@ -13,8 +13,8 @@ use mason_planner::colour::Colour;
 use mason_planner::geometry::Pose2;
 use mason_planner::layout::SitePoses;
 use mason_planner::messages::{
-    Command, Envelope, FailReason, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry,
-    ToStation, ToVehicle,
+    Command, Envelope, FailReason, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation,
+    ToVehicle,
 };
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_planner::station::{GroundStation, StationError};

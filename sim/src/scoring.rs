@@ -77,7 +77,11 @@ pub fn score(world: &World) -> Score {
                 Some(id) => {
                     let f = world.brick_frame(id);
                     let dyaw = wrap_angle(2.0 * (brick_yaw(&f) - s.pose.yaw_rad)) / 2.0;
-                    (Some(world.bricks()[id.0 as usize].colour), Some(f.p_m.distance(s.pose.p_m)), Some(dyaw.abs().to_degrees()))
+                    (
+                        Some(world.bricks()[id.0 as usize].colour),
+                        Some(f.p_m.distance(s.pose.p_m)),
+                        Some(dyaw.abs().to_degrees()),
+                    )
                 }
                 None => (None, None, None),
             };
@@ -135,7 +139,13 @@ pub fn score(world: &World) -> Score {
     let (uav_wall, ugv_wall) = (wall(WallKind::Uav), wall(WallKind::Ugv));
     let pos: Vec<f64> = slots.iter().filter_map(|s| s.position_error_m).collect();
     let yaw: Vec<f64> = slots.iter().filter_map(|s| s.yaw_error_deg).collect();
-    let mean = |v: &[f64]| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
+    let mean = |v: &[f64]| {
+        if v.is_empty() {
+            0.0
+        } else {
+            v.iter().sum::<f64>() / v.len() as f64
+        }
+    };
     let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
     Score {
         points: uav_wall.points + ugv_wall.points,

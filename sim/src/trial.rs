@@ -22,6 +22,8 @@ use crate::world::{SimError, Vehicle, World};
 
 /// How often the ground station's planner runs.
 pub const STATION_TICK_SECS: f64 = 0.1;
+/// How long after a fault the station's events about its agent count as its handling.
+pub const HANDLING_WINDOW_SECS: f64 = 60.0;
 /// A UAV counts as flying above this height (for the separation figure).
 pub const AIRBORNE_M: f64 = 0.8;
 
@@ -38,7 +40,8 @@ pub enum TrialError {
 pub struct FaultRecord {
     pub fault: Fault,
     pub fired_at_secs: Option<f64>,
-    /// The station's events about the agent in the 60 s after the fault, by kind.
+    /// The kinds of the station's events about the agent from the fault until
+    /// [`HANDLING_WINDOW_SECS`] after it (after the link is back, for a comm loss).
     pub handled: Vec<String>,
 }
 
@@ -91,7 +94,9 @@ pub struct Trial {
 
 impl std::fmt::Debug for Trial {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Trial").field("world", &self.world).finish_non_exhaustive()
+        f.debug_struct("Trial")
+            .field("world", &self.world)
+            .finish_non_exhaustive()
     }
 }
 
@@ -104,7 +109,11 @@ impl Trial {
     }
 
     /// A trial in a built world with the given perception (the app passes rendered cameras).
-    pub fn with_perception(world: World, perception: Box<dyn Perception>, faults: Vec<Fault>) -> Result<Trial, TrialError> {
+    pub fn with_perception(
+        world: World,
+        perception: Box<dyn Perception>,
+        faults: Vec<Fault>,
+    ) -> Result<Trial, TrialError> {
         let mission = world.mission().clone();
         let station = GroundStation::new(&mission)?;
         let sim = &mission.simulation;
@@ -115,7 +124,12 @@ impl Trial {
                 Some(VehicleModel::Ugv(m)) => Machine::Ugv(UgvMachine::new(m.clone())),
                 None => continue,
             };
-            onboard.push(Onboard::new(agent.clone(), machine, v.start_m, sim.telemetry_period_secs));
+            onboard.push(Onboard::new(
+                agent.clone(),
+                machine,
+                v.start_m,
+                sim.telemetry_period_secs,
+            ));
         }
         Ok(Trial {
             link: Link::new(sim.link_latency_secs, sim.link_loss_prob),
@@ -162,11 +176,20 @@ impl Trial {
             .faults
             .iter()
             .filter_map(|f| match f {
-                Fault::CommLoss { agent, from_secs, to_secs } if now >= *from_secs && now < *to_secs => Some(agent.clone()),
+                Fault::CommLoss {
+                    agent,
+                    from_secs,
+                    to_secs,
+                } if now >= *from_secs && now < *to_secs => Some(agent.clone()),
                 _ => None,
             })
             .collect();
-        cut.extend(self.onboard.iter().filter(|o| o.is_down()).map(|o| o.agent.clone()));
+        cut.extend(
+            self.onboard
+                .iter()
+                .filter(|o| o.is_down())
+                .map(|o| o.agent.clone()),
+        );
         cut
     }
 
@@ -179,8 +202,9 @@ impl Trial {
             let fired = match &fault {
                 Fault::CommLoss { from_secs, .. } => now >= *from_secs,
                 Fault::AttachFail { agent, nth } => {
+                    // Armed when the nth pick starts, before the magnet can touch the plate.
                     let due = self.onboard_of(agent).is_some_and(|o| {
-                        o.picks + 1 == *nth || (o.picks == *nth && matches!(o.task, Some((_, TaskKind::Pick { .. }))))
+                        o.picks == *nth && matches!(o.task, Some((_, TaskKind::Pick { .. })))
                     });
                     if due {
                         self.world.fail_next_attach(agent)?;
@@ -188,19 +212,29 @@ impl Trial {
                     due
                 }
                 Fault::PlaceSlip { agent, nth } => {
-                    let due = self.onboard_of(agent).is_some_and(|o| o.places == *nth && matches!(o.task, Some((_, TaskKind::Place { .. }))));
+                    let due = self.onboard_of(agent).is_some_and(|o| {
+                        o.places == *nth && matches!(o.task, Some((_, TaskKind::Place { .. })))
+                    });
                     if due && let Some(o) = self.onboard.iter_mut().find(|o| &o.agent == agent) {
                         o.armed.slip_next_place = true;
                     }
                     due
                 }
-                Fault::Crash { agent, at_secs, reboot_secs } if now >= *at_secs => {
+                Fault::Crash {
+                    agent,
+                    at_secs,
+                    reboot_secs,
+                } if now >= *at_secs => {
                     if let Some(o) = self.onboard.iter_mut().find(|o| &o.agent == agent) {
                         o.crash(&mut self.world, now + reboot_secs)?;
                     }
                     true
                 }
-                Fault::Collision { agent, other, at_secs } if now >= *at_secs => {
+                Fault::Collision {
+                    agent,
+                    other,
+                    at_secs,
+                } if now >= *at_secs => {
                     // A bump: both are pushed apart, and each reports it.
                     let a = self.world.vehicle_frame(agent)?.p_m;
                     let b = self.world.vehicle_frame(other)?.p_m;
@@ -209,7 +243,11 @@ impl Trial {
                     self.world.push_vehicle(other, -apart * 2.0)?;
                     let cut = self.cut_agents(now);
                     for (who, with, at) in [(agent, other, a), (other, agent, b)] {
-                        let msg = ToStation::Collision { agent: who.clone(), other: Some(with.clone()), position_m: at };
+                        let msg = ToStation::Collision {
+                            agent: who.clone(),
+                            other: Some(with.clone()),
+                            position_m: at,
+                        };
                         self.link.send_up(now, msg, &mut self.link_rng, cut.contains(who));
                     }
                     true
@@ -303,20 +341,20 @@ impl Trial {
     }
 
     /// Runs until every slot is laid or `limit_secs` of sim time pass, then lets the last
-    /// bricks settle.
-    pub fn run(&mut self, limit_secs: f64, mut progress: impl FnMut(&Trial)) -> Result<TrialReport, TrialError> {
-        let mut next_progress = 0.0;
+    /// bricks settle. `observe` sees the trial after every step (progress bars, recordings).
+    pub fn run(
+        &mut self,
+        limit_secs: f64,
+        mut observe: impl FnMut(&Trial),
+    ) -> Result<TrialReport, TrialError> {
         while self.time_secs() < limit_secs && !self.finished() {
             self.step()?;
-            if self.time_secs() >= next_progress {
-                next_progress = self.time_secs() + 1.0;
-                progress(self);
-            }
+            observe(self);
         }
         for _ in 0..(1.0 / self.world.step_secs()) as usize {
             self.step()?;
         }
-        progress(self);
+        observe(self);
         Ok(self.report())
     }
 
@@ -343,7 +381,10 @@ impl Trial {
                 .station
                 .events()
                 .iter()
-                .filter(|e| e.agent.as_ref() == Some(&o.agent) && matches!(e.kind, mason_planner::station::EventKind::Placed { .. }))
+                .filter(|e| {
+                    e.agent.as_ref() == Some(&o.agent)
+                        && matches!(e.kind, mason_planner::station::EventKind::Placed { .. })
+                })
                 .count() as u32;
             per_agent.insert(
                 o.agent.clone(),
@@ -397,9 +438,14 @@ impl Trial {
             | Fault::Collision { agent, .. } => Some(agent),
             Fault::Operator { .. } => None,
         };
+        // A comm loss is handled when the link comes back, too.
+        let until = match fault {
+            Fault::CommLoss { to_secs, .. } => to_secs + HANDLING_WINDOW_SECS,
+            _ => at + HANDLING_WINDOW_SECS,
+        };
         let mut kinds: Vec<String> = Vec::new();
         for e in self.station.events() {
-            if e.t_secs < at || e.t_secs > at + 60.0 || (agent.is_some() && e.agent.as_ref() != agent) {
+            if e.t_secs < at || e.t_secs > until || (agent.is_some() && e.agent.as_ref() != agent) {
                 continue;
             }
             let name = format!("{:?}", e.kind);

@@ -468,7 +468,10 @@ impl World {
     /// Lets go of what the magnet holds now, without waiting for the next step (a crash, the
     /// crew taking a brick off); the brick then falls or can be moved. Returns it.
     pub fn release_now(&mut self, agent: &AgentId) -> Result<Option<BrickId>, SimError> {
-        let i = *self.index.get(agent).ok_or_else(|| SimError::NoSuchAgent(agent.clone()))?;
+        let i = *self
+            .index
+            .get(agent)
+            .ok_or_else(|| SimError::NoSuchAgent(agent.clone()))?;
         let m = self.vehicles[i].magnet_mut();
         m.on = false;
         let Some(held) = m.held else { return Ok(None) };
@@ -493,27 +496,41 @@ impl World {
 
     /// Like [`World::command_arm_face_down`], with the face and heading in the chassis frame:
     /// what a vehicle computes from its own cameras and joint encoders.
-    pub fn command_arm_face_down_chassis(&mut self, agent: &AgentId, face_m: DVec3, yaw_rad: f64) -> Result<[f64; 6], SimError> {
+    pub fn command_arm_face_down_chassis(
+        &mut self,
+        agent: &AgentId,
+        face_m: DVec3,
+        yaw_rad: f64,
+    ) -> Result<[f64; 6], SimError> {
         let u = self.ugv_mut(agent)?;
-        let q = u.solve_face_down(&Frame::IDENTITY, face_m, yaw_rad).map_err(|source| SimError::Arm {
-            agent: agent.clone(),
-            source,
-        })?;
+        let q = u
+            .solve_face_down(&Frame::IDENTITY, face_m, yaw_rad)
+            .map_err(|source| SimError::Arm {
+                agent: agent.clone(),
+                source,
+            })?;
         u.arm.move_joints(q);
         Ok(q)
     }
 
     /// The gripper face along a straight line to `face_m` (chassis frame), pointing down.
-    pub fn command_arm_line_chassis(&mut self, agent: &AgentId, face_m: DVec3, yaw_rad: f64) -> Result<(), SimError> {
+    pub fn command_arm_line_chassis(
+        &mut self,
+        agent: &AgentId,
+        face_m: DVec3,
+        yaw_rad: f64,
+    ) -> Result<(), SimError> {
         self.limit_arm_speed(agent)?;
         let u = self.ugv_mut(agent)?;
         let base = u.arm_base(&Frame::IDENTITY);
         let local = base.inverse_transform_point(face_m);
         let yaw = yaw_rad - crate::bricks::brick_yaw(&base);
-        u.arm.move_face_down_line(local, yaw, ARM_LINE_STEP_M).map_err(|source| SimError::Arm {
-            agent: agent.clone(),
-            source,
-        })
+        u.arm
+            .move_face_down_line(local, yaw, ARM_LINE_STEP_M)
+            .map_err(|source| SimError::Arm {
+                agent: agent.clone(),
+                source,
+            })
     }
 
     /// While the magnet holds a brick, the joints slow so that no point of the brick moves
@@ -528,7 +545,11 @@ impl World {
         };
         let u = self.ugv_mut(agent)?;
         let reach = lever + u.model.arm.reach_m;
-        u.arm.speed_rad_s = u.arm.max_speed_rad_s.min(ARM_TIP_SPEED_MPS / reach.max(1e-3)).max(0.05);
+        u.arm.speed_rad_s = u
+            .arm
+            .max_speed_rad_s
+            .min(ARM_TIP_SPEED_MPS / reach.max(1e-3))
+            .max(0.05);
         if lever == 0.0 {
             u.arm.speed_rad_s = u.arm.max_speed_rad_s;
         }
@@ -659,12 +680,20 @@ impl World {
                 slot,
             });
         }
-        let (gripper, body) = (self.vehicles[i].gripper_body(), self.bricks[brick.0 as usize].body);
+        let (gripper, body) = (
+            self.vehicles[i].gripper_body(),
+            self.bricks[brick.0 as usize].body,
+        );
         let local = Frame::from_pose(self.physics.bodies[gripper].position())
             .inverse()
             .compose(&Frame::from_pose(self.physics.bodies[body].position()));
         let joint = self.fix(gripper, body);
-        self.vehicles[i].magnet_mut().held = Some(Held { brick, plate, joint, local });
+        self.vehicles[i].magnet_mut().held = Some(Held {
+            brick,
+            plate,
+            joint,
+            local,
+        });
         if let Vehicle::Uav(u) = &mut self.vehicles[i] {
             u.cascade.payload_estimate_kg = self.bricks[brick.0 as usize].mass_kg;
         }
@@ -705,7 +734,11 @@ impl World {
         let chassis = u.chassis(&self.physics.bodies);
         let slot = (0..u.deck.len() as u32).find(|s| {
             u.deck[*s as usize].is_none()
-                && chassis.compose(&u.deck_slot(*s, size.x, size.z)).p_m.distance(frame.p_m) <= DECK_CAPTURE_M
+                && chassis
+                    .compose(&u.deck_slot(*s, size.x, size.z))
+                    .p_m
+                    .distance(frame.p_m)
+                    <= DECK_CAPTURE_M
         });
         let Some(slot) = slot else { return };
         let base = u.base;
@@ -730,7 +763,9 @@ impl World {
             }
         }
         for i in 0..self.vehicles.len() {
-            let Some(held) = self.vehicles[i].magnet().held else { continue };
+            let Some(held) = self.vehicles[i].magnet().held else {
+                continue;
+            };
             let gripper = Frame::from_pose(self.physics.bodies[self.vehicles[i].gripper_body()].position());
             let expected = gripper.compose(&held.local).p_m;
             let actual = self.brick_frame(held.brick).p_m;
@@ -738,7 +773,10 @@ impl World {
                 let agent = self.vehicles[i].agent().clone();
                 self.vehicles[i].magnet_mut().on = false;
                 self.release(i, held);
-                self.event(WorldEventKind::TornOff { agent, brick: held.brick });
+                self.event(WorldEventKind::TornOff {
+                    agent,
+                    brick: held.brick,
+                });
             }
         }
     }

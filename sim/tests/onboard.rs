@@ -16,7 +16,14 @@ enum M {
     Ugv(UgvMachine),
 }
 
-fn run(world: &mut World, oracle: &mut Oracle, m: &mut M, agent: &AgentId, kind: &TaskKind, limit: f64) -> (StageResult, f64) {
+fn run(
+    world: &mut World,
+    oracle: &mut Oracle,
+    m: &mut M,
+    agent: &AgentId,
+    kind: &TaskKind,
+    limit: f64,
+) -> (StageResult, f64) {
     match m {
         M::Uav(u) => u.start(world, agent, kind).unwrap(),
         M::Ugv(u) => u.start(world, agent, kind).unwrap(),
@@ -41,7 +48,10 @@ fn run(world: &mut World, oracle: &mut Oracle, m: &mut M, agent: &AgentId, kind:
             M::Ugv(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
         };
         for e in world.drain_events() {
-            if matches!(e.kind, mason_sim::WorldEventKind::TornOff { .. } | mason_sim::WorldEventKind::Released { .. }) {
+            if matches!(
+                e.kind,
+                mason_sim::WorldEventKind::TornOff { .. } | mason_sim::WorldEventKind::Released { .. }
+            ) {
                 eprintln!("{:.2} {:?}", e.time_secs, e.kind);
             }
         }
@@ -60,7 +70,12 @@ fn uav(world: &World, name: &str) -> UavMachine {
 }
 
 fn pick_task(world: &World, pile: WallKind, colour: Colour) -> TaskKind {
-    let spot = world.layout().spots.iter().find(|s| s.pile == pile && s.colour == colour).unwrap();
+    let spot = world
+        .layout()
+        .spots
+        .iter()
+        .find(|s| s.pile == pile && s.colour == colour)
+        .unwrap();
     let b = world.layout().pile_bricks[spot.bricks[0].0 as usize].clone();
     TaskKind::Pick {
         spot: spot.id,
@@ -76,7 +91,10 @@ fn place_task(world: &World, slot: SlotId, corridor: Option<f64>) -> TaskKind {
     TaskKind::Place {
         slot,
         colour: s.colour,
-        pose: Pose3 { p_m: s.pose.p_m, yaw_rad: s.pose.yaw_rad },
+        pose: Pose3 {
+            p_m: s.pose.p_m,
+            yaw_rad: s.pose.yaw_rad,
+        },
         reference: match s.predecessor {
             Some(p) => PlaceReference::LastBrick { slot: p },
             None => PlaceReference::Channel,
@@ -85,29 +103,55 @@ fn place_task(world: &World, slot: SlotId, corridor: Option<f64>) -> TaskKind {
     }
 }
 
-#[test]
-fn a_uav_picks_with_the_pd_laws_and_places_by_the_channel() {
+fn uav_pick_and_place(colour: Colour) -> f64 {
     let mut world = World::new(&Mission::default()).unwrap();
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("uav1");
     let mut m = M::Uav(uav(&world, "uav1"));
-    let first = world.layout().slots.iter().find(|s| s.wall == WallKind::Uav).unwrap().clone();
+    let first = world
+        .layout()
+        .slots
+        .iter()
+        .find(|s| s.wall == WallKind::Uav && s.colour == colour && s.predecessor.is_none())
+        .unwrap()
+        .clone();
     let pick = pick_task(&world, WallKind::Uav, first.colour);
     let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 120.0);
     eprintln!("pick: {r:?} after {t:.1} s");
     assert_eq!(r, StageResult::Done);
-    let held = world.bricks().iter().find(|b| b.state == BrickState::Gripped { agent: agent.clone() }).map(|b| b.id);
-    assert!(held.is_some());
+    let held = world
+        .bricks()
+        .iter()
+        .find(|b| b.state == BrickState::Gripped { agent: agent.clone() })
+        .map(|b| b.id);
     let place = place_task(&world, first.id, Some(5.0));
     let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &place, 120.0);
     eprintln!("place: {r:?} after {t:.1} s");
     assert_eq!(r, StageResult::Done);
     world.step(2.0).unwrap();
     let id = held.unwrap();
-    let b = &world.bricks()[id.0 as usize];
     let f = world.brick_frame(id);
-    eprintln!("brick at {} vs slot {}: {:?}", f.p_m, first.pose.p_m, b.state);
-    assert_eq!(b.state, BrickState::Placed { slot: first.id });
+    let error = f.p_m.distance(first.pose.p_m);
+    eprintln!(
+        "brick at {} vs slot {}: {error:.3} m, {:?}",
+        f.p_m,
+        first.pose.p_m,
+        world.bricks()[id.0 as usize].state
+    );
+    assert_eq!(
+        world.bricks()[id.0 as usize].state,
+        BrickState::Placed { slot: first.id }
+    );
+    error
+}
+
+#[test]
+fn a_uav_picks_with_the_pd_laws_and_places_by_the_channel() {
+    // Placed means within the scoring tolerance of its slot; the errors are in the README.
+    for colour in [Colour::Red, Colour::Orange] {
+        let error = uav_pick_and_place(colour);
+        assert!(error < 0.1, "{colour}: {error} m from the slot");
+    }
 }
 
 fn ugv_pick_and_place(colour: Colour) {
@@ -142,8 +186,16 @@ fn ugv_pick_and_place(colour: Colour) {
     assert_eq!(r, StageResult::Done);
     world.step(2.0).unwrap();
     let f = world.brick_frame(held);
-    eprintln!("brick at {} vs slot {}: {:?}", f.p_m, first.pose.p_m, world.bricks()[held.0 as usize].state);
-    assert_eq!(world.bricks()[held.0 as usize].state, BrickState::Placed { slot: first.id });
+    eprintln!(
+        "brick at {} vs slot {}: {:?}",
+        f.p_m,
+        first.pose.p_m,
+        world.bricks()[held.0 as usize].state
+    );
+    assert_eq!(
+        world.bricks()[held.0 as usize].state,
+        BrickState::Placed { slot: first.id }
+    );
     assert_eq!(world.balance().dropped, 0, "{:?}", world.balance());
 }
 
@@ -183,7 +235,10 @@ fn every_pickup_spot_can_be_picked_from() {
         };
         let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &task, 200.0);
         let b = world.balance();
-        eprintln!("{:?} {:?} partition {}: {r:?} after {t:.1} s, {b:?}", spot.pile, spot.colour, spot.partition);
+        eprintln!(
+            "{:?} {:?} partition {}: {r:?} after {t:.1} s, {b:?}",
+            spot.pile, spot.colour, spot.partition
+        );
         if r != StageResult::Done || b.dropped > 0 {
             failures.push((spot.id, r));
         }

@@ -6,6 +6,7 @@ pub mod mission;
 pub mod pattern;
 pub mod plan;
 pub mod report;
+pub mod run;
 pub mod validate;
 
 use std::path::{Path, PathBuf};
@@ -117,4 +118,44 @@ pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
                 .context("cannot write to standard output")
         }
     }
+}
+
+/// The mission of `input`, or `None` after printing its validation errors (located in their
+/// files) when it has any.
+pub fn load_valid(input: &MissionArgs) -> anyhow::Result<Option<MissionSource>> {
+    use mason_planner::validate::{Severity, validate};
+    let (source, locator) = input.load()?;
+    let errors: Vec<_> = validate(&source.mission)
+        .into_iter()
+        .filter(|d| d.severity == Severity::Error)
+        .collect();
+    if errors.is_empty() {
+        return Ok(Some(source));
+    }
+    for d in &errors {
+        eprintln!("{}", report::text_line(&locator, d));
+    }
+    eprintln!("the mission has {} errors; see `mason validate`", errors.len());
+    Ok(None)
+}
+
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FaultScript {
+    #[serde(default)]
+    fault: Vec<mason_sim::Fault>,
+}
+
+/// A fault script (TOML, `[[fault]]` tables), errors located `file:line:col`; none without a file.
+pub fn load_faults(path: Option<&Path>) -> anyhow::Result<Vec<mason_sim::Fault>> {
+    let Some(path) = path else { return Ok(Vec::new()) };
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the faults"))?;
+    let script: FaultScript = toml::from_str(&text).map_err(|e| {
+        let (line, col) = e
+            .span()
+            .map_or((1, 1), |s| mason_planner::mission::line_column(&text, s.start));
+        anyhow::anyhow!("{name}:{line}:{col}: {}", e.message().trim())
+    })?;
+    Ok(script.fault)
 }

@@ -5,12 +5,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context as _;
-use mason_planner::validate::{Severity, validate};
-use mason_sim::{Fault, Rehearsal, RehearsalParams};
-use serde::Deserialize;
+use mason_sim::{Rehearsal, RehearsalParams};
 
-use super::report::text_line;
 use super::{EXIT_INVALID, MissionArgs, write_output};
 
 #[derive(Debug, clap::Args)]
@@ -31,41 +27,11 @@ pub struct Args {
     pub events: bool,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FaultScript {
-    #[serde(default)]
-    fault: Vec<Fault>,
-}
-
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let (source, locator) = args.input.load()?;
-    let errors: Vec<_> = validate(&source.mission)
-        .into_iter()
-        .filter(|d| d.severity == Severity::Error)
-        .collect();
-    if !errors.is_empty() {
-        for d in &errors {
-            eprintln!("{}", text_line(&locator, d));
-        }
-        eprintln!("the mission has {} errors; see `mason validate`", errors.len());
+    let Some(source) = super::load_valid(&args.input)? else {
         return Ok(ExitCode::from(EXIT_INVALID));
-    }
-    let faults = match &args.faults {
-        Some(path) => {
-            let name = path.display().to_string();
-            let text =
-                std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the faults"))?;
-            let script: FaultScript = toml::from_str(&text).map_err(|e| {
-                let (line, col) = e
-                    .span()
-                    .map_or((1, 1), |s| mason_planner::mission::line_column(&text, s.start));
-                anyhow::anyhow!("{name}:{line}:{col}: {}", e.message().trim())
-            })?;
-            script.fault
-        }
-        None => Vec::new(),
     };
+    let faults = super::load_faults(args.faults.as_deref())?;
     let limit = args
         .time_limit
         .unwrap_or(2.0 * source.mission.rules.time_limit_secs);

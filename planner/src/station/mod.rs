@@ -713,12 +713,12 @@ impl GroundStation {
     fn on_status(&mut self, now: f64, agent: &AgentId, task: TaskId, status: ReportedStatus) {
         // Vehicles repeat a task's last status until they are sure it arrived (the link loses
         // messages): a repeat of the state the task is already in changes nothing.
-        let repeat = match (self.tasks.get(task).map(|t| t.state), status) {
+        let repeat = matches!(
+            (self.tasks.get(task).map(|t| t.state), status),
             (Some(TaskState::Engaged), ReportedStatus::Engaged)
-            | (Some(TaskState::Completed), ReportedStatus::Completed)
-            | (Some(TaskState::Failed), ReportedStatus::Failed(_)) => true,
-            _ => false,
-        };
+                | (Some(TaskState::Completed), ReportedStatus::Completed)
+                | (Some(TaskState::Failed), ReportedStatus::Failed(_))
+        );
         if repeat && self.tasks.get(task).is_some_and(|t| &t.agent == agent) {
             return;
         }

@@ -10,7 +10,9 @@ pub mod ugv;
 use glam::{DVec2, DVec3};
 use mason_planner::colour::Colour;
 use mason_planner::layout::Layout;
-use mason_planner::messages::{Command, FailReason, ReportedStatus, TaskId, TaskKind, Telemetry, ToStation, ToVehicle};
+use mason_planner::messages::{
+    Command, FailReason, ReportedStatus, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
+};
 use mason_planner::mission::AgentId;
 use serde::Serialize;
 
@@ -115,7 +117,13 @@ impl Onboard {
     }
 
     /// A message from the station.
-    pub fn receive(&mut self, now: f64, world: &mut World, msg: ToVehicle, out: &mut Vec<ToStation>) -> Result<(), SimError> {
+    pub fn receive(
+        &mut self,
+        now: f64,
+        world: &mut World,
+        msg: ToVehicle,
+        out: &mut Vec<ToStation>,
+    ) -> Result<(), SimError> {
         if self.is_down() {
             return Ok(());
         }
@@ -210,7 +218,9 @@ impl Onboard {
         }
         if ctx.now >= self.next_telemetry {
             self.next_telemetry = ctx.now + self.telemetry_period;
-            ctx.out.push(ToStation::Heartbeat { agent: self.agent.clone() });
+            ctx.out.push(ToStation::Heartbeat {
+                agent: self.agent.clone(),
+            });
             ctx.out.push(self.telemetry(ctx.world)?);
             if let Some((msg, left)) = &mut self.unconfirmed {
                 ctx.out.push(msg.clone());
@@ -229,7 +239,9 @@ impl Onboard {
         let Some((task, kind)) = self.task.clone() else {
             if ctx.now >= self.query_at && self.unconfirmed.is_none() {
                 self.query_at = ctx.now + QUERY_RESEND_SECS;
-                ctx.out.push(ToStation::TaskQuery { agent: self.agent.clone() });
+                ctx.out.push(ToStation::TaskQuery {
+                    agent: self.agent.clone(),
+                });
             }
             return Ok(());
         };

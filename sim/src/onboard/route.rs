@@ -31,7 +31,8 @@ impl Grid {
                     || c.y - min.y < clearance_m
                     || max.x - c.x < clearance_m
                     || max.y - c.y < clearance_m;
-                blocked[(iy * nx + ix) as usize] = near_edge || obstacles.iter().any(|r| rect_distance(r, c) < clearance_m);
+                blocked[(iy * nx + ix) as usize] =
+                    near_edge || obstacles.iter().any(|r| rect_distance(r, c) < clearance_m);
             }
         }
         Self { min, nx, ny, blocked }
@@ -39,7 +40,10 @@ impl Grid {
 
     fn cell(&self, p: DVec2) -> (i32, i32) {
         let c = (p - self.min) / CELL_M;
-        ((c.x.floor() as i32).clamp(0, self.nx - 1), (c.y.floor() as i32).clamp(0, self.ny - 1))
+        (
+            (c.x.floor() as i32).clamp(0, self.nx - 1),
+            (c.y.floor() as i32).clamp(0, self.ny - 1),
+        )
     }
 
     fn centre(&self, c: (i32, i32)) -> DVec2 {
@@ -47,7 +51,11 @@ impl Grid {
     }
 
     fn free(&self, c: (i32, i32)) -> bool {
-        c.0 >= 0 && c.1 >= 0 && c.0 < self.nx && c.1 < self.ny && !self.blocked[(c.1 * self.nx + c.0) as usize]
+        c.0 >= 0
+            && c.1 >= 0
+            && c.0 < self.nx
+            && c.1 < self.ny
+            && !self.blocked[(c.1 * self.nx + c.0) as usize]
     }
 
     pub fn is_free(&self, p: DVec2) -> bool {
@@ -94,7 +102,16 @@ impl Grid {
                 return Some(self.shorten(pts));
             }
             let g = cost[&c];
-            for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (1, -1), (-1, 1), (-1, -1)] {
+            for (dx, dy) in [
+                (1, 0),
+                (-1, 0),
+                (0, 1),
+                (0, -1),
+                (1, 1),
+                (1, -1),
+                (-1, 1),
+                (-1, -1),
+            ] {
                 let n = (c.0 + dx, c.1 + dy);
                 // Leaving a blocked start is allowed, entering blocked cells is not.
                 if !self.free(n) {
@@ -142,7 +159,12 @@ mod tests {
     #[test]
     fn routes_go_around_an_obstacle_and_keep_clear() {
         let wall = Rect::new(DVec2::new(10.0, 10.0), DVec2::new(0.4, 8.0), 0.0);
-        let grid = Grid::new(DVec2::ZERO, DVec2::new(20.0, 20.0), std::slice::from_ref(&wall), 0.7);
+        let grid = Grid::new(
+            DVec2::ZERO,
+            DVec2::new(20.0, 20.0),
+            std::slice::from_ref(&wall),
+            0.7,
+        );
         let path = grid.route(DVec2::new(5.0, 10.0), DVec2::new(15.0, 10.0)).unwrap();
         assert!(path.len() >= 3, "{path:?}");
         for w in path.windows(2) {
@@ -152,6 +174,9 @@ mod tests {
                 assert!(rect_distance(&wall, p) > 0.5, "{p} too near the wall");
             }
         }
-        assert!(grid.route(DVec2::new(5.0, 10.0), DVec2::new(10.0, 10.0)).is_none());
+        assert!(
+            grid.route(DVec2::new(5.0, 10.0), DVec2::new(10.0, 10.0))
+                .is_none()
+        );
     }
 }

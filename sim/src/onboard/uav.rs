@@ -25,23 +25,53 @@ pub const ALIGN_HEIGHT_M: f64 = 1.0;
 pub const APPROACH_HEIGHT_M: f64 = 1.6;
 /// Speed of the final descent onto a plate.
 pub const TOUCH_DOWN_MPS: f64 = 0.35;
-/// Height of the place camera above the reference edge while it observes.
-pub const OBSERVE_HEIGHT_M: f64 = 1.5;
+/// Height of the gripper face above the slot's top while the place camera observes.
+pub const OBSERVE_HEIGHT_M: f64 = 1.0;
 /// How far above its resting place a brick is let go.
 pub const RELEASE_GAP_M: f64 = 0.04;
+/// How close and how long the vehicle holds over a drop pose before it lets go.
+pub const SETTLE_TOLERANCE_M: f64 = 0.03;
+pub const SETTLE_SECS: f64 = 0.4;
+/// A vehicle that cannot settle (gusts of its own downwash off the wall) lets go anyway.
+pub const SETTLE_TIMEOUT_SECS: f64 = 6.0;
 /// Detections averaged for the drop pose update.
 pub const OBSERVE_FRAMES: usize = 8;
 
 #[derive(Debug, Clone, PartialEq)]
 enum Stage {
     /// Through waypoints (GPS frame) with a heading; `explore` reports what it sees on the way.
-    Fly { path: VecDeque<DVec3>, yaw: f64, explore: bool, elapsed: f64 },
+    Fly {
+        path: VecDeque<DVec3>,
+        yaw: f64,
+        explore: bool,
+        elapsed: f64,
+    },
+    /// To one point and settle there: within [`SETTLE_TOLERANCE_M`], nearly still, for
+    /// [`SETTLE_SECS`] (where a brick is let go).
+    Settle {
+        to: DVec3,
+        yaw: f64,
+        still: f64,
+        elapsed: f64,
+    },
     /// The seed's PD laws over the plate until centred, aligned and at the grip height.
-    AlignPick { colour: Colour, desired_area: f64, stable: f64, elapsed: f64 },
+    AlignPick {
+        colour: Colour,
+        desired_area: f64,
+        stable: f64,
+        elapsed: f64,
+    },
     /// Magnet on, straight down at a fixed speed, still re-centring, until it holds.
-    TouchDown { colour: Colour, start_z: f64, elapsed: f64 },
+    TouchDown {
+        colour: Colour,
+        start_z: f64,
+        elapsed: f64,
+    },
     /// The place camera's detections of the reference, averaged.
-    Observe { samples: Vec<(DVec3, f64)>, elapsed: f64 },
+    Observe {
+        samples: Vec<(DVec3, f64)>,
+        elapsed: f64,
+    },
     /// Magnet off above the drop pose; wait for the brick to leave.
     Release { elapsed: f64 },
     /// Down to the ground and motors off.
@@ -67,7 +97,12 @@ impl UavMachine {
     pub fn new(model: UavModel) -> Self {
         let g = model.vision_pd.clone();
         Self {
-            pd: [Pd::new(g.centre), Pd::new(g.centre), Pd::new(g.yaw), Pd::new(g.area)],
+            pd: [
+                Pd::new(g.centre),
+                Pd::new(g.centre),
+                Pd::new(g.yaw),
+                Pd::new(g.area),
+            ],
             model,
             stages: VecDeque::new(),
             carrying: None,
@@ -80,7 +115,12 @@ impl UavMachine {
     }
 
     fn camera_period(&self, name: &str) -> f64 {
-        1.0 / self.model.cameras.iter().find(|c| c.name == name).map_or(30.0, |c| c.rate_hz)
+        1.0 / self
+            .model
+            .cameras
+            .iter()
+            .find(|c| c.name == name)
+            .map_or(30.0, |c| c.rate_hz)
     }
 
     fn down_camera_z(&self) -> f64 {
@@ -120,7 +160,10 @@ impl UavMachine {
         self.slip_armed = false;
         if let Some(brick) = world.release_now(agent)? {
             // The crew takes the brick off and lays it beside the take-off point.
-            world.teleport_brick(brick, Frame::yaw(home_m.extend(0.1) + DVec3::new(0.0, -1.5, 0.0), 0.0))?;
+            world.teleport_brick(
+                brick,
+                Frame::yaw(home_m.extend(0.1) + DVec3::new(0.0, -1.5, 0.0), 0.0),
+            )?;
         }
         world.set_magnet(agent, false)?;
         self.carrying = None;
@@ -138,7 +181,11 @@ impl UavMachine {
         let yaw_now = crate::bricks::brick_yaw(&est);
         let corridor = kind.corridor_m().unwrap_or(5.0).max(here.z);
         let transit = |to: DVec2, arrive_z: f64| {
-            VecDeque::from(vec![here.truncate().extend(corridor), to.extend(corridor), to.extend(arrive_z)])
+            VecDeque::from(vec![
+                here.truncate().extend(corridor),
+                to.extend(corridor),
+                to.extend(arrive_z),
+            ])
         };
         match kind {
             TaskKind::Explore { waypoints_m } => {
@@ -146,12 +193,17 @@ impl UavMachine {
                 if let Some(first) = path.front().copied() {
                     path.push_front(here.truncate().extend(first.z));
                 }
-                self.stages.push_back(Stage::Fly { path, yaw: yaw_now, explore: true, elapsed: 0.0 });
+                self.stages.push_back(Stage::Fly {
+                    path,
+                    yaw: yaw_now,
+                    explore: true,
+                    elapsed: 0.0,
+                });
             }
             TaskKind::Pick { colour, pose, .. } => {
                 let brick = world.mission().bricks.get(*colour).clone();
                 let top = pose.p_m.z + brick.height_m / 2.0;
-                let yaw = nearest_heading(pose.yaw_rad, yaw_now);
+                let yaw = nearest_heading(pose.yaw_rad + std::f64::consts::FRAC_PI_2, yaw_now);
                 let approach = top + APPROACH_HEIGHT_M - self.down_camera_z();
                 self.stages.push_back(Stage::Fly {
                     path: transit(pose.xy(), approach),
@@ -160,7 +212,11 @@ impl UavMachine {
                     elapsed: 0.0,
                 });
                 let fx = self.down_fx();
-                let plate = brick.plates.iter().map(|p| p.length_m * p.width_m).fold(0.0, f64::max);
+                let plate = brick
+                    .plates
+                    .iter()
+                    .map(|p| p.length_m * p.width_m)
+                    .fold(0.0, f64::max);
                 self.stages.push_back(Stage::AlignPick {
                     colour: *colour,
                     desired_area: fx * fx * plate / (ALIGN_HEIGHT_M * ALIGN_HEIGHT_M),
@@ -168,28 +224,33 @@ impl UavMachine {
                     elapsed: 0.0,
                 });
                 // Done once the magnet holds: the place task climbs out in its corridor.
-                self.stages.push_back(Stage::TouchDown { colour: *colour, start_z: 0.0, elapsed: 0.0 });
+                self.stages.push_back(Stage::TouchDown {
+                    colour: *colour,
+                    start_z: 0.0,
+                    elapsed: 0.0,
+                });
             }
-            TaskKind::Place { slot, reference, .. } => {
+            TaskKind::Place { slot, colour, .. } => {
                 let layout = world.layout();
                 let s = layout.slot(*slot);
-                let run = layout.run(s.wall, s.run).cloned();
-                let Some(run) = run else { return Ok(()) };
-                let reference = nominal_reference(world, layout, s.wall, s.run, s.layer, *reference);
-                // Beyond the reference along the run, facing back at it: the side camera looks
-                // along the body's left, down at 60 degrees.
-                let side = self.model.cameras.get(1).map_or(DVec3::new(0.0, 0.25, -0.1), |c| c.mount_xyz_m);
-                let ahead = OBSERVE_HEIGHT_M / 60f64.to_radians().tan() + side.y;
-                let obs = reference.truncate() + run.dir * ahead;
-                let obs_z = reference.z + OBSERVE_HEIGHT_M - side.z;
+                let Some(run) = layout.run(s.wall, s.run).cloned() else {
+                    return Ok(());
+                };
+                // Above the slot, the brick (across the body) along the run, the body's y and the
+                // place camera looking back along the run at the reference edge.
+                let h = world.mission().bricks.get(*colour).height_m;
+                let above = s.pose.p_m.z + h / 2.0 + OBSERVE_HEIGHT_M + self.model.gripper_offset_m;
                 let obs_yaw = run.yaw_rad() + std::f64::consts::FRAC_PI_2;
                 self.stages.push_back(Stage::Fly {
-                    path: transit(obs, obs_z),
+                    path: transit(s.pose.xy(), above),
                     yaw: obs_yaw,
                     explore: false,
                     elapsed: 0.0,
                 });
-                self.stages.push_back(Stage::Observe { samples: Vec::new(), elapsed: 0.0 });
+                self.stages.push_back(Stage::Observe {
+                    samples: Vec::new(),
+                    elapsed: 0.0,
+                });
             }
             TaskKind::ReturnHome { position_m, .. } => {
                 self.stages.push_back(Stage::Fly {
@@ -205,14 +266,19 @@ impl UavMachine {
     }
 
     fn down_fx(&self) -> f64 {
-        self.model
-            .cameras
-            .first()
-            .map_or(1.0, |c| f64::from(c.width_px) / 2.0 / (c.hfov_deg.to_radians() / 2.0).tan())
+        self.model.cameras.first().map_or(1.0, |c| {
+            f64::from(c.width_px) / 2.0 / (c.hfov_deg.to_radians() / 2.0).tan()
+        })
     }
 
     /// One control step of the task `kind`.
-    pub fn step(&mut self, ctx: &mut Ctx<'_>, agent: &AgentId, kind: &TaskKind, control: &mut ControlSample) -> Result<StageResult, SimError> {
+    pub fn step(
+        &mut self,
+        ctx: &mut Ctx<'_>,
+        agent: &AgentId,
+        kind: &TaskKind,
+        control: &mut ControlSample,
+    ) -> Result<StageResult, SimError> {
         if self.slip_due() {
             // The injected slip: the magnet lets go on the way down to the drop.
             self.slip_armed = false;
@@ -220,7 +286,8 @@ impl UavMachine {
         }
         // A brick that left the gripper on the way is a slip, whatever the stage.
         let holding = matches!(ctx.world.magnet_status(agent)?, MagnetStatus::Holding { .. });
-        if self.carrying.is_some() && !holding && !matches!(self.stages.front(), Some(Stage::Release { .. })) {
+        if self.carrying.is_some() && !holding && !matches!(self.stages.front(), Some(Stage::Release { .. }))
+        {
             self.carrying = None;
             let at = ctx.world.gps_fix(agent)?;
             self.slipped_at.get_or_insert(at);
@@ -243,7 +310,12 @@ impl UavMachine {
             return Ok(StageResult::Done);
         };
         let outcome = match stage {
-            Stage::Fly { path, yaw, explore, elapsed } => {
+            Stage::Fly {
+                path,
+                yaw,
+                explore,
+                elapsed,
+            } => {
                 *elapsed += dt;
                 if *explore {
                     report_sightings(ctx, agent, &mut self.reported)?;
@@ -264,11 +336,47 @@ impl UavMachine {
                 if *elapsed > 120.0 {
                     StageResult::Failed(FailReason::Aborted)
                 } else {
-                    ctx.world.command_uav(agent, UavSetpoint::Position { p_m: target, yaw_rad: *yaw })?;
+                    ctx.world.command_uav(
+                        agent,
+                        UavSetpoint::Position {
+                            p_m: target,
+                            yaw_rad: *yaw,
+                        },
+                    )?;
                     StageResult::Running
                 }
             }
-            Stage::AlignPick { colour, desired_area, stable, elapsed } => {
+            Stage::Settle {
+                to,
+                yaw,
+                still,
+                elapsed,
+            } => {
+                *elapsed += dt;
+                let speed = ctx.world.vehicle_velocity(agent)?.length();
+                *still = if reached(est.p_m, *to, SETTLE_TOLERANCE_M) && speed < 0.1 {
+                    *still + dt
+                } else {
+                    0.0
+                };
+                if *still >= SETTLE_SECS || *elapsed > SETTLE_TIMEOUT_SECS {
+                    return self.advance();
+                }
+                ctx.world.command_uav(
+                    agent,
+                    UavSetpoint::Position {
+                        p_m: *to,
+                        yaw_rad: *yaw,
+                    },
+                )?;
+                StageResult::Running
+            }
+            Stage::AlignPick {
+                colour,
+                desired_area,
+                stable,
+                elapsed,
+            } => {
                 *elapsed += dt;
                 let outcome = if *elapsed > 25.0 {
                     StageResult::Failed(FailReason::NotFound)
@@ -278,22 +386,24 @@ impl UavMachine {
                     match ctx.perception.pick(ctx.world, &cam, Some(*colour))? {
                         Some(d) => {
                             let (cx, cy) = (320.0f64, 240.0f64);
-                            let (w, h) = self
-                                .model
-                                .cameras
-                                .first()
-                                .map_or((cx * 2.0, cy * 2.0), |c| (f64::from(c.width_px), f64::from(c.height_px)));
+                            let (w, h) = self.model.cameras.first().map_or((cx * 2.0, cy * 2.0), |c| {
+                                (f64::from(c.width_px), f64::from(c.height_px))
+                            });
                             let e_cx = d.centre_px.x - w / 2.0;
                             let e_cy = d.centre_px.y - h / 2.0;
-                            // The plate's axis along the body's x is vertical in this image.
-                            let e_yaw = normalise_axis_deg(90.0 - d.yaw_deg);
+                            // The brick is taken across the body (along its y), which is the
+                            // image's x: then the place camera, looking along the body's y, sees
+                            // the edge the brick goes beside.
+                            let e_yaw = normalise_axis_deg(-d.yaw_deg);
                             let e_area = d.area_px - *desired_area;
                             let vx_b = -self.pd[1].update(e_cy);
                             let vy_b = -self.pd[0].update(e_cx);
                             let wz = self.pd[2].update(e_yaw);
                             let vz = self.pd[3].update(e_area).clamp(-0.8, 0.8);
                             let yaw = crate::bricks::brick_yaw(&est);
-                            let v = DVec2::from_angle(yaw).rotate(DVec2::new(vx_b, vy_b)).clamp_length_max(1.0);
+                            let v = DVec2::from_angle(yaw)
+                                .rotate(DVec2::new(vx_b, vy_b))
+                                .clamp_length_max(1.0);
                             let cmd = DVec3::new(v.x, v.y, vz);
                             *control = ControlSample {
                                 e_cx_px: e_cx,
@@ -304,15 +414,30 @@ impl UavMachine {
                                 cmd_yaw_rate_rad_s: wz.to_radians(),
                                 seen: true,
                             };
-                            ctx.world.command_uav(agent, UavSetpoint::Velocity { v_mps: cmd, yaw_rate_rad_s: wz.to_radians() })?;
-                            let good = e_cx.abs() < 6.0 && e_cy.abs() < 6.0 && e_yaw.abs() < 2.0 && e_area.abs() < 0.08 * *desired_area;
+                            ctx.world.command_uav(
+                                agent,
+                                UavSetpoint::Velocity {
+                                    v_mps: cmd,
+                                    yaw_rate_rad_s: wz.to_radians(),
+                                },
+                            )?;
+                            let good = e_cx.abs() < 6.0
+                                && e_cy.abs() < 6.0
+                                && e_yaw.abs() < 2.0
+                                && e_area.abs() < 0.08 * *desired_area;
                             *stable = if good { *stable + down_period } else { 0.0 };
                         }
                         None => {
                             control.seen = false;
                             self.pd.iter_mut().for_each(Pd::reset);
                             // Nothing in view: hold still and look again.
-                            ctx.world.command_uav(agent, UavSetpoint::Velocity { v_mps: DVec3::ZERO, yaw_rate_rad_s: 0.0 })?;
+                            ctx.world.command_uav(
+                                agent,
+                                UavSetpoint::Velocity {
+                                    v_mps: DVec3::ZERO,
+                                    yaw_rate_rad_s: 0.0,
+                                },
+                            )?;
                         }
                     }
                     StageResult::Running
@@ -324,7 +449,11 @@ impl UavMachine {
                 }
                 outcome
             }
-            Stage::TouchDown { colour, start_z, elapsed } => {
+            Stage::TouchDown {
+                colour,
+                start_z,
+                elapsed,
+            } => {
                 if *elapsed == 0.0 {
                     *start_z = est.p_m.z;
                     ctx.world.set_magnet(agent, true)?;
@@ -349,24 +478,42 @@ impl UavMachine {
                         let vx_b = -self.pd[1].update(d.centre_px.y - 240.0);
                         let vy_b = -self.pd[0].update(d.centre_px.x - 320.0);
                         let yaw = crate::bricks::brick_yaw(&est);
-                        let h = DVec2::from_angle(yaw).rotate(DVec2::new(vx_b, vy_b)).clamp_length_max(0.3);
+                        let h = DVec2::from_angle(yaw)
+                            .rotate(DVec2::new(vx_b, vy_b))
+                            .clamp_length_max(0.3);
                         v = DVec3::new(h.x, h.y, v.z);
                         control.cmd_v_mps = v.to_array();
                     }
-                    ctx.world.command_uav(agent, UavSetpoint::Velocity { v_mps: v, yaw_rate_rad_s: 0.0 })?;
+                    ctx.world.command_uav(
+                        agent,
+                        UavSetpoint::Velocity {
+                            v_mps: v,
+                            yaw_rate_rad_s: 0.0,
+                        },
+                    )?;
                 }
                 StageResult::Running
             }
             Stage::Observe { samples, elapsed } => {
                 *elapsed += dt;
-                let TaskKind::Place { slot, reference, colour, .. } = kind else {
+                let TaskKind::Place {
+                    slot,
+                    reference,
+                    colour,
+                    ..
+                } = kind
+                else {
                     return self.advance();
                 };
                 let (slot, reference, colour) = (*slot, *reference, *colour);
                 if ctx.now >= self.next_frame {
                     self.next_frame = ctx.now + side_period;
                     let s = ctx.layout.slot(slot);
-                    let target = PlaceTarget { wall: s.wall, run: s.run, layer: s.layer };
+                    let target = PlaceTarget {
+                        wall: s.wall,
+                        run: s.run,
+                        layer: s.layer,
+                    };
                     let cam = CameraId::new(agent, "side");
                     if let Some(d) = ctx.perception.place(ctx.world, &cam, target)? {
                         let expected = match reference {
@@ -383,13 +530,21 @@ impl UavMachine {
                 if n >= OBSERVE_FRAMES || *elapsed > 4.0 {
                     let found = (n > 0).then(|| {
                         let p = samples.iter().map(|s| s.0).sum::<DVec3>() / n as f64;
-                        let (sx, sy) = samples.iter().fold((0.0, 0.0), |(x, y), s| (x + s.1.cos(), y + s.1.sin()));
+                        let (sx, sy) = samples
+                            .iter()
+                            .fold((0.0, 0.0), |(x, y), s| (x + s.1.cos(), y + s.1.sin()));
                         (p, sy.atan2(sx))
                     });
                     self.plan_drop(ctx.world, ctx.layout, slot, reference, colour, found, est)?;
                     return self.advance();
                 }
-                ctx.world.command_uav(agent, UavSetpoint::Position { p_m: est.p_m, yaw_rad: crate::bricks::brick_yaw(&est) })?;
+                ctx.world.command_uav(
+                    agent,
+                    UavSetpoint::Position {
+                        p_m: est.p_m,
+                        yaw_rad: crate::bricks::brick_yaw(&est),
+                    },
+                )?;
                 StageResult::Running
             }
             Stage::Release { elapsed } => {
@@ -410,7 +565,13 @@ impl UavMachine {
                     ctx.world.command_uav(agent, UavSetpoint::Off)?;
                     return self.advance();
                 }
-                ctx.world.command_uav(agent, UavSetpoint::Velocity { v_mps: DVec3::new(0.0, 0.0, -0.5), yaw_rate_rad_s: 0.0 })?;
+                ctx.world.command_uav(
+                    agent,
+                    UavSetpoint::Velocity {
+                        v_mps: DVec3::new(0.0, 0.0, -0.5),
+                        yaw_rate_rad_s: 0.0,
+                    },
+                )?;
                 StageResult::Running
             }
         };
@@ -425,7 +586,11 @@ impl UavMachine {
         self.pd.iter_mut().for_each(Pd::reset);
         self.next_frame = 0.0;
         self.hold = None;
-        Ok(if self.stages.is_empty() { StageResult::Done } else { StageResult::Running })
+        Ok(if self.stages.is_empty() {
+            StageResult::Done
+        } else {
+            StageResult::Running
+        })
     }
 
     /// The drop pose update: the slot's nominal pose moved by how far the reference was seen
@@ -448,17 +613,33 @@ impl UavMachine {
             None => (DVec2::ZERO, s.pose.yaw_rad),
         };
         let h = world.mission().bricks.get(colour).height_m;
-        let drop = (s.pose.p_m.truncate() + shift).extend(s.pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
-        let yaw = nearest_heading(yaw, crate::bricks::brick_yaw(&est));
+        let drop = (s.pose.p_m.truncate() + shift)
+            .extend(s.pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
+        // The brick lies across the body: the body's heading is the run's plus a right angle.
+        let yaw = nearest_heading(yaw + std::f64::consts::FRAC_PI_2, crate::bricks::brick_yaw(&est));
         let corridor = est.p_m.z.max(drop.z + 1.0);
-        let above = drop + DVec3::Z * 1.0;
+        let above = drop.truncate().extend(est.p_m.z);
         self.stages.insert(
             1,
-            Stage::Fly { path: VecDeque::from(vec![above, drop]), yaw, explore: false, elapsed: 0.0 },
+            Stage::Fly {
+                path: VecDeque::from(vec![above]),
+                yaw,
+                explore: false,
+                elapsed: 0.0,
+            },
         );
-        self.stages.insert(2, Stage::Release { elapsed: 0.0 });
         self.stages.insert(
-            3,
+            2,
+            Stage::Settle {
+                to: drop,
+                yaw,
+                still: 0.0,
+                elapsed: 0.0,
+            },
+        );
+        self.stages.insert(3, Stage::Release { elapsed: 0.0 });
+        self.stages.insert(
+            4,
             Stage::Fly {
                 path: VecDeque::from(vec![drop.truncate().extend(corridor)]),
                 yaw,
@@ -471,9 +652,10 @@ impl UavMachine {
 
     /// True when the slip fault is due: the magnet lets go on the way down to the drop.
     pub fn slip_due(&self) -> bool {
-        self.slip_armed && matches!(self.stages.front(), Some(Stage::Fly { path, .. }) if path.len() == 1) && self.carrying.is_some()
+        self.slip_armed
+            && matches!(self.stages.front(), Some(Stage::Settle { .. }))
+            && self.carrying.is_some()
     }
-
 }
 
 fn reached(p: DVec3, target: DVec3, tol: f64) -> bool {
@@ -484,12 +666,23 @@ fn reached(p: DVec3, target: DVec3, tol: f64) -> bool {
 pub fn nearest_heading(yaw: f64, current: f64) -> f64 {
     let a = wrap_angle(yaw);
     let b = wrap_angle(yaw + std::f64::consts::PI);
-    if wrap_angle(a - current).abs() <= wrap_angle(b - current).abs() { a } else { b }
+    if wrap_angle(a - current).abs() <= wrap_angle(b - current).abs() {
+        a
+    } else {
+        b
+    }
 }
 
 /// Where the layout puts the reference a placement is measured from: the start of the run at
 /// the layer's base, or the top of the previous brick's far end.
-pub fn nominal_reference(world: &World, layout: &Layout, wall: WallKind, run: u32, layer: u32, reference: PlaceReference) -> DVec3 {
+pub fn nominal_reference(
+    world: &World,
+    layout: &Layout,
+    wall: WallKind,
+    run: u32,
+    layer: u32,
+    reference: PlaceReference,
+) -> DVec3 {
     let Some(r) = layout.run(wall, run) else {
         return DVec3::ZERO;
     };
@@ -497,14 +690,18 @@ pub fn nominal_reference(world: &World, layout: &Layout, wall: WallKind, run: u3
     match reference {
         PlaceReference::LastBrick { slot } => {
             let prev = layout.slot(slot);
-            r.point(prev.end_m, 0.0).truncate().extend(prev.pose.p_m.z + bricks.get(prev.colour).height_m / 2.0)
+            r.point(prev.end_m, 0.0)
+                .truncate()
+                .extend(prev.pose.p_m.z + bricks.get(prev.colour).height_m / 2.0)
         }
         PlaceReference::Channel => {
             let base = layout
                 .slots
                 .iter()
                 .find(|s| s.wall == wall && s.run == run && s.layer == layer)
-                .map_or(r.start_m.z, |s| s.pose.p_m.z - bricks.get(s.colour).height_m / 2.0);
+                .map_or(r.start_m.z, |s| {
+                    s.pose.p_m.z - bricks.get(s.colour).height_m / 2.0
+                });
             r.point(0.0, 0.0).truncate().extend(base)
         }
     }
@@ -512,7 +709,11 @@ pub fn nominal_reference(world: &World, layout: &Layout, wall: WallKind, run: u3
 
 /// Objects of the site under the down camera: reported once each, at the pose the vehicle
 /// estimates (its GPS error included).
-fn report_sightings(ctx: &mut Ctx<'_>, agent: &AgentId, reported: &mut Vec<SiteObject>) -> Result<(), SimError> {
+fn report_sightings(
+    ctx: &mut Ctx<'_>,
+    agent: &AgentId,
+    reported: &mut Vec<SiteObject>,
+) -> Result<(), SimError> {
     let (cam, optical) = ctx.world.camera(&CameraId::new(agent, "down"))?;
     let gps_error = ctx.world.gps_fix(agent)? - ctx.world.vehicle_frame(agent)?.p_m;
     let poses = ctx.world.layout().poses;
@@ -525,12 +726,18 @@ fn report_sightings(ctx: &mut Ctx<'_>, agent: &AgentId, reported: &mut Vec<SiteO
         if reported.contains(&object) {
             continue;
         }
-        let seen = cam.project(&optical, pose.p_m.extend(0.0)).is_some_and(|px| cam.in_image(px));
+        let seen = cam
+            .project(&optical, pose.p_m.extend(0.0))
+            .is_some_and(|px| cam.in_image(px));
         if seen {
             reported.push(object);
             let mut pose = pose;
             pose.p_m += gps_error.truncate();
-            ctx.out.push(ToStation::Discovery { agent: agent.clone(), object, pose });
+            ctx.out.push(ToStation::Discovery {
+                agent: agent.clone(),
+                object,
+                pose,
+            });
         }
     }
     Ok(())

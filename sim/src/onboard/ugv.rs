@@ -45,23 +45,68 @@ enum Target {
 
 #[derive(Debug, Clone, PartialEq)]
 enum Stage {
-    Drive { path: VecDeque<DVec2>, final_yaw: Option<f64>, elapsed: f64 },
+    Drive {
+        path: VecDeque<DVec2>,
+        final_yaw: Option<f64>,
+        elapsed: f64,
+    },
     /// Straight back out of a stand-off, the way it came in.
-    Reverse { from: DVec2, distance_m: f64, elapsed: f64 },
-    Approach { colour: Colour, standoff: DVec2, heading: f64, elapsed: f64 },
+    Reverse {
+        from: DVec2,
+        distance_m: f64,
+        elapsed: f64,
+    },
+    Approach {
+        colour: Colour,
+        standoff: DVec2,
+        heading: f64,
+        elapsed: f64,
+    },
     /// Gripper face `up_m` above a target, pointing down.
-    Arm { to: Target, up_m: f64, started: bool, elapsed: f64 },
+    Arm {
+        to: Target,
+        up_m: f64,
+        started: bool,
+        elapsed: f64,
+    },
     /// Face down over where the layout says a plate is, then the arm camera finds it.
-    LookPick { colour: Colour, expected: DVec3, plate_offset_m: f64, expected_yaw: f64, started: bool, elapsed: f64 },
-    LookPlace { slot: SlotId, reference: PlaceReference, started: bool, samples: Vec<(DVec3, f64)>, elapsed: f64 },
-    Magnet { on: bool, elapsed: f64 },
-    WaitHold { elapsed: f64 },
+    LookPick {
+        colour: Colour,
+        expected: DVec3,
+        plate_offset_m: f64,
+        expected_yaw: f64,
+        started: bool,
+        elapsed: f64,
+    },
+    LookPlace {
+        slot: SlotId,
+        reference: PlaceReference,
+        started: bool,
+        samples: Vec<(DVec3, f64)>,
+        elapsed: f64,
+    },
+    Magnet {
+        on: bool,
+        elapsed: f64,
+    },
+    WaitHold {
+        elapsed: f64,
+    },
     /// The deck clamp reports what the arm let go over it.
-    CheckStowed { slot: u32, colour: Colour },
-    Unstowed { slot: u32 },
+    CheckStowed {
+        slot: u32,
+        colour: Colour,
+    },
+    Unstowed {
+        slot: u32,
+    },
     /// Which plate of a deck brick the magnet will take.
-    ChooseDeckPlate { slot: u32 },
-    Home { started: bool },
+    ChooseDeckPlate {
+        slot: u32,
+    },
+    Home {
+        started: bool,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -115,7 +160,10 @@ impl UgvMachine {
         self.stages.clear();
         world.command_drive(agent, 0.0, 0.0)?;
         if let Some(brick) = world.release_now(agent)? {
-            world.teleport_brick(brick, Frame::yaw(home_m.extend(0.1) + DVec3::new(0.0, -1.5, 0.0), 0.0))?;
+            world.teleport_brick(
+                brick,
+                Frame::yaw(home_m.extend(0.1) + DVec3::new(0.0, -1.5, 0.0), 0.0),
+            )?;
         }
         // The crew unloads the deck beside the start.
         let on_deck: Vec<_> = world
@@ -126,7 +174,10 @@ impl UgvMachine {
             .collect();
         for (k, b) in on_deck.into_iter().enumerate() {
             world.unclamp(agent, b)?;
-            world.teleport_brick(b, Frame::yaw(home_m.extend(0.1) + DVec3::new(0.4 * k as f64, -2.5, 0.0), 0.0))?;
+            world.teleport_brick(
+                b,
+                Frame::yaw(home_m.extend(0.1) + DVec3::new(0.4 * k as f64, -2.5, 0.0), 0.0),
+            )?;
         }
         self.deck.iter_mut().for_each(|d| *d = None);
         world.command_arm_joints(agent, HOME_RAD)?;
@@ -146,9 +197,18 @@ impl UgvMachine {
             let mut obstacles: Vec<Rect> = layout.runs.iter().map(|r| r.footprint()).collect();
             for b in &layout.pile_bricks {
                 let t = m.bricks.get(b.colour);
-                obstacles.push(Rect::new(b.pose.xy(), DVec2::new(t.length_m, t.width_m), b.pose.yaw_rad));
+                obstacles.push(Rect::new(
+                    b.pose.xy(),
+                    DVec2::new(t.length_m, t.width_m),
+                    b.pose.yaw_rad,
+                ));
             }
-            Grid::new(DVec2::ZERO, m.arena.size_m.truncate(), &obstacles, ROUTE_CLEARANCE_M)
+            Grid::new(
+                DVec2::ZERO,
+                m.arena.size_m.truncate(),
+                &obstacles,
+                ROUTE_CLEARANCE_M,
+            )
         })
     }
 
@@ -175,7 +235,11 @@ impl UgvMachine {
         // Close to a pile or a wall (after a pick or a place), back out before routing.
         if !self.grid(world).is_free(here) {
             let back = BACK_OUT_M;
-            self.stages.push_back(Stage::Reverse { from: here, distance_m: back, elapsed: 0.0 });
+            self.stages.push_back(Stage::Reverse {
+                from: here,
+                distance_m: back,
+                elapsed: 0.0,
+            });
             here -= DVec2::from_angle(crate::bricks::brick_yaw(&est)) * back;
         }
         match kind {
@@ -183,14 +247,27 @@ impl UgvMachine {
                 let t = world.mission().bricks.get(*colour).clone();
                 let axis = DVec2::from_angle(pose.yaw_rad);
                 // Approach the brick's nearer end, facing along it.
-                let end = if (here - pose.xy()).dot(axis) < 0.0 { -1.0 } else { 1.0 };
+                let end = if (here - pose.xy()).dot(axis) < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                };
                 let heading = -axis * end;
                 let front = self.model.size_m.x / 2.0;
                 let standoff = pose.xy() - heading * (t.length_m / 2.0 + PILE_STANDOFF_M + front);
                 let entry = standoff - heading * APPROACH_RUN_M;
                 let path = self.route(world, here, entry, entry);
-                self.stages.push_back(Stage::Drive { path, final_yaw: Some(heading.to_angle()), elapsed: 0.0 });
-                self.stages.push_back(Stage::Approach { colour: *colour, standoff, heading: heading.to_angle(), elapsed: 0.0 });
+                self.stages.push_back(Stage::Drive {
+                    path,
+                    final_yaw: Some(heading.to_angle()),
+                    elapsed: 0.0,
+                });
+                self.stages.push_back(Stage::Approach {
+                    colour: *colour,
+                    standoff,
+                    heading: heading.to_angle(),
+                    elapsed: 0.0,
+                });
                 // The plate nearest the approached end.
                 let plate = t
                     .plates
@@ -209,19 +286,58 @@ impl UgvMachine {
                         started: false,
                         elapsed: 0.0,
                     },
-                    Stage::Arm { to: Target::Looked, up_m: 0.12, started: false, elapsed: 0.0 },
-                    Stage::Magnet { on: true, elapsed: 0.0 },
-                    Stage::Arm { to: Target::Looked, up_m: 0.002, started: false, elapsed: 0.0 },
+                    Stage::Arm {
+                        to: Target::Looked,
+                        up_m: 0.12,
+                        started: false,
+                        elapsed: 0.0,
+                    },
+                    Stage::Magnet {
+                        on: true,
+                        elapsed: 0.0,
+                    },
+                    Stage::Arm {
+                        to: Target::Looked,
+                        up_m: 0.002,
+                        started: false,
+                        elapsed: 0.0,
+                    },
                     Stage::WaitHold { elapsed: 0.0 },
-                    Stage::Arm { to: Target::Looked, up_m: 0.45, started: false, elapsed: 0.0 },
-                    Stage::Arm { to: Target::Deck(slot), up_m: 0.3, started: false, elapsed: 0.0 },
-                    Stage::Arm { to: Target::Deck(slot), up_m: 0.01, started: false, elapsed: 0.0 },
-                    Stage::Magnet { on: false, elapsed: 0.0 },
+                    Stage::Arm {
+                        to: Target::Looked,
+                        up_m: 0.45,
+                        started: false,
+                        elapsed: 0.0,
+                    },
+                    Stage::Arm {
+                        to: Target::Deck(slot),
+                        up_m: 0.3,
+                        started: false,
+                        elapsed: 0.0,
+                    },
+                    Stage::Arm {
+                        to: Target::Deck(slot),
+                        up_m: 0.01,
+                        started: false,
+                        elapsed: 0.0,
+                    },
+                    Stage::Magnet {
+                        on: false,
+                        elapsed: 0.0,
+                    },
                     Stage::Home { started: false },
-                    Stage::CheckStowed { slot, colour: *colour },
+                    Stage::CheckStowed {
+                        slot,
+                        colour: *colour,
+                    },
                 ]);
             }
-            TaskKind::Place { slot, colour, reference, .. } => {
+            TaskKind::Place {
+                slot,
+                colour,
+                reference,
+                ..
+            } => {
                 let Some(k) = self.deck.iter().position(|c| *c == Some(*colour)) else {
                     return Ok(());
                 };
@@ -234,33 +350,91 @@ impl UgvMachine {
                     .plates
                     .iter()
                     .map(|p| p.offset_m)
-                    .min_by(|a, b| (lane_slot + a - arm_x).abs().total_cmp(&(lane_slot + b - arm_x).abs()))
+                    .min_by(|a, b| {
+                        (lane_slot + a - arm_x)
+                            .abs()
+                            .total_cmp(&(lane_slot + b - arm_x).abs())
+                    })
                     .unwrap_or(0.0);
-                let grip = if centre_plate && (lane_slot - arm_x).abs() < 0.7 { 0.0 } else { near_plate };
+                let grip = if centre_plate && (lane_slot - arm_x).abs() < 0.7 {
+                    0.0
+                } else {
+                    near_plate
+                };
                 let Some((base, entry)) = base_pose(world, &self.model, *slot, grip.abs()) else {
                     return Ok(());
                 };
                 let path = self.route(world, here, entry, base.p_m);
                 self.stages.extend([
-                    Stage::Drive { path, final_yaw: Some(base.yaw_rad), elapsed: 0.0 },
+                    Stage::Drive {
+                        path,
+                        final_yaw: Some(base.yaw_rad),
+                        elapsed: 0.0,
+                    },
                     Stage::ChooseDeckPlate { slot: k as u32 },
-                    Stage::Arm { to: Target::Deck(k as u32), up_m: 0.25, started: false, elapsed: 0.0 },
-                    Stage::Magnet { on: true, elapsed: 0.0 },
-                    Stage::Arm { to: Target::Deck(k as u32), up_m: 0.002, started: false, elapsed: 0.0 },
+                    Stage::Arm {
+                        to: Target::Deck(k as u32),
+                        up_m: 0.25,
+                        started: false,
+                        elapsed: 0.0,
+                    },
+                    Stage::Magnet {
+                        on: true,
+                        elapsed: 0.0,
+                    },
+                    Stage::Arm {
+                        to: Target::Deck(k as u32),
+                        up_m: 0.002,
+                        started: false,
+                        elapsed: 0.0,
+                    },
                     Stage::WaitHold { elapsed: 0.0 },
-                    Stage::Arm { to: Target::Deck(k as u32), up_m: 0.35, started: false, elapsed: 0.0 },
+                    Stage::Arm {
+                        to: Target::Deck(k as u32),
+                        up_m: 0.35,
+                        started: false,
+                        elapsed: 0.0,
+                    },
                     Stage::Unstowed { slot: k as u32 },
-                    Stage::LookPlace { slot: *slot, reference: *reference, started: false, samples: Vec::new(), elapsed: 0.0 },
-                    Stage::Arm { to: Target::Drop, up_m: 0.2, started: false, elapsed: 0.0 },
-                    Stage::Arm { to: Target::Drop, up_m: 0.015, started: false, elapsed: 0.0 },
-                    Stage::Magnet { on: false, elapsed: 0.0 },
-                    Stage::Arm { to: Target::Drop, up_m: 0.25, started: false, elapsed: 0.0 },
+                    Stage::LookPlace {
+                        slot: *slot,
+                        reference: *reference,
+                        started: false,
+                        samples: Vec::new(),
+                        elapsed: 0.0,
+                    },
+                    Stage::Arm {
+                        to: Target::Drop,
+                        up_m: 0.2,
+                        started: false,
+                        elapsed: 0.0,
+                    },
+                    Stage::Arm {
+                        to: Target::Drop,
+                        up_m: 0.015,
+                        started: false,
+                        elapsed: 0.0,
+                    },
+                    Stage::Magnet {
+                        on: false,
+                        elapsed: 0.0,
+                    },
+                    Stage::Arm {
+                        to: Target::Drop,
+                        up_m: 0.25,
+                        started: false,
+                        elapsed: 0.0,
+                    },
                     Stage::Home { started: false },
                 ]);
             }
             TaskKind::ReturnHome { position_m, .. } => {
                 let path = self.route(world, here, *position_m, *position_m);
-                self.stages.push_back(Stage::Drive { path, final_yaw: None, elapsed: 0.0 });
+                self.stages.push_back(Stage::Drive {
+                    path,
+                    final_yaw: None,
+                    elapsed: 0.0,
+                });
             }
             TaskKind::Explore { .. } => {}
         }
@@ -270,14 +444,29 @@ impl UgvMachine {
     /// The gripper face target for `to`, `up_m` above it, in the chassis frame. The brick's
     /// centre goes where the target says; the face sits at the plate held, and of the two
     /// headings that put it there, the one that brings the face nearer the arm is taken.
-    fn face_target(&self, world: &World, agent: &AgentId, to: Target, up_m: f64) -> Result<Option<(DVec3, f64)>, SimError> {
+    fn face_target(
+        &self,
+        world: &World,
+        agent: &AgentId,
+        to: Target,
+        up_m: f64,
+    ) -> Result<Option<(DVec3, f64)>, SimError> {
         let u = world.ugv(agent)?;
         let arm = u.model.arm.mount_xyz_m.truncate();
         let centred = |centre: DVec3, yaw: f64, offset: DVec2| {
             [yaw, yaw + std::f64::consts::PI]
                 .into_iter()
-                .map(|y| (centre - DVec2::from_angle(y).rotate(offset).extend(0.0), wrap_angle(y)))
-                .min_by(|a, b| a.0.truncate().distance(arm).total_cmp(&b.0.truncate().distance(arm)))
+                .map(|y| {
+                    (
+                        centre - DVec2::from_angle(y).rotate(offset).extend(0.0),
+                        wrap_angle(y),
+                    )
+                })
+                .min_by(|a, b| {
+                    a.0.truncate()
+                        .distance(arm)
+                        .total_cmp(&b.0.truncate().distance(arm))
+                })
         };
         let base = match to {
             Target::Looked => self.looked,
@@ -298,7 +487,9 @@ impl UgvMachine {
     fn choose_deck_plate(&mut self, world: &World, agent: &AgentId, k: u32) -> Result<(), SimError> {
         let u = world.ugv(agent)?;
         let arm = u.model.arm.mount_xyz_m.truncate();
-        let Some(colour) = self.deck[k as usize] else { return Ok(()) };
+        let Some(colour) = self.deck[k as usize] else {
+            return Ok(());
+        };
         let t = world.mission().bricks.get(colour);
         let slot = u.deck_slot(k, t.length_m, t.height_m);
         let axis = DVec2::from_angle(crate::bricks::brick_yaw(&slot));
@@ -317,7 +508,13 @@ impl UgvMachine {
         Ok(())
     }
 
-    pub fn step(&mut self, ctx: &mut Ctx<'_>, agent: &AgentId, kind: &TaskKind, control: &mut ControlSample) -> Result<StageResult, SimError> {
+    pub fn step(
+        &mut self,
+        ctx: &mut Ctx<'_>,
+        agent: &AgentId,
+        kind: &TaskKind,
+        control: &mut ControlSample,
+    ) -> Result<StageResult, SimError> {
         if self.stages.is_empty() {
             // A task that could not be planned (no brick of the colour on the deck, no base pose).
             return Ok(match kind {
@@ -333,7 +530,11 @@ impl UgvMachine {
             return Ok(StageResult::Done);
         };
         let result = match stage {
-            Stage::Drive { path, final_yaw, elapsed } => {
+            Stage::Drive {
+                path,
+                final_yaw,
+                elapsed,
+            } => {
                 *elapsed += dt;
                 let heading = crate::bricks::brick_yaw(&est);
                 match path.front().copied() {
@@ -346,7 +547,11 @@ impl UgvMachine {
                         } else {
                             let err = wrap_angle(d.to_angle() - heading);
                             let w = (2.5 * err).clamp(-2.0, 2.0);
-                            let v = if err.abs() > 0.5 { 0.0 } else { (0.9 * d.length()).min(1.0) * err.cos() };
+                            let v = if err.abs() > 0.5 {
+                                0.0
+                            } else {
+                                (0.9 * d.length()).min(1.0) * err.cos()
+                            };
                             ctx.world.command_drive(agent, v, w)?;
                             StageResult::Running
                         }
@@ -354,7 +559,8 @@ impl UgvMachine {
                     None => match final_yaw {
                         Some(yaw) if wrap_angle(*yaw - heading).abs() > 0.01 => {
                             let err = wrap_angle(*yaw - heading);
-                            ctx.world.command_drive(agent, 0.0, (2.5 * err).clamp(-1.5, 1.5))?;
+                            ctx.world
+                                .command_drive(agent, 0.0, (2.5 * err).clamp(-1.5, 1.5))?;
                             StageResult::Running
                         }
                         _ => {
@@ -363,9 +569,19 @@ impl UgvMachine {
                         }
                     },
                 }
-                .pipe(|r| if *elapsed > 240.0 { StageResult::Failed(FailReason::Aborted) } else { r })
+                .pipe(|r| {
+                    if *elapsed > 240.0 {
+                        StageResult::Failed(FailReason::Aborted)
+                    } else {
+                        r
+                    }
+                })
             }
-            Stage::Reverse { from, distance_m, elapsed } => {
+            Stage::Reverse {
+                from,
+                distance_m,
+                elapsed,
+            } => {
                 *elapsed += dt;
                 if est.p_m.truncate().distance(*from) >= *distance_m || *elapsed > 10.0 {
                     ctx.world.command_drive(agent, 0.0, 0.0)?;
@@ -375,16 +591,23 @@ impl UgvMachine {
                     StageResult::Running
                 }
             }
-            Stage::Approach { colour, standoff, heading, elapsed } => {
+            Stage::Approach {
+                colour,
+                standoff,
+                heading,
+                elapsed,
+            } => {
                 *elapsed += dt;
                 let left = standoff.distance(est.p_m.truncate());
-                let toward = (*standoff - est.p_m.truncate()).dot(DVec2::from_angle(crate::bricks::brick_yaw(&est)));
+                let toward =
+                    (*standoff - est.p_m.truncate()).dot(DVec2::from_angle(crate::bricks::brick_yaw(&est)));
                 if left < 0.03 || toward <= 0.0 || *elapsed > 30.0 {
                     ctx.world.command_drive(agent, 0.0, 0.0)?;
                     StageResult::Done
                 } else {
                     if ctx.now >= self.next_frame {
-                        self.next_frame = ctx.now + 1.0 / self.model.cameras.first().map_or(15.0, |c| c.rate_hz);
+                        self.next_frame =
+                            ctx.now + 1.0 / self.model.cameras.first().map_or(15.0, |c| c.rate_hz);
                         let cam = CameraId::new(agent, "front");
                         let gains = &self.model.front_pd;
                         let (v, w) = match ctx.perception.front(ctx.world, &cam, *colour)? {
@@ -420,7 +643,12 @@ impl UgvMachine {
                     StageResult::Running
                 }
             }
-            Stage::Arm { to, up_m, started, elapsed } => {
+            Stage::Arm {
+                to,
+                up_m,
+                started,
+                elapsed,
+            } => {
                 *elapsed += dt;
                 if !*started {
                     *started = true;
@@ -436,8 +664,7 @@ impl UgvMachine {
                     // down to 15 cm (or the height asked, if lower).
                     let mut result = StageResult::Failed(FailReason::PlaceAborted);
                     let mut h = up;
-                    loop {
-                        let Some((p, yaw)) = self.face_target(ctx.world, agent, to, h)? else { break };
+                    while let Some((p, yaw)) = self.face_target(ctx.world, agent, to, h)? {
                         match ctx.world.command_arm_line_chassis(agent, p, yaw) {
                             Ok(()) => {
                                 result = StageResult::Running;
@@ -455,17 +682,30 @@ impl UgvMachine {
                     StageResult::Running
                 }
             }
-            Stage::LookPick { colour, expected, plate_offset_m, expected_yaw, started, elapsed } => {
+            Stage::LookPick {
+                colour,
+                expected,
+                plate_offset_m,
+                expected_yaw,
+                started,
+                elapsed,
+            } => {
                 *elapsed += dt;
                 if !*started {
                     *started = true;
                     let yaw = *expected_yaw - crate::bricks::brick_yaw(&est);
                     let at = est.inverse_transform_point(*expected);
                     // As high as the arm reaches, for the widest view.
-                    let reached = [LOOK_HEIGHT_M, 0.25, 0.15]
-                        .iter()
-                        .any(|h| ctx.world.command_arm_face_down_chassis(agent, at + DVec3::Z * *h, yaw).is_ok());
-                    if reached { StageResult::Running } else { StageResult::Failed(FailReason::NotFound) }
+                    let reached = [LOOK_HEIGHT_M, 0.25, 0.15].iter().any(|h| {
+                        ctx.world
+                            .command_arm_face_down_chassis(agent, at + DVec3::Z * *h, yaw)
+                            .is_ok()
+                    });
+                    if reached {
+                        StageResult::Running
+                    } else {
+                        StageResult::Failed(FailReason::NotFound)
+                    }
                 } else if ctx.world.arm_moving(agent)? {
                     StageResult::Running
                 } else {
@@ -477,7 +717,11 @@ impl UgvMachine {
                             self.holding = Some(colour);
                             // The brick's centre lies along its axis, away from the chassis.
                             let axis = DVec2::from_angle(found.1);
-                            let away = if axis.dot(found.0.truncate()) >= 0.0 { 1.0 } else { -1.0 };
+                            let away = if axis.dot(found.0.truncate()) >= 0.0 {
+                                1.0
+                            } else {
+                                -1.0
+                            };
                             self.grip_offset = DVec2::new(away * offset, 0.0);
                             StageResult::Done
                         }
@@ -486,10 +730,17 @@ impl UgvMachine {
                     }
                 }
             }
-            Stage::LookPlace { slot, reference, started, samples, elapsed } => {
+            Stage::LookPlace {
+                slot,
+                reference,
+                started,
+                samples,
+                elapsed,
+            } => {
                 *elapsed += dt;
                 let s = ctx.layout.slot(*slot).clone();
-                let nominal_ref = nominal_reference(ctx.world, ctx.layout, s.wall, s.run, s.layer, *reference);
+                let nominal_ref =
+                    nominal_reference(ctx.world, ctx.layout, s.wall, s.run, s.layer, *reference);
                 if !*started {
                     *started = true;
                     let p = est.inverse_transform_point(nominal_ref) + DVec3::Z * LOOK_HEIGHT_M;
@@ -502,9 +753,15 @@ impl UgvMachine {
                 } else if ctx.world.arm_moving(agent)? && *elapsed < 1e8 {
                     StageResult::Running
                 } else {
-                    let target = PlaceTarget { wall: s.wall, run: s.run, layer: s.layer };
+                    let target = PlaceTarget {
+                        wall: s.wall,
+                        run: s.run,
+                        layer: s.layer,
+                    };
                     if *elapsed < 1e8
-                        && let Some(d) = ctx.perception.place(ctx.world, &CameraId::new(agent, "arm"), target)?
+                        && let Some(d) =
+                            ctx.perception
+                                .place(ctx.world, &CameraId::new(agent, "arm"), target)?
                     {
                         samples.push((d.point_body_m, d.yaw_body_rad));
                     }
@@ -517,7 +774,9 @@ impl UgvMachine {
                         } else {
                             let n = samples.len() as f64;
                             let p = samples.iter().map(|s| s.0).sum::<DVec3>() / n;
-                            let (c, sn) = samples.iter().fold((0.0, 0.0), |(c, s), x| (c + x.1.cos(), s + x.1.sin()));
+                            let (c, sn) = samples
+                                .iter()
+                                .fold((0.0, 0.0), |(c, s), x| (c + x.1.cos(), s + x.1.sin()));
                             ((p - nominal_c) * DVec3::new(1.0, 1.0, 0.0), sn.atan2(c))
                         };
                         let h = ctx.world.mission().bricks.get(s.colour).height_m;
@@ -534,7 +793,11 @@ impl UgvMachine {
                     ctx.world.set_magnet(agent, *on)?;
                 }
                 *elapsed += dt;
-                if *elapsed >= 0.3 { StageResult::Done } else { StageResult::Running }
+                if *elapsed >= 0.3 {
+                    StageResult::Done
+                } else {
+                    StageResult::Running
+                }
             }
             Stage::WaitHold { elapsed } => {
                 *elapsed += dt;
@@ -547,7 +810,12 @@ impl UgvMachine {
             }
             Stage::CheckStowed { slot, colour } => {
                 let (slot, colour) = (*slot, *colour);
-                let clamped = ctx.world.ugv(agent)?.deck.get(slot as usize).is_some_and(Option::is_some);
+                let clamped = ctx
+                    .world
+                    .ugv(agent)?
+                    .deck
+                    .get(slot as usize)
+                    .is_some_and(Option::is_some);
                 self.grip_offset = DVec2::ZERO;
                 self.holding = None;
                 if clamped {
@@ -586,9 +854,16 @@ impl UgvMachine {
                 if let Some(at) = self.slipped.take() {
                     self.stages.clear();
                     ctx.world.command_arm_joints(agent, HOME_RAD)?;
-                    return Ok(StageResult::Failed(FailReason::BrickSlipped { dropped_at_m: at, intact: true }));
+                    return Ok(StageResult::Failed(FailReason::BrickSlipped {
+                        dropped_at_m: at,
+                        intact: true,
+                    }));
                 }
-                Ok(if self.stages.is_empty() { StageResult::Done } else { StageResult::Running })
+                Ok(if self.stages.is_empty() {
+                    StageResult::Done
+                } else {
+                    StageResult::Running
+                })
             }
             StageResult::Failed(reason) => {
                 self.stages.clear();
@@ -610,13 +885,26 @@ impl<T> Pipe for T {}
 
 /// The plate the arm camera sees: its centre on the plate's surface and its heading, both in
 /// the chassis frame, from the blob's centre, the depth its area gives, and its axis.
-fn locate_plate(ctx: &mut Ctx<'_>, agent: &AgentId, colour: Colour, chassis: &Frame) -> Result<Option<(DVec3, f64)>, SimError> {
+fn locate_plate(
+    ctx: &mut Ctx<'_>,
+    agent: &AgentId,
+    colour: Colour,
+    chassis: &Frame,
+) -> Result<Option<(DVec3, f64)>, SimError> {
     let cam_id = CameraId::new(agent, "arm");
     let Some(d) = ctx.perception.pick(ctx.world, &cam_id, Some(colour))? else {
         return Ok(None);
     };
     let (cam, optical) = ctx.world.camera(&cam_id)?;
-    let plate = ctx.world.mission().bricks.get(colour).plates.iter().map(|p| p.length_m * p.width_m).fold(0.0, f64::max);
+    let plate = ctx
+        .world
+        .mission()
+        .bricks
+        .get(colour)
+        .plates
+        .iter()
+        .map(|p| p.length_m * p.width_m)
+        .fold(0.0, f64::max);
     let z = cam.fx_px * (plate / d.area_px.max(1.0)).sqrt();
     let at = |px: DVec2| chassis.inverse_transform_point(optical.transform_point(cam.ray(px) * z));
     let axis = DVec2::from_angle(d.yaw_deg.to_radians()) * 30.0;
@@ -630,7 +918,12 @@ fn locate_plate(ctx: &mut Ctx<'_>, agent: &AgentId, colour: Colour, chassis: &Fr
 /// from. A brick held by its centre is placed facing the wall (the outer side of the L first, the
 /// slot ahead or 0.2 m to either side); one held `grip_offset_m` off centre (the orange brick by an
 /// end plate) is placed from alongside the run, driven in straight from beyond its far end.
-pub fn base_pose(world: &World, model: &UgvModel, slot: SlotId, grip_offset_m: f64) -> Option<(Pose2, DVec2)> {
+pub fn base_pose(
+    world: &World,
+    model: &UgvModel,
+    slot: SlotId,
+    grip_offset_m: f64,
+) -> Option<(Pose2, DVec2)> {
     let layout: &Layout = world.layout();
     let s = layout.slot(slot);
     let run = layout.run(s.wall, s.run)?;
@@ -645,10 +938,18 @@ pub fn base_pose(world: &World, model: &UgvModel, slot: SlotId, grip_offset_m: f
         .filter(|r| r.wall == WallKind::Ugv && r.number != run.number)
         .map(|r| r.footprint().centre_m)
         .collect();
-    let outer = if others.iter().any(|c| (*c - run.start_m.truncate()).dot(side) > 0.0) { -1.0 } else { 1.0 };
+    let outer = if others
+        .iter()
+        .any(|c| (*c - run.start_m.truncate()).dot(side) > 0.0)
+    {
+        -1.0
+    } else {
+        1.0
+    };
     let limit = model.arm.joint_limit_deg.to_radians();
     let reaches = |chassis: &Pose2, face: DVec3| {
-        mason_planner::reach::solve(&dh, model, chassis, face + DVec3::Z * 0.2, s.pose.yaw_rad, limit).is_some()
+        mason_planner::reach::solve(&dh, model, chassis, face + DVec3::Z * 0.2, s.pose.yaw_rad, limit)
+            .is_some()
             && mason_planner::reach::solve(&dh, model, chassis, face, s.pose.yaw_rad, limit).is_some()
     };
     let axis = run.dir.extend(0.0);

@@ -224,7 +224,11 @@ pub fn project_polygon(
 /// Ground truth for the pick detector: of the plate blobs facing the camera, the one nearest the
 /// image centre among those at least half as large as the largest. Taking the plain largest
 /// would jump between an orange brick's three equal plates; this keeps the one being aimed at.
-pub fn true_pick(world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError> {
+pub fn true_pick(
+    world: &World,
+    camera: &CameraId,
+    colour: Option<Colour>,
+) -> Result<Option<BlobDetection>, SimError> {
     let (cam, optical) = world.camera(camera)?;
     let view = optical.q * DVec3::Z;
     let mut blobs: Vec<BlobDetection> = Vec::new();
@@ -294,7 +298,11 @@ pub fn right_candidate(blobs: Vec<BlobDetection>, centre: DVec2) -> Option<BlobD
     blobs
         .into_iter()
         .filter(|b| b.area_px >= largest / 2.0)
-        .min_by(|a, b| a.centre_px.distance(centre).total_cmp(&b.centre_px.distance(centre)))
+        .min_by(|a, b| {
+            a.centre_px
+                .distance(centre)
+                .total_cmp(&b.centre_px.distance(centre))
+        })
 }
 
 /// Ground truth for the place detector.

@@ -391,8 +391,15 @@ mod tests {
         let model = heavy_lift();
         let mixer = Mixer::new(&model);
         for scale in [1.0, 1.0 + 1e-12, 3.0, 1e6] {
-            let f = mixer.mix(model.max_thrust_n() * 0.5, DVec3::new(mixer.max_torque_nm.x * scale, 0.0, 0.0));
-            assert!(f.iter().all(|f| f.is_finite() && (0.0..=mixer.max_rotor_n).contains(f)), "{f:?}");
+            let f = mixer.mix(
+                model.max_thrust_n() * 0.5,
+                DVec3::new(mixer.max_torque_nm.x * scale, 0.0, 0.0),
+            );
+            assert!(
+                f.iter()
+                    .all(|f| f.is_finite() && (0.0..=mixer.max_rotor_n).contains(f)),
+                "{f:?}"
+            );
         }
     }
 

@@ -1,9 +1,9 @@
 //! The UR5 on the UGV: joint state, analytic inverse kinematics through the planner's
 //! `kinematics`, and synchronised joint-space moves within the joint speed limit.
 
-use glam::{DMat4, DVec3};
 #[cfg(test)]
 use glam::DVec2;
+use glam::{DMat4, DVec3};
 use mason_planner::geometry::wrap_angle;
 use mason_planner::kinematics::{self, DhRow};
 use mason_planner::mission::ArmModel;
@@ -129,7 +129,9 @@ impl Arm {
         let dyaw = wrap_angle(yaw_rad - from_yaw);
         // Steps short in distance and in turn: a long brick held by one end sweeps far.
         let by_turn = (dyaw.abs() / MAX_TURN_STEP_RAD).ceil() as usize;
-        let n = ((face_m.distance(from) / step_m).ceil() as usize).max(by_turn).clamp(1, 400);
+        let n = ((face_m.distance(from) / step_m).ceil() as usize)
+            .max(by_turn)
+            .clamp(1, 400);
         let mut reference = self.q_rad;
         let mut path = std::collections::VecDeque::with_capacity(n);
         for k in 1..=n {
@@ -156,7 +158,12 @@ impl Arm {
     }
 
     /// As [`Arm::solve_face_down`], nearest `reference` instead of the present joints.
-    pub fn solve_face_down_from(&self, face_m: DVec3, yaw_rad: f64, reference: &[f64; 6]) -> Result<[f64; 6], ArmError> {
+    pub fn solve_face_down_from(
+        &self,
+        face_m: DVec3,
+        yaw_rad: f64,
+        reference: &[f64; 6],
+    ) -> Result<[f64; 6], ArmError> {
         let flange = face_m + DVec3::Z * self.tool_length_m;
         let pose = kinematics::flange_down_pose(flange, yaw_rad);
         let solutions: Vec<[f64; 6]> = kinematics::inverse(&self.dh, &pose)
@@ -168,7 +175,6 @@ impl Arm {
             .map(|q| shortest(q, reference, self.limit_rad))
             .ok_or(ArmError::Unreachable { target_m: face_m })
     }
-
 
     /// Advances the move in progress by `dt`.
     pub fn step(&mut self, dt: f64) {

@@ -1,0 +1,170 @@
+//! `mason run`: a whole headless trial in the rigid-body world: the ground station drives the
+//! vehicles' onboard autonomy over the simulated link, an optional fault schedule strikes, and
+//! the run ends with the as-built walls scored. Progress on stderr, a summary on stdout, an
+//! optional JSON report and rerun recording.
+
+use std::io::{IsTerminal as _, Write as _};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use mason_sim::{Trial, TrialReport};
+use serde::Serialize;
+
+use super::{EXIT_INVALID, MissionArgs, write_output};
+use crate::record::Recorder;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub input: MissionArgs,
+    /// The run's seed (noise, faults drawn at random); default: the mission's.
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+    /// A fault schedule (TOML, `[[fault]]` tables, as `assets/faults/example.toml`).
+    #[arg(long, value_name = "FILE")]
+    pub faults: Option<PathBuf>,
+    /// Stop after this much sim time (default: the trial's time limit).
+    #[arg(long, value_name = "SECS")]
+    pub time_limit: Option<f64>,
+    /// Write the outcome as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
+    /// Write a rerun recording of the run.
+    #[arg(long, value_name = "FILE.rrd")]
+    pub rrd: Option<PathBuf>,
+}
+
+/// The JSON report: the trial's outcome and how the run went.
+#[derive(Debug, Serialize)]
+pub struct RunReport {
+    pub mission: String,
+    pub seed: u64,
+    pub wall_time_secs: f64,
+    #[serde(flatten)]
+    pub trial: TrialReport,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let Some(mut source) = super::load_valid(&args.input)? else {
+        return Ok(ExitCode::from(EXIT_INVALID));
+    };
+    if let Some(seed) = args.seed {
+        source.mission.seed = seed;
+    }
+    let faults = super::load_faults(args.faults.as_deref())?;
+    let limit = args.time_limit.unwrap_or(source.mission.rules.time_limit_secs);
+    if !(limit.is_finite() && limit > 0.0) {
+        anyhow::bail!("--time-limit {limit}: expected a positive number of seconds");
+    }
+    let mut recorder = match &args.rrd {
+        Some(path) => Some(Recorder::create(path, &source.mission)?),
+        None => None,
+    };
+    let mut trial = Trial::new(&source.mission, faults)?;
+    let started = std::time::Instant::now();
+    let tty = std::io::stderr().is_terminal();
+    let mut last_line = -1.0;
+    let mut record_error = None;
+    let report = trial.run(limit, |t| {
+        if let Some(r) = &mut recorder
+            && record_error.is_none()
+            && let Err(e) = r.record(t)
+        {
+            record_error = Some(e);
+        }
+        let now = t.time_secs();
+        if now - last_line >= if tty { 0.5 } else { 60.0 } {
+            last_line = now;
+            progress(t, limit, tty);
+        }
+    })?;
+    if let Some(e) = record_error {
+        return Err(e);
+    }
+    if tty {
+        eprintln!();
+    }
+    if let Some(r) = recorder {
+        r.finish()?;
+    }
+    let wall_time_secs = started.elapsed().as_secs_f64();
+    summary(
+        &source.name,
+        &report,
+        wall_time_secs,
+        source.mission.rules.time_limit_secs,
+    );
+    if let Some(path) = &args.report {
+        let out = RunReport {
+            mission: source.name.clone(),
+            seed: source.mission.seed,
+            wall_time_secs,
+            trial: report,
+        };
+        write_output(Some(path), &(serde_json::to_string_pretty(&out)? + "\n"))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn progress(t: &Trial, limit: f64, tty: bool) {
+    let score = t.score();
+    let placed = score.uav_wall.placed + score.ugv_wall.placed;
+    let expected = score.uav_wall.expected + score.ugv_wall.expected;
+    let width = 30;
+    let done = ((t.time_secs() / limit).clamp(0.0, 1.0) * f64::from(width)) as usize;
+    let bar: String = "#".repeat(done) + &".".repeat(width as usize - done);
+    let line = format!(
+        "[{bar}] {:6.0}/{limit:.0} s  bricks {placed}/{expected}  points {}/{}",
+        t.time_secs(),
+        score.points,
+        score.max_points
+    );
+    let mut err = std::io::stderr().lock();
+    // A closed stderr is no reason to stop the run.
+    let _ = if tty {
+        write!(err, "\r{line}")
+    } else {
+        writeln!(err, "{line}")
+    };
+}
+
+fn summary(name: &str, r: &TrialReport, wall_secs: f64, rules_limit: f64) {
+    println!(
+        "{name}: {} after {:.0} s of sim time ({wall_secs:.1} s wall)",
+        if r.completed {
+            "every slot laid"
+        } else {
+            "stopped at the time limit"
+        },
+        r.sim_time_secs
+    );
+    println!(
+        "points {}/{}; UAV wall {}/{}, UGV wall {}/{}; ledger {:?}",
+        r.points,
+        r.max_points,
+        r.placed_uav_wall,
+        r.expected_uav_wall,
+        r.placed_ugv_wall,
+        r.expected_ugv_wall,
+        r.ledger
+    );
+    let e = &r.placement_errors;
+    println!(
+        "placement error over {} bricks: position mean {:.3} m, max {:.3} m; yaw mean {:.2} deg, max {:.2} deg",
+        e.bricks, e.mean_position_m, e.max_position_m, e.mean_yaw_deg, e.max_yaw_deg
+    );
+    println!("closest two flying UAVs came: {:.2} m", r.min_uav_separation_m);
+    for f in &r.faults {
+        match f.fired_at_secs {
+            Some(t) => println!(
+                "fault {:?} at {t:.1} s; the station: {}",
+                f.fault,
+                f.handled.join(", ")
+            ),
+            None => println!("fault {:?} never fired", f.fault),
+        }
+    }
+    if r.sim_time_secs > rules_limit {
+        println!("note: the trial's limit is {rules_limit:.0} s");
+    }
+}

@@ -1,0 +1,163 @@
+//! Whole trials in the rigid-body world: the planner drives the onboard autonomy over the link.
+//! What these assert is what the physical trial achieves today; see the README for the figures
+//! of a full run.
+
+#![allow(clippy::unwrap_used)]
+
+use mason_planner::colour::Colour;
+use mason_planner::mission::{AgentId, Mission};
+use mason_sim::scoring;
+use mason_sim::{Fault, Frame, Trial, World};
+
+fn run(mission: &Mission, faults: Vec<Fault>, secs: f64) -> (Trial, mason_sim::TrialReport) {
+    let mut trial = Trial::new(mission, faults).unwrap();
+    let report = trial.run(secs, |_| {}).unwrap();
+    (trial, report)
+}
+
+#[test]
+fn the_same_seed_twice_gives_the_identical_report_and_state_trace() {
+    let trace = || {
+        let mut trial = Trial::new(&Mission::default(), Vec::new()).unwrap();
+        let mut hashes = Vec::new();
+        let report = trial
+            .run(90.0, |t| {
+                if t.world().steps() % 200 == 0 {
+                    hashes.push(t.world().state_hash());
+                }
+            })
+            .unwrap();
+        (hashes, serde_json::to_string(&report).unwrap())
+    };
+    let (a, ra) = trace();
+    let (b, rb) = trace();
+    assert_eq!(a.len(), b.len());
+    assert_eq!(a, b);
+    assert_eq!(ra, rb);
+    // And a different seed is a different run.
+    let mut m = Mission::default();
+    m.seed += 1;
+    let mut trial = Trial::new(&m, Vec::new()).unwrap();
+    let mut other = Vec::new();
+    trial
+        .run(90.0, |t| {
+            if t.world().steps() % 200 == 0 {
+                other.push(t.world().state_hash());
+            }
+        })
+        .unwrap();
+    assert_ne!(a, other);
+}
+
+#[test]
+fn the_trial_explores_then_lays_bricks_with_the_ledger_balanced() {
+    let (trial, report) = run(&Mission::default(), Vec::new(), 300.0);
+    let events = trial.station().events();
+    let discovered = events
+        .iter()
+        .filter(|e| matches!(e.kind, mason_planner::station::EventKind::Discovered { .. }))
+        .count();
+    assert_eq!(discovered, 4, "exploration finds both piles and both walls");
+    assert!(report.placed_uav_wall >= 8, "{report:#?}");
+    assert!(report.points > 0.0);
+    assert_eq!(report.ledger.total(), 91);
+    // The placements that count are within the scoring tolerance.
+    assert!(
+        report.placement_errors.max_position_m <= trial.world().mission().rules.scoring.position_tolerance_m
+    );
+    // Every UAV-wall brick the station saw completed is in the ledger as placed or dropped
+    // near the wall; none is counted twice (the ledger check runs every step).
+    assert!(report.ledger.placed as usize >= report.placed_uav_wall + report.placed_ugv_wall);
+}
+
+#[test]
+fn faults_fire_and_the_station_handles_each() {
+    let agent = AgentId::new;
+    let faults = vec![
+        Fault::CommLoss {
+            agent: agent("uav3"),
+            from_secs: 40.0,
+            to_secs: 100.0,
+        },
+        Fault::AttachFail {
+            agent: agent("uav1"),
+            nth: 1,
+        },
+        Fault::Crash {
+            agent: agent("uav2"),
+            at_secs: 120.0,
+            reboot_secs: 20.0,
+        },
+    ];
+    let (_, report) = run(&Mission::default(), faults, 240.0);
+    for f in &report.faults {
+        assert!(f.fired_at_secs.is_some(), "{:?} never fired", f.fault);
+        assert!(
+            !f.handled.is_empty(),
+            "the station did nothing about {:?}",
+            f.fault
+        );
+    }
+    let handled = |i: usize, kind: &str| report.faults[i].handled.iter().any(|h| h == kind);
+    assert!(
+        handled(0, "AgentLost") && handled(0, "AgentReinstated"),
+        "{:?}",
+        report.faults[0]
+    );
+    assert!(handled(1, "PickFailed"), "{:?}", report.faults[1]);
+    assert!(handled(2, "AgentLost"), "{:?}", report.faults[2]);
+    assert_eq!(report.ledger.total(), 91);
+}
+
+/// The first two UAV slots laid by hand: the right colour in the first, a wrong one (wanted
+/// elsewhere in the layer) in the second.
+fn lay_two(kind: mason_planner::mission::ScoringKind) -> (World, Vec<mason_planner::layout::Slot>, Colour) {
+    let mut m = Mission::default();
+    m.rules.scoring.kind = kind;
+    let mut world = World::new(&m).unwrap();
+    let slots: Vec<_> = world.layout().slots.iter().take(7).cloned().collect();
+    let pick =
+        |w: &World, c: Colour, skip: usize| w.bricks().iter().filter(|b| b.colour == c).nth(skip).unwrap().id;
+    let wrong = slots[2..]
+        .iter()
+        .map(|s| s.colour)
+        .find(|c| *c != slots[1].colour)
+        .unwrap();
+    let (a, b) = (pick(&world, slots[0].colour, 0), pick(&world, wrong, 5));
+    for (id, slot) in [(a, &slots[0]), (b, &slots[1])] {
+        world
+            .teleport_brick(
+                id,
+                Frame::yaw(slot.pose.p_m + glam::DVec3::Z * 0.002, slot.pose.yaw_rad),
+            )
+            .unwrap();
+    }
+    world.step(1.5).unwrap();
+    (world, slots, wrong)
+}
+
+#[test]
+fn scoring_follows_the_rule_and_measures_each_brick() {
+    use mason_planner::mission::ScoringKind;
+    let (world, slots, wrong) = lay_two(ScoringKind::SlotAndColour);
+    let bricks = &world.mission().bricks;
+    let s = scoring::score(&world);
+    assert_eq!(
+        s.points,
+        bricks.get(slots[0].colour).points(slots[0].wall),
+        "{:?}",
+        &s.slots[..2]
+    );
+    assert_eq!(s.uav_wall.placed, 2);
+    assert_eq!(s.errors.bricks, 2);
+    assert!(s.errors.max_position_m < 0.02, "{:?}", s.errors);
+    assert!(s.errors.max_yaw_deg < 2.0, "{:?}", s.errors);
+    assert_eq!(s.max_points, 291.0);
+    // Colour in layer: the misplaced brick fills a place of its colour in the same layer.
+    let (world, slots, wrong2) = lay_two(ScoringKind::ColourInLayer);
+    assert_eq!(wrong, wrong2);
+    let s = scoring::score(&world);
+    let expected =
+        bricks.get(slots[0].colour).points(slots[0].wall) + bricks.get(wrong).points(slots[1].wall);
+    assert_eq!(s.points, expected, "{:?}", &s.slots[..7]);
+}
