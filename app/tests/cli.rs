@@ -320,3 +320,66 @@ fn pattern_check_refuses_to_call_a_pattern_valid_when_it_was_not_checked() {
         run.stderr
     );
 }
+
+#[test]
+fn run_writes_a_report_and_a_rerun_recording() {
+    let dir = TempDir::new("run");
+    dir.write(
+        "faults.toml",
+        "[[fault]]\nfault = \"comm-loss\"\nagent = \"uav1\"\nfrom_secs = 5.0\nto_secs = 15.0\n",
+    );
+    let r = mason(
+        &dir,
+        &[
+            "run",
+            "--time-limit",
+            "40",
+            "--seed",
+            "7",
+            "--faults",
+            "faults.toml",
+            "--report",
+            "report.json",
+            "--rrd",
+            "trial.rrd",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}", r.stderr);
+    assert!(r.stdout.contains("stopped at the time limit"), "{}", r.stdout);
+    assert!(r.stdout.contains("fault CommLoss"), "{}", r.stdout);
+    let report: serde_json::Value = serde_json::from_str(&dir.read("report.json")).unwrap();
+    assert_eq!(report["seed"], 7);
+    assert_eq!(report["completed"], false);
+    assert_eq!(report["max_points"], 291.0);
+    assert_eq!(report["expected_uav_wall"], 46);
+    assert_eq!(report["expected_ugv_wall"], 45);
+    assert!(report["sim_time_secs"].as_f64().unwrap() >= 40.0);
+    assert!(report["wall_time_secs"].as_f64().unwrap() > 0.0);
+    assert_eq!(
+        report["ledger"]["in_pile"].as_u64().unwrap()
+            + report["ledger"]["gripped"].as_u64().unwrap()
+            + report["ledger"]["on_deck"].as_u64().unwrap()
+            + report["ledger"]["placed"].as_u64().unwrap()
+            + report["ledger"]["dropped"].as_u64().unwrap(),
+        91
+    );
+    for key in ["per_agent", "faults", "placement_errors", "min_uav_separation_m"] {
+        assert!(report.get(key).is_some(), "{key} missing from {report}");
+    }
+    assert!(report["faults"][0]["fired_at_secs"].as_f64().is_some());
+    let rrd = std::fs::read(dir.path().join("trial.rrd")).unwrap();
+    assert!(rrd.starts_with(b"RRF2"), "not a rerun file");
+    assert!(rrd.len() > 100_000, "{} bytes", rrd.len());
+}
+
+#[test]
+fn run_refuses_a_bad_fault_file_with_its_location() {
+    let dir = TempDir::new("run-bad");
+    dir.write("faults.toml", "[[fault]]\nfault = \"meteor\"\nagent = \"uav1\"\n");
+    let r = mason(&dir, &["run", "--time-limit", "1", "--faults", "faults.toml"]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(r.stderr.contains("faults.toml:2:"), "{}", r.stderr);
+    let r = mason(&dir, &["run", "--time-limit=-3"]);
+    assert_eq!(r.code, Some(2), "{}", r.stderr);
+    assert!(r.stderr.contains("--time-limit"), "{}", r.stderr);
+}
