@@ -4,6 +4,9 @@
 use glam::DVec3;
 
 use super::{AgentRecord, GroundStation, Link, Mode, YieldTo};
+
+/// Below this speed an agent counts as at work in one place.
+pub const WORKING_SPEED_MPS: f64 = 0.3;
 use crate::colour::{Colour, WallKind};
 use crate::dashboard::{BrickState, SlotStatus};
 use crate::messages::{Command, Envelope, TaskKind, Telemetry, ToVehicle};
@@ -176,6 +179,14 @@ impl GroundStation {
             .map(|a| (self.resumed_track(a), matches!(a.mode, Mode::Yielding { .. })))
             .collect();
         tracks.sort_by(|(a, _), (b, _)| b.priority.cmp(&a.priority).then(a.agent.cmp(&b.agent)));
+        // An agent at work in one place (hovering over a brick, placing) is an obstacle to
+        // every other, whatever its right of way: nobody flies into it. Agents stopped because
+        // they yield are not, so the waiting never goes round in a circle.
+        let working: Vec<&Track> = tracks
+            .iter()
+            .filter(|(t, yielding)| !*yielding && t.velocity_mps.length() < WORKING_SPEED_MPS)
+            .map(|(t, _)| t)
+            .collect();
         let mut moving: Vec<&Track> = Vec::new();
         let mut decisions: Vec<(AgentId, Option<YieldTo>)> = Vec::new();
         for (track, yielding) in &tracks {
@@ -184,7 +195,9 @@ impl GroundStation {
                 // Hysteresis: a stopped agent waits for a clearly free way.
                 margin.min_horizontal_m *= 1.2;
             }
-            let conflict = moving.iter().find_map(|other| {
+            let still = !*yielding && track.velocity_mps.length() < WORKING_SPEED_MPS;
+            let obstacles = working.iter().filter(|o| !still && o.agent != track.agent);
+            let conflict = moving.iter().chain(obstacles).find_map(|other| {
                 separation::first_conflict(track, other, &margin)
                     .map(|(t, h, v)| (other.agent.clone(), t, h, v))
             });
