@@ -181,10 +181,12 @@ impl GroundStation {
         tracks.sort_by(|(a, _), (b, _)| b.priority.cmp(&a.priority).then(a.agent.cmp(&b.agent)));
         // An agent at work in one place (hovering over a brick, placing) is an obstacle to
         // every other, whatever its right of way: nobody flies into it. Agents stopped because
-        // they yield are not, so the waiting never goes round in a circle.
+        // they yield are not, so the waiting never goes round in a circle; nor are idle ones,
+        // which may wait for work for ever.
+        let busy = |t: &Track| self.tasks.live(&t.agent).is_some();
         let working: Vec<&Track> = tracks
             .iter()
-            .filter(|(t, yielding)| !*yielding && t.velocity_mps.length() < WORKING_SPEED_MPS)
+            .filter(|(t, yielding)| !*yielding && t.velocity_mps.length() < WORKING_SPEED_MPS && busy(t))
             .map(|(t, _)| t)
             .collect();
         let mut moving: Vec<&Track> = Vec::new();
@@ -195,7 +197,7 @@ impl GroundStation {
                 // Hysteresis: a stopped agent waits for a clearly free way.
                 margin.min_horizontal_m *= 1.2;
             }
-            let still = !*yielding && track.velocity_mps.length() < WORKING_SPEED_MPS;
+            let still = !*yielding && track.velocity_mps.length() < WORKING_SPEED_MPS && busy(track);
             let obstacles = working.iter().filter(|o| !still && o.agent != track.agent);
             let conflict = moving.iter().chain(obstacles).find_map(|other| {
                 separation::first_conflict(track, other, &margin)
