@@ -1,0 +1,231 @@
+//! Where the UGV's gripper goes: face targets for the deck and the drop with the grip offset of
+//! the plate held, which deck plate to take, the plate the arm camera sees in the chassis frame,
+//! and the base poses from which the arm reaches a slot.
+
+use glam::{DVec2, DVec3};
+use mason_planner::colour::{Colour, WallKind};
+use mason_planner::geometry::{Pose2, Rect, wrap_angle};
+use mason_planner::layout::{Layout, SlotId};
+use mason_planner::mission::{AgentId, UgvModel};
+
+use std::collections::VecDeque;
+
+use super::super::route::Grid;
+use super::{Ctx, ROUTE_CLEARANCE_M, Target, UgvMachine};
+use crate::convert::Frame;
+use crate::perception::CameraId;
+use crate::world::{SimError, World};
+
+/// Space between the chassis' side and the wall's base when placing from alongside.
+pub const ALONGSIDE_CLEARANCE_M: f64 = 0.05;
+
+impl UgvMachine {
+    pub(super) fn grid(&mut self, world: &World) -> &Grid {
+        self.grid.get_or_insert_with(|| {
+            let m = world.mission();
+            let layout = world.layout();
+            let mut obstacles: Vec<Rect> = layout.runs.iter().map(|r| r.footprint()).collect();
+            for b in &layout.pile_bricks {
+                let t = m.bricks.get(b.colour);
+                obstacles.push(Rect::new(
+                    b.pose.xy(),
+                    DVec2::new(t.length_m, t.width_m),
+                    b.pose.yaw_rad,
+                ));
+            }
+            Grid::new(
+                DVec2::ZERO,
+                m.arena.size_m.truncate(),
+                &obstacles,
+                ROUTE_CLEARANCE_M,
+            )
+        })
+    }
+
+    /// A route to `entry` (then straight on to `goal`).
+    pub(super) fn route(&mut self, world: &World, from: DVec2, entry: DVec2, goal: DVec2) -> VecDeque<DVec2> {
+        let mut path: VecDeque<DVec2> = self
+            .grid(world)
+            .route(from, entry)
+            .unwrap_or_else(|| vec![from, entry])
+            .into_iter()
+            .skip(1)
+            .collect();
+        if goal.distance(entry) > 1e-6 {
+            path.push_back(goal);
+        }
+        path
+    }
+
+    /// The gripper face target for `to`, `up_m` above it, in the chassis frame. The brick's
+    /// centre goes where the target says; the face sits at the plate held, and of the two
+    /// headings that put it there, the one that brings the face nearer the arm is taken.
+    pub(super) fn face_target(
+        &self,
+        world: &World,
+        agent: &AgentId,
+        to: Target,
+        up_m: f64,
+    ) -> Result<Option<(DVec3, f64)>, SimError> {
+        let u = world.ugv(agent)?;
+        let arm = u.model.arm.mount_xyz_m.truncate();
+        let centred = |centre: DVec3, yaw: f64, offset: DVec2| {
+            [yaw, yaw + std::f64::consts::PI]
+                .into_iter()
+                .map(|y| {
+                    (
+                        centre - DVec2::from_angle(y).rotate(offset).extend(0.0),
+                        wrap_angle(y),
+                    )
+                })
+                .min_by(|a, b| {
+                    a.0.truncate()
+                        .distance(arm)
+                        .total_cmp(&b.0.truncate().distance(arm))
+                })
+        };
+        let base = match to {
+            Target::Looked => self.looked,
+            Target::Drop => self.drop.and_then(|(c, yaw)| centred(c, yaw, self.grip_offset)),
+            Target::Deck(k) => {
+                let colour = self.deck[k as usize].or(self.holding);
+                let t = world.mission().bricks.get(colour.unwrap_or(Colour::Red));
+                let slot = u.deck_slot(k, t.length_m, t.height_m);
+                let top = slot.p_m + DVec3::Z * (t.height_m / 2.0);
+                centred(top, crate::bricks::brick_yaw(&slot), self.grip_offset)
+            }
+        };
+        Ok(base.map(|(p, yaw)| (p + DVec3::Z * up_m, yaw)))
+    }
+
+    /// Before taking a brick off the deck: the plate nearest the arm, so that the long orange
+    /// brick is reached by an end plate.
+    pub(super) fn choose_deck_plate(
+        &mut self,
+        world: &World,
+        agent: &AgentId,
+        k: u32,
+    ) -> Result<(), SimError> {
+        let u = world.ugv(agent)?;
+        let arm = u.model.arm.mount_xyz_m.truncate();
+        let Some(colour) = self.deck[k as usize] else {
+            return Ok(());
+        };
+        let t = world.mission().bricks.get(colour);
+        let slot = u.deck_slot(k, t.length_m, t.height_m);
+        let axis = DVec2::from_angle(crate::bricks::brick_yaw(&slot));
+        let best = t
+            .plates
+            .iter()
+            .map(|p| p.offset_m)
+            .min_by(|a, b| {
+                let pa = slot.p_m.truncate() + axis * *a;
+                let pb = slot.p_m.truncate() + axis * *b;
+                pa.distance(arm).total_cmp(&pb.distance(arm))
+            })
+            .unwrap_or(0.0);
+        // Centre from face, in the slot's heading frame.
+        self.grip_offset = DVec2::new(-best, 0.0);
+        Ok(())
+    }
+}
+
+/// The plate the arm camera sees: its centre on the plate's surface and its heading, both in
+/// the chassis frame, from the blob's centre, the depth its area gives, and its axis.
+pub(super) fn locate_plate(
+    ctx: &mut Ctx<'_>,
+    agent: &AgentId,
+    colour: Colour,
+    chassis: &Frame,
+) -> Result<Option<(DVec3, f64)>, SimError> {
+    let cam_id = CameraId::new(agent, "arm");
+    let Some(d) = ctx.perception.pick(ctx.world, &cam_id, Some(colour))? else {
+        return Ok(None);
+    };
+    let (cam, optical) = ctx.world.camera(&cam_id)?;
+    let plate = ctx
+        .world
+        .mission()
+        .bricks
+        .get(colour)
+        .plates
+        .iter()
+        .map(|p| p.length_m * p.width_m)
+        .fold(0.0, f64::max);
+    let z = cam.fx_px * (plate / d.area_px.max(1.0)).sqrt();
+    let at = |px: DVec2| chassis.inverse_transform_point(optical.transform_point(cam.ray(px) * z));
+    let axis = DVec2::from_angle(d.yaw_deg.to_radians()) * 30.0;
+    let a = at(d.centre_px - axis);
+    let b = at(d.centre_px + axis);
+    let yaw = (b - a).truncate().to_angle();
+    Ok(Some((at(d.centre_px), yaw)))
+}
+
+/// A chassis pose from which the arm reaches the slot, and the free point it is driven to
+/// from. A brick held by its centre is placed facing the wall (the outer side of the L first, the
+/// slot ahead or 0.2 m to either side); one held `grip_offset_m` off centre (the orange brick by an
+/// end plate) is placed from alongside the run, driven in straight from beyond its far end.
+pub fn base_pose(
+    world: &World,
+    model: &UgvModel,
+    slot: SlotId,
+    grip_offset_m: f64,
+) -> Option<(Pose2, DVec2)> {
+    let layout: &Layout = world.layout();
+    let s = layout.slot(slot);
+    let run = layout.run(s.wall, s.run)?;
+    let dh: [mason_planner::kinematics::DhRow; 6] = model.arm.dh.clone().try_into().ok()?;
+    let h = world.mission().bricks.get(s.colour).height_m;
+    let top = s.pose.p_m + DVec3::Z * (h / 2.0);
+    let along = (s.start_m + s.end_m) / 2.0;
+    let side = run.dir.perp();
+    let others: Vec<DVec2> = layout
+        .runs
+        .iter()
+        .filter(|r| r.wall == WallKind::Ugv && r.number != run.number)
+        .map(|r| r.footprint().centre_m)
+        .collect();
+    let outer = if others
+        .iter()
+        .any(|c| (*c - run.start_m.truncate()).dot(side) > 0.0)
+    {
+        -1.0
+    } else {
+        1.0
+    };
+    let limit = model.arm.joint_limit_deg.to_radians();
+    let reaches = |chassis: &Pose2, face: DVec3| {
+        mason_planner::reach::solve(&dh, model, chassis, face + DVec3::Z * 0.2, s.pose.yaw_rad, limit)
+            .is_some()
+            && mason_planner::reach::solve(&dh, model, chassis, face, s.pose.yaw_rad, limit).is_some()
+    };
+    let axis = run.dir.extend(0.0);
+    if grip_offset_m < 1e-6 {
+        let standoff = run.width_m / 2.0 + mason_planner::reach::BASE_CLEARANCE_M + model.size_m.x / 2.0;
+        for sign in [outer, -outer] {
+            for shift in [0.0, -0.2, 0.2] {
+                let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * standoff);
+                let chassis = Pose2::new(p, (-side * sign).to_angle());
+                if reaches(&chassis, top) {
+                    return Some((chassis, p - DVec2::from_angle(chassis.yaw_rad) * 1.5));
+                }
+            }
+        }
+        return None;
+    }
+    // Alongside, heading back towards the run's start, the arm beside one end plate.
+    let lateral = run.width_m / 2.0 + ALONGSIDE_CLEARANCE_M + model.size_m.y / 2.0;
+    for sign in [outer, -outer] {
+        for k in 0..=20 {
+            let shift = -1.0 + 0.1 * f64::from(k);
+            let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * lateral);
+            let chassis = Pose2::new(p, (-run.dir).to_angle());
+            let ends = [top + axis * grip_offset_m, top - axis * grip_offset_m];
+            if ends.iter().any(|e| reaches(&chassis, *e)) {
+                let beyond = run.length_m - (along + shift) + 2.0;
+                return Some((chassis, p + run.dir * beyond));
+            }
+        }
+    }
+    None
+}
