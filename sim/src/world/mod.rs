@@ -444,15 +444,8 @@ impl World {
         yaw_rad: f64,
     ) -> Result<[f64; 6], SimError> {
         let chassis = self.vehicle_frame(agent)?;
-        let u = self.ugv_mut(agent)?;
-        let q = u
-            .solve_face_down(&chassis, face_world_m, yaw_rad)
-            .map_err(|source| SimError::Arm {
-                agent: agent.clone(),
-                source,
-            })?;
-        u.arm.move_joints(q);
-        Ok(q)
+        let face = chassis.inverse_transform_point(face_world_m);
+        self.command_arm_face_down_chassis(agent, face, yaw_rad - bricks::brick_yaw(&chassis))
     }
 
     /// Like [`World::command_arm_face_down`], with the face and heading in the chassis frame:
