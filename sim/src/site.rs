@@ -105,11 +105,13 @@ pub fn site_boxes(mission: &Mission, layout: &Layout) -> Vec<SiteBox> {
 
     // UAV wall: a facade under each channel, the channel's floor on it, and its tapered sides.
     let wall = &mission.uav_wall;
-    for (run, channel) in layout
+    let channels = wall.channels.len();
+    for (k, (run, channel)) in layout
         .runs
         .iter()
         .filter(|r| r.wall == WallKind::Uav)
         .zip(&wall.channels)
+        .enumerate()
     {
         let q = DQuat::from_rotation_z(run.yaw_rad());
         let mid = run.point(run.length_m / 2.0, 0.0);
@@ -130,15 +132,23 @@ pub fn site_boxes(mission: &Mission, layout: &Layout) -> Vec<SiteBox> {
         let tilt = flare.atan2(channel.depth_m);
         let slant = channel.depth_m.hypot(flare);
         let side_dir = run.dir.perp();
+        // Where channels meet at a corner, the sides stop short of the neighbour's floor.
+        let trim = channel.top_width_m / 2.0 + SHEET_M;
+        let (trim_start, trim_end) = (
+            if k > 0 { trim } else { 0.0 },
+            if k + 1 < channels { trim } else { 0.0 },
+        );
+        let side_mid = run.point(trim_start + (run.length_m - trim_start - trim_end) / 2.0, 0.0);
+        let side_half = (run.length_m - trim_start - trim_end) / 2.0;
         for side in [-1.0, 1.0] {
             // Centre of the sheet: halfway up, halfway out, pushed out by half its thickness.
             let out = channel.bottom_width_m / 2.0 + flare / 2.0 + SHEET_M / 2.0 * tilt.cos();
-            let p = mid.truncate() + side_dir * (side * out);
+            let p = side_mid.truncate() + side_dir * (side * out);
             push(
                 SitePart::UavWallChannelSide,
                 p.extend(mid.z + channel.depth_m / 2.0),
                 q * DQuat::from_rotation_x(-side * tilt),
-                DVec3::new(half_len, SHEET_M / 2.0, slant / 2.0),
+                DVec3::new(side_half, SHEET_M / 2.0, slant / 2.0),
             );
         }
     }

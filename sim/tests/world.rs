@@ -371,10 +371,10 @@ fn the_same_mission_and_seed_give_identical_state_traces() {
     };
     let a = trace(7);
     assert_eq!(a, trace(7));
-    // A different seed changes the noise, not the physics.
+    // A different seed draws other GPS errors, which the UAV's position loop flies on.
     let b = trace(8);
-    assert!(a.iter().zip(&b).all(|(x, y)| x.0 == y.0));
     assert!(a.iter().zip(&b).any(|(x, y)| x.1 != y.1));
+    assert!(a.iter().zip(&b).any(|(x, y)| x.0 != y.0));
 }
 
 #[test]

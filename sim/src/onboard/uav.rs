@@ -423,7 +423,7 @@ impl UavMachine {
                             )?;
                             let good = e_cx.abs() < 6.0
                                 && e_cy.abs() < 6.0
-                                && e_yaw.abs() < 2.0
+                                && e_yaw.abs() < 1.0
                                 && e_area.abs() < 0.08 * *desired_area;
                             *stable = if good { *stable + down_period } else { 0.0 };
                         }
@@ -628,8 +628,19 @@ impl UavMachine {
                 elapsed: 0.0,
             },
         );
+        // Settle over the drop first, then straight down into the channel: coming in at a slant,
+        // the brick would catch the channel's side.
         self.stages.insert(
             2,
+            Stage::Settle {
+                to: above,
+                yaw,
+                still: 0.0,
+                elapsed: 0.0,
+            },
+        );
+        self.stages.insert(
+            3,
             Stage::Settle {
                 to: drop,
                 yaw,
@@ -637,9 +648,9 @@ impl UavMachine {
                 elapsed: 0.0,
             },
         );
-        self.stages.insert(3, Stage::Release { elapsed: 0.0 });
+        self.stages.insert(4, Stage::Release { elapsed: 0.0 });
         self.stages.insert(
-            4,
+            5,
             Stage::Fly {
                 path: VecDeque::from(vec![drop.truncate().extend(corridor)]),
                 yaw,

@@ -135,7 +135,13 @@ impl Uav {
     /// forces and moments on the body for the next physics step.
     pub fn actuate(&mut self, bodies: &mut RigidBodySet, dt: f64) {
         let state = self.state(bodies);
-        let (cmd, trace) = self.cascade.step(&self.model, &state, &self.setpoint, dt);
+        // Position set points are in the vehicle's own (GPS) estimate, as its autonomy computes
+        // them; attitude, rates and velocity come from the IMU and are taken as true.
+        let estimated = UavState {
+            p_m: state.p_m + self.gps.error_m,
+            ..state
+        };
+        let (cmd, trace) = self.cascade.step(&self.model, &estimated, &self.setpoint, dt);
         self.rotor_cmd_rad_s = cmd;
         self.trace = trace;
         let m = &self.model;
