@@ -20,6 +20,7 @@ fn station_for(mission: &Mission) -> GroundStation {
             velocity_mps: DVec3::ZERO,
             yaw_rad: 0.0,
             carrying: Vec::new(),
+            stopped: false,
         };
         station.handle(
             0.0,

@@ -131,6 +131,10 @@ pub struct Telemetry {
     pub yaw_rad: f64,
     /// Colours of the bricks on the gripper or the deck, as the vehicle believes.
     pub carrying: Vec<Colour>,
+    /// Holding still on a Hold or Yield from the station. The station compares it with what
+    /// it asked for and repeats the command when they differ (a command can be lost).
+    #[serde(default)]
+    pub stopped: bool,
 }
 
 /// Vehicle to ground station.

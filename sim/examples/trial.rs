@@ -9,7 +9,10 @@ fn main() {
         .nth(1)
         .and_then(|a| a.parse().ok())
         .unwrap_or(300.0);
-    let mission = Mission::default();
+    let mut mission = Mission::default();
+    if let Some(seed) = std::env::var("MASON_SEED").ok().and_then(|s| s.parse().ok()) {
+        mission.seed = seed;
+    }
     let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
     let mut last = 0usize;
     let report = trial

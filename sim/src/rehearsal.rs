@@ -513,6 +513,7 @@ fn telemetry(agent: &StandIn) -> ToStation {
             velocity_mps: agent.velocity_mps,
             yaw_rad: 0.0,
             carrying: agent.carrying.clone(),
+            stopped: agent.frozen,
         },
     }
 }

@@ -270,7 +270,11 @@ impl GroundStation {
         let mut out = Vec::new();
         match msg {
             ToStation::Heartbeat { .. } => {}
-            ToStation::Telemetry { telemetry, .. } => self.on_telemetry(now, &agent, telemetry),
+            ToStation::Telemetry { telemetry, .. } => {
+                let stopped = telemetry.stopped;
+                self.on_telemetry(now, &agent, telemetry);
+                self.repeat_lost_command(&agent, stopped, &mut out);
+            }
             ToStation::TaskQuery { .. } => out.push(self.on_query(now, &agent)),
             ToStation::TaskStatus { task, status, .. } => self.on_status(now, &agent, task, status),
             ToStation::Discovery { object, pose, .. } => self.on_discovery(now, &agent, object, pose),

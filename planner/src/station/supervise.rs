@@ -9,7 +9,7 @@ use super::{AgentRecord, GroundStation, Link, Mode, YieldTo};
 pub const WORKING_SPEED_MPS: f64 = 0.3;
 use crate::colour::{Colour, WallKind};
 use crate::dashboard::{BrickState, SlotStatus};
-use crate::messages::{Command, Envelope, TaskKind, Telemetry, ToVehicle};
+use crate::messages::{Command, Envelope, HoldReason, TaskKind, Telemetry, ToVehicle};
 use crate::mission::AgentId;
 use crate::separation::{self, Track};
 use crate::station::EventKind;
@@ -90,6 +90,29 @@ impl GroundStation {
             self.log(now, Some(agent), EventKind::BrickDropped { brick, at_m: at });
         }
         self.track_separation();
+    }
+
+    /// A vehicle that holds still when the station wants it moving, or moves when it should
+    /// hold, missed a command on the link: send it again.
+    pub(super) fn repeat_lost_command(&self, agent: &AgentId, stopped: bool, out: &mut Vec<Envelope>) {
+        let Some(record) = self.agents.get(agent) else {
+            return;
+        };
+        let command = match (&record.mode, stopped) {
+            (Mode::Active, true) if !self.paused => Command::Resume,
+            (Mode::Active, false) if self.paused => Command::Hold {
+                reason: HoldReason::OperatorPause,
+            },
+            (Mode::Yielding { to }, false) => Command::Yield { to: to.clone() },
+            (Mode::Held { .. }, false) => Command::Hold {
+                reason: HoldReason::Collision,
+            },
+            _ => return,
+        };
+        out.push(Envelope {
+            to: agent.clone(),
+            message: ToVehicle::Command(command),
+        });
     }
 
     pub(super) fn track_separation(&mut self) {

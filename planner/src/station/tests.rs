@@ -8,7 +8,7 @@ use proptest::prelude::{ProptestConfig, prop, prop_oneof, proptest};
 use proptest::strategy::Strategy as _;
 
 use super::*;
-use crate::messages::{FailReason, OperatorCommand};
+use crate::messages::{Command, FailReason, OperatorCommand};
 
 fn station() -> GroundStation {
     let mut m = Mission::default();
@@ -282,4 +282,43 @@ fn a_silent_agent_is_lost_and_its_slot_and_channel_return() {
     );
     s.handle(6.0, ToStation::Heartbeat { agent: a.clone() });
     assert_eq!(s.agents()[&a].link, Link::Up);
+}
+
+#[test]
+fn a_lost_resume_or_yield_is_sent_again_when_telemetry_disagrees() {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    let report = |stopped: bool| ToStation::Telemetry {
+        agent: a.clone(),
+        telemetry: Telemetry {
+            position_m: DVec3::new(20.0, 4.0, 5.0),
+            velocity_mps: DVec3::ZERO,
+            yaw_rad: 0.0,
+            carrying: Vec::new(),
+            stopped,
+        },
+    };
+    // Active, and the vehicle moves: nothing to say.
+    assert!(s.handle(1.0, report(false)).is_empty());
+    // Active, but the vehicle still holds (it never heard the Resume): resume it.
+    let out = s.handle(1.5, report(true));
+    assert!(
+        matches!(
+            out.as_slice(),
+            [Envelope {
+                message: ToVehicle::Command(Command::Resume),
+                ..
+            }]
+        ),
+        "{out:?}"
+    );
+    // Yielding, but the vehicle moves (it never heard the Yield): tell it again.
+    let other = AgentId::new("uav2");
+    s.agents.get_mut(&a).unwrap().mode = Mode::Yielding { to: other.clone() };
+    let out = s.handle(2.0, report(false));
+    assert!(
+        matches!(out.as_slice(), [Envelope { message: ToVehicle::Command(Command::Yield { to }), .. }] if *to == other),
+        "{out:?}"
+    );
+    assert!(s.handle(2.5, report(true)).is_empty());
 }

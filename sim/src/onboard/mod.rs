@@ -289,6 +289,7 @@ impl Onboard {
                 velocity_mps: world.vehicle_velocity(&self.agent)?,
                 yaw_rad: crate::bricks::brick_yaw(&frame),
                 carrying,
+                stopped: self.frozen,
             },
         })
     }

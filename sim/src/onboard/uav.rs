@@ -34,6 +34,8 @@ pub const SETTLE_TOLERANCE_M: f64 = 0.03;
 pub const SETTLE_SECS: f64 = 0.4;
 /// A vehicle that cannot settle (gusts of its own downwash off the wall) lets go anyway.
 pub const SETTLE_TIMEOUT_SECS: f64 = 6.0;
+/// Largest believable distance between a seen reference edge and where the layout puts it.
+pub const MAX_REFERENCE_SHIFT_M: f64 = 0.15;
 /// Detections averaged for the drop pose update.
 pub const OBSERVE_FRAMES: usize = 8;
 
@@ -608,9 +610,13 @@ impl UavMachine {
     ) -> Result<(), SimError> {
         let s = layout.slot(slot);
         let nominal_ref = nominal_reference(world, layout, s.wall, s.run, s.layer, reference);
+        // A reference seen farther from where the layout puts it than the position estimate can
+        // be wrong is another edge (the brick before missed its slot): trust the layout then.
         let (shift, yaw) = match seen {
-            Some((p, yaw)) => ((p - nominal_ref).truncate(), yaw),
-            None => (DVec2::ZERO, s.pose.yaw_rad),
+            Some((p, yaw)) if (p - nominal_ref).truncate().length() <= MAX_REFERENCE_SHIFT_M => {
+                ((p - nominal_ref).truncate(), yaw)
+            }
+            _ => (DVec2::ZERO, s.pose.yaw_rad),
         };
         let h = world.mission().bricks.get(colour).height_m;
         let drop = (s.pose.p_m.truncate() + shift)
