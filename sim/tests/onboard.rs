@@ -245,3 +245,113 @@ fn every_pickup_spot_can_be_picked_from() {
     }
     assert!(failures.is_empty(), "{failures:?}");
 }
+
+#[test]
+fn the_ugv_fills_its_deck_with_mixed_bricks() {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("ugv1");
+    let model = match world.mission().model(&agent) {
+        Some(VehicleModel::Ugv(m)) => m.clone(),
+        _ => unreachable!(),
+    };
+    let mut m = M::Ugv(UgvMachine::new(model));
+    for (k, colour) in [Colour::Red, Colour::Red, Colour::Red, Colour::Blue]
+        .into_iter()
+        .enumerate()
+    {
+        let spot = world
+            .layout()
+            .spots
+            .iter()
+            .find(|s| s.pile == WallKind::Ugv && s.colour == colour)
+            .unwrap()
+            .clone();
+        let skip = if colour == Colour::Red { k } else { 0 };
+        let b = world.layout().pile_bricks[spot.bricks[skip].0 as usize].clone();
+        let task = TaskKind::Pick {
+            spot: spot.id,
+            brick: b.id,
+            colour,
+            pose: b.pose,
+            corridor_m: None,
+        };
+        let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &task, 200.0);
+        eprintln!("{colour} #{k}: {r:?} after {t:.1} s; {:?}", world.balance());
+        assert_eq!(r, StageResult::Done, "{colour} #{k}");
+    }
+    assert_eq!(world.balance().on_deck, 4);
+    assert_eq!(world.balance().dropped, 0);
+    // And lays them all in one visit to the wall, in the order of segment 1's first layer.
+    let slots: Vec<_> = world
+        .layout()
+        .slots
+        .iter()
+        .filter(|s| s.wall == WallKind::Ugv && s.run == 1 && s.layer == 1)
+        .cloned()
+        .collect();
+    let mut deck = vec![Colour::Red, Colour::Red, Colour::Red, Colour::Blue];
+    for slot in &slots {
+        let Some(k) = deck.iter().position(|c| *c == slot.colour) else {
+            continue;
+        };
+        deck.remove(k);
+        let place = place_task(&world, slot.id, None);
+        let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
+        eprintln!(
+            "place {:?} {}: {r:?} after {t:.1} s; {:?}",
+            slot.id,
+            slot.colour,
+            world.balance()
+        );
+        assert_eq!(r, StageResult::Done, "{:?}", slot.id);
+    }
+    world.step(2.0).unwrap();
+    assert_eq!(world.balance().placed, 4, "{:?}", world.balance());
+}
+
+#[test]
+fn the_ugv_picks_every_column_of_a_block() {
+    for colour in [Colour::Blue, Colour::Orange, Colour::Green] {
+        let bricks = {
+            let world = World::new(&Mission::default()).unwrap();
+            let spot = world
+                .layout()
+                .spots
+                .iter()
+                .find(|s| s.pile == WallKind::Ugv && s.colour == colour)
+                .unwrap()
+                .clone();
+            spot.bricks
+                .iter()
+                .take(5)
+                .map(|b| world.layout().pile_bricks[b.0 as usize].clone())
+                .collect::<Vec<_>>()
+        };
+        for b in bricks {
+            let mut world = World::new(&Mission::default()).unwrap();
+            let mut oracle = Oracle::new(&world);
+            let agent = AgentId::new("ugv1");
+            let model = match world.mission().model(&agent) {
+                Some(VehicleModel::Ugv(m)) => m.clone(),
+                _ => unreachable!(),
+            };
+            let mut m = M::Ugv(UgvMachine::new(model));
+            let task = TaskKind::Pick {
+                spot: b.spot,
+                brick: b.id,
+                colour,
+                pose: b.pose,
+                corridor_m: None,
+            };
+            let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &task, 200.0);
+            eprintln!(
+                "{colour} {:?} at {:.2}: {r:?} after {t:.1} s; {:?}",
+                b.id,
+                b.pose.p_m,
+                world.balance()
+            );
+            assert_eq!(r, StageResult::Done, "{colour} {:?}", b.id);
+        }
+    }
+}

@@ -25,7 +25,7 @@ use crate::messages::{
     Envelope, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
 };
 use crate::mission::{AgentId, Mission, VehicleModel};
-use crate::scheduler::{self, AgentView, Context, Demand, SeedStrategy, Strategy};
+use crate::scheduler::{self, AgentView, Context, Demand, PickChoice, SeedStrategy, Strategy};
 use crate::score::{Kernel, ScoreMatrix};
 use crate::tasks::{TaskHandler, TaskState};
 
@@ -541,10 +541,14 @@ impl GroundStation {
             });
         let position = view.position_m.truncate();
         let (wall, is_uav) = (record.wall, record.is_uav);
-        // A UGV fills its deck before it drives to the wall; a UAV carries one brick.
-        if let Some(choice) =
-            pick.filter(|_| drop.is_none() || carrying.len() < view.capacity && wall == WallKind::Ugv)
-        {
+        // A UAV carries one brick. A UGV fills its deck while it is nearer the pile than the
+        // wall, and empties it while it is nearer the wall: one round trip per deck load.
+        let fill = |p: &PickChoice| {
+            wall == WallKind::Ugv
+                && carrying.len() < view.capacity
+                && drop.as_ref().is_none_or(|d| p.travel_cost <= d.travel_cost)
+        };
+        if let Some(choice) = pick.filter(|p| drop.is_none() || fill(p)) {
             let spot = self.dashboard.spot(choice.spot);
             let (colour, brick) = (spot.colour, spot.remaining[0]);
             let pose = self
@@ -725,6 +729,16 @@ impl GroundStation {
         );
         if repeat && self.tasks.get(task).is_some_and(|t| &t.agent == agent) {
             return;
+        }
+        // The vehicle's Engaged was lost on the link, but it worked on the task: it was engaged.
+        let finished = matches!(status, ReportedStatus::Completed | ReportedStatus::Failed(_));
+        if finished
+            && self
+                .tasks
+                .get(task)
+                .is_some_and(|t| t.state == TaskState::Assigned && &t.agent == agent)
+        {
+            self.on_status(now, agent, task, ReportedStatus::Engaged);
         }
         match status {
             ReportedStatus::Engaged => match self.tasks.advance(now, task, TaskState::Engaged, Some(agent)) {

@@ -322,3 +322,28 @@ fn a_lost_resume_or_yield_is_sent_again_when_telemetry_disagrees() {
     );
     assert!(s.handle(2.5, report(true)).is_empty());
 }
+
+#[test]
+fn a_completion_whose_engaged_was_lost_still_counts() {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    let out = s.handle(1.0, ToStation::TaskQuery { agent: a.clone() });
+    let Some(ToVehicle::Assign { task, .. }) = out.first().map(|e| e.message.clone()) else {
+        panic!("{out:?}")
+    };
+    // No Engaged arrives; the completion does.
+    s.handle(
+        5.0,
+        ToStation::TaskStatus {
+            agent: a.clone(),
+            task,
+            status: ReportedStatus::Completed,
+        },
+    );
+    assert_eq!(s.tasks().get(task).map(|t| t.state), Some(TaskState::Completed));
+    assert!(
+        !s.events()
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::Rejected { .. }))
+    );
+}

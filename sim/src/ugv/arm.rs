@@ -123,22 +123,31 @@ impl Arm {
     /// evenly to `yaw_rad`, as joint-space steps of at most `step_m`: what a careful pick or
     /// place needs, where a plain joint move would sweep the brick sideways.
     pub fn move_face_down_line(&mut self, face_m: DVec3, yaw_rad: f64, step_m: f64) -> Result<(), ArmError> {
+        self.move_face_down_path(&[(face_m, yaw_rad)], step_m)
+    }
+
+    /// As [`Arm::move_face_down_line`], through several points in turn; nothing moves unless
+    /// the whole path is within reach.
+    pub fn move_face_down_path(&mut self, points: &[(DVec3, f64)], step_m: f64) -> Result<(), ArmError> {
         let tool = self.tool();
-        let from = tool.w_axis.truncate();
-        let from_yaw = tool.x_axis.y.atan2(tool.x_axis.x);
-        let dyaw = wrap_angle(yaw_rad - from_yaw);
-        // Steps short in distance and in turn: a long brick held by one end sweeps far.
-        let by_turn = (dyaw.abs() / MAX_TURN_STEP_RAD).ceil() as usize;
-        let n = ((face_m.distance(from) / step_m).ceil() as usize)
-            .max(by_turn)
-            .clamp(1, 400);
+        let mut from = tool.w_axis.truncate();
+        let mut from_yaw = tool.x_axis.y.atan2(tool.x_axis.x);
         let mut reference = self.q_rad;
-        let mut path = std::collections::VecDeque::with_capacity(n);
-        for k in 1..=n {
-            let t = k as f64 / n as f64;
-            let q = self.solve_face_down_from(from.lerp(face_m, t), from_yaw + dyaw * t, &reference)?;
-            path.push_back(q);
-            reference = q;
+        let mut path = std::collections::VecDeque::new();
+        for &(face_m, yaw_rad) in points {
+            let dyaw = wrap_angle(yaw_rad - from_yaw);
+            // Steps short in distance and in turn: a long brick held by one end sweeps far.
+            let by_turn = (dyaw.abs() / MAX_TURN_STEP_RAD).ceil() as usize;
+            let n = ((face_m.distance(from) / step_m).ceil() as usize)
+                .max(by_turn)
+                .clamp(1, 400);
+            for k in 1..=n {
+                let t = k as f64 / n as f64;
+                let q = self.solve_face_down_from(from.lerp(face_m, t), from_yaw + dyaw * t, &reference)?;
+                path.push_back(q);
+                reference = q;
+            }
+            (from, from_yaw) = (face_m, from_yaw + dyaw);
         }
         let first = path.pop_front().unwrap_or(self.q_rad);
         self.trajectory = Some(Trajectory::new(self.q_rad, first, self.speed_rad_s));

@@ -16,9 +16,11 @@ pub use arm::{Arm, ArmError, Trajectory};
 
 /// Ground clearance under the chassis box.
 pub const CLEARANCE_M: f64 = 0.03;
-/// Deck fixtures: two lanes along the chassis either side of the arm's base, stacked in levels;
-/// a brick lies along the chassis with its front end just behind the front bumper.
-pub const DECK_LANES_Y_M: [f64; 2] = [-0.23, 0.23];
+/// Deck fixtures: four lanes along the chassis, either side of the arm's base (the outer two
+/// overhang the sides), stacked in levels beyond that; a brick lies along the chassis with its
+/// front end just behind the front bumper. Side by side, not stacked, so that no brick on the
+/// deck is ever buried under another (the magnet takes the first plate it meets).
+pub const DECK_LANES_Y_M: [f64; 4] = [-0.23, 0.23, -0.45, 0.45];
 pub const DECK_FRONT_GAP_M: f64 = 0.02;
 /// Tool body: a pad like the UAV's, its face at the tool frame's origin.
 pub const TOOL_PAD_SIDE_M: f64 = 0.1;

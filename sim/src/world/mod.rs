@@ -27,6 +27,8 @@ pub const REST_SPIN_RAD_S: f64 = 0.05;
 /// How close the tool must bring a brick to a deck fixture for it to clamp.
 pub const DECK_CAPTURE_M: f64 = 0.06;
 pub const BRICK_FRICTION: f32 = 0.7;
+/// How far from the arm's base axis a detour goes when a straight line passes too near it.
+pub const ARM_DETOUR_RADIUS_M: f64 = 0.4;
 /// Spacing of the joint-space steps of a straight-line arm move.
 pub const ARM_LINE_STEP_M: f64 = 0.04;
 /// Fastest a held brick's far corner may move from the arm's rotation.
@@ -479,12 +481,44 @@ impl World {
         let base = u.arm_base(&Frame::IDENTITY);
         let local = base.inverse_transform_point(face_m);
         let yaw = yaw_rad - crate::bricks::brick_yaw(&base);
-        u.arm
-            .move_face_down_line(local, yaw, ARM_LINE_STEP_M)
-            .map_err(|source| SimError::Arm {
-                agent: agent.clone(),
-                source,
-            })
+        // Up first, across at the higher height, then down: a held brick never dips on the way
+        // over something it is being carried across.
+        let from = u.arm.tool().w_axis.truncate();
+        let top = from.z.max(local.z);
+        let tool = u.arm.tool();
+        let from_yaw = tool.x_axis.y.atan2(tool.x_axis.x);
+        let mut points = Vec::new();
+        if from.z < top - 1e-3 {
+            points.push((from.truncate().extend(top), from_yaw));
+        }
+        if local.z < top - 1e-3 {
+            points.push((local.truncate().extend(top), yaw));
+        }
+        points.push((local, yaw));
+        // The way across may leave the arm's reach (it passes too near the base): then round,
+        // through a point pushed out from the base axis at the higher of the two heights; and
+        // failing both, the plain straight line.
+        let mid = (from + local) / 2.0;
+        let r = mid.truncate().length();
+        let out = if r > 1e-6 {
+            mid.truncate() / r
+        } else {
+            glam::DVec2::Y
+        };
+        let via = (out * r.max(ARM_DETOUR_RADIUS_M)).extend(top);
+        let via_yaw = from_yaw + mason_planner::geometry::wrap_angle(yaw - from_yaw) / 2.0;
+        let detour = vec![(via, via_yaw), (local.truncate().extend(top), yaw), (local, yaw)];
+        let mut last = None;
+        for path in [points, detour, vec![(local, yaw)]] {
+            match u.arm.move_face_down_path(&path, ARM_LINE_STEP_M) {
+                Ok(()) => return Ok(()),
+                Err(e) => last = Some(e),
+            }
+        }
+        Err(SimError::Arm {
+            agent: agent.clone(),
+            source: last.unwrap_or(ArmError::Unreachable { target_m: local }),
+        })
     }
 
     /// While the magnet holds a brick, the joints slow so that no point of the brick moves

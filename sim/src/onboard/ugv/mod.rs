@@ -560,8 +560,8 @@ impl UgvMachine {
                         let at = est.transform_point(self.drop.map_or(DVec3::ZERO, |d| d.0));
                         self.slipped = Some(at);
                     }
-                    // A lift or approach height the arm cannot reach is lowered, 10 cm at a time,
-                    // down to 15 cm (or the height asked, if lower).
+                    // A straight line (round the base if need be); a height the arm cannot reach
+                    // is lowered, 5 cm at a time, down to 15 cm (or the height asked, if lower).
                     let mut result = StageResult::Failed(FailReason::PlaceAborted);
                     let mut h = up;
                     while let Some((p, yaw)) = self.face_target(ctx.world, agent, to, h)? {
@@ -570,7 +570,7 @@ impl UgvMachine {
                                 result = StageResult::Running;
                                 break;
                             }
-                            Err(SimError::Arm { .. }) if h - 0.1 >= 0.15_f64.min(up) - 1e-9 => h -= 0.1,
+                            Err(SimError::Arm { .. }) if h - 0.05 >= 0.15_f64.min(up) - 1e-9 => h -= 0.05,
                             Err(SimError::Arm { .. }) => break,
                             Err(e) => return Err(e),
                         }
@@ -643,9 +643,15 @@ impl UgvMachine {
                     nominal_reference(ctx.world, ctx.layout, s.wall, s.run, s.layer, *reference);
                 if !*started {
                     *started = true;
-                    let p = est.inverse_transform_point(nominal_ref) + DVec3::Z * LOOK_HEIGHT_M;
+                    let at = est.inverse_transform_point(nominal_ref);
                     let yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
-                    if ctx.world.command_arm_line_chassis(agent, p, yaw).is_err() {
+                    // As high as the arm reaches over the reference, for the widest view.
+                    let reached = [LOOK_HEIGHT_M, 0.28, 0.22, 0.16].iter().any(|h| {
+                        ctx.world
+                            .command_arm_line_chassis(agent, at + DVec3::Z * *h, yaw)
+                            .is_ok()
+                    });
+                    if !reached {
                         // Out of reach to look: place by the layout and the GPS alone.
                         *elapsed = 1e9;
                     }
