@@ -119,7 +119,10 @@ impl Ugv {
             0.01,
         )
         .translation(Vec3::new(0.0, 0.0, -0.01))
-        .friction(0.8);
+        // A sensor: the arm is position-controlled with unlimited force here, and a real one
+        // would stop on contact, not shove bricks aside. What it holds still collides (and is
+        // torn off when it jams).
+        .sensor(true);
         physics
             .colliders
             .insert_with_parent(pad, tool, &mut physics.bodies);
