@@ -363,7 +363,13 @@ fn run_writes_a_report_and_a_rerun_recording() {
             + report["ledger"]["dropped"].as_u64().unwrap(),
         91
     );
-    for key in ["per_agent", "faults", "placement_errors", "min_uav_separation_m"] {
+    for key in [
+        "per_agent",
+        "faults",
+        "placement_errors",
+        "min_uav_separation_m",
+        "closest_approach",
+    ] {
         assert!(report.get(key).is_some(), "{key} missing from {report}");
     }
     assert!(report["faults"][0]["fired_at_secs"].as_f64().is_some());

@@ -52,6 +52,14 @@ pub struct AgentCounts {
     pub placed: u32,
 }
 
+/// The moment two flying UAVs came closest.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClosestApproach {
+    pub time_secs: f64,
+    pub agents: [AgentId; 2],
+    pub positions_m: [DVec3; 2],
+}
+
 /// What a trial ended with.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrialReport {
@@ -72,6 +80,8 @@ pub struct TrialReport {
     pub placement_errors: crate::scoring::ErrorStats,
     /// The smallest distance between two flying UAVs, from their true positions.
     pub min_uav_separation_m: f64,
+    /// When and where that was.
+    pub closest_approach: Option<ClosestApproach>,
     pub ledger: Balance,
     pub link_messages: u64,
     pub link_lost: u64,
@@ -90,6 +100,7 @@ pub struct Trial {
     fired: Vec<Option<f64>>,
     next_tick: f64,
     min_separation: f64,
+    closest: Option<ClosestApproach>,
 }
 
 impl std::fmt::Debug for Trial {
@@ -142,6 +153,7 @@ impl Trial {
             perception,
             next_tick: 0.0,
             min_separation: f64::INFINITY,
+            closest: None,
         })
     }
 
@@ -323,19 +335,27 @@ impl Trial {
     }
 
     fn track_separation(&mut self) {
-        let flying: Vec<DVec3> = self
+        let flying: Vec<(&AgentId, DVec3)> = self
             .world
             .vehicles()
             .iter()
             .filter_map(|v| match v {
-                Vehicle::Uav(u) => Some(u.frame(self.world.bodies()).p_m),
+                Vehicle::Uav(u) => Some((&u.agent, u.frame(self.world.bodies()).p_m)),
                 Vehicle::Ugv(_) => None,
             })
-            .filter(|p| p.z > AIRBORNE_M)
+            .filter(|(_, p)| p.z > AIRBORNE_M)
             .collect();
-        for (i, a) in flying.iter().enumerate() {
-            for b in &flying[i + 1..] {
-                self.min_separation = self.min_separation.min(a.distance(*b));
+        for (i, (a, pa)) in flying.iter().enumerate() {
+            for (b, pb) in &flying[i + 1..] {
+                let d = pa.distance(*pb);
+                if d < self.min_separation {
+                    self.min_separation = d;
+                    self.closest = Some(ClosestApproach {
+                        time_secs: self.world.time_secs(),
+                        agents: [(*a).clone(), (*b).clone()],
+                        positions_m: [*pa, *pb],
+                    });
+                }
             }
         }
     }
@@ -420,6 +440,7 @@ impl Trial {
             faults,
             placement_errors: score.errors,
             min_uav_separation_m: self.min_separation,
+            closest_approach: self.closest.clone(),
             ledger: self.world.balance(),
             link_messages: self.link.stats.sent,
             link_lost: self.link.stats.lost_random + self.link.stats.lost_cut,

@@ -153,7 +153,13 @@ fn summary(name: &str, r: &TrialReport, wall_secs: f64, rules_limit: f64) {
         "placement error over {} bricks: position mean {:.3} m, max {:.3} m; yaw mean {:.2} deg, max {:.2} deg",
         e.bricks, e.mean_position_m, e.max_position_m, e.mean_yaw_deg, e.max_yaw_deg
     );
-    println!("closest two flying UAVs came: {:.2} m", r.min_uav_separation_m);
+    match &r.closest_approach {
+        Some(c) => println!(
+            "closest two flying UAVs came: {:.2} m ({} and {} at {:.1} s)",
+            r.min_uav_separation_m, c.agents[0], c.agents[1], c.time_secs
+        ),
+        None => println!("no two UAVs were in the air together"),
+    }
     for f in &r.faults {
         match f.fired_at_secs {
             Some(t) => println!(
