@@ -34,6 +34,8 @@ pub const APPROACH_HOLD_M: f64 = 0.6;
 pub const APPROACH_RUN_M: f64 = 1.5;
 /// Height of the gripper face above a target while the arm camera looks.
 pub const LOOK_HEIGHT_M: f64 = 0.35;
+/// A drive that has not arrived after this long is given up.
+pub const DRIVE_TIMEOUT_SECS: f64 = 240.0;
 /// How far the UGV backs out of a stand-off before it routes anywhere.
 pub const BACK_OUT_M: f64 = 1.2;
 /// Clearance kept around obstacles by routes: the chassis' half diagonal and a margin.
@@ -437,45 +439,43 @@ impl UgvMachine {
             } => {
                 *elapsed += dt;
                 let heading = crate::bricks::brick_yaw(&est);
-                match path.front().copied() {
-                    Some(to) => {
-                        let d = to - est.p_m.truncate();
-                        let last = path.len() == 1;
-                        if d.length() < if last { 0.05 } else { 0.3 } {
-                            path.pop_front();
-                            StageResult::Running
-                        } else {
-                            let err = wrap_angle(d.to_angle() - heading);
-                            let w = (2.5 * err).clamp(-2.0, 2.0);
-                            let v = if err.abs() > 0.5 {
-                                0.0
+                if *elapsed > DRIVE_TIMEOUT_SECS {
+                    ctx.world.command_drive(agent, 0.0, 0.0)?;
+                    StageResult::Failed(FailReason::Aborted)
+                } else {
+                    match path.front().copied() {
+                        Some(to) => {
+                            let d = to - est.p_m.truncate();
+                            let last = path.len() == 1;
+                            if d.length() < if last { 0.05 } else { 0.3 } {
+                                path.pop_front();
+                                StageResult::Running
                             } else {
-                                (0.9 * d.length()).min(1.0) * err.cos()
-                            };
-                            ctx.world.command_drive(agent, v, w)?;
-                            StageResult::Running
+                                let err = wrap_angle(d.to_angle() - heading);
+                                let w = (2.5 * err).clamp(-2.0, 2.0);
+                                let v = if err.abs() > 0.5 {
+                                    0.0
+                                } else {
+                                    (0.9 * d.length()).min(1.0) * err.cos()
+                                };
+                                ctx.world.command_drive(agent, v, w)?;
+                                StageResult::Running
+                            }
                         }
+                        None => match final_yaw {
+                            Some(yaw) if wrap_angle(*yaw - heading).abs() > 0.01 => {
+                                let err = wrap_angle(*yaw - heading);
+                                ctx.world
+                                    .command_drive(agent, 0.0, (2.5 * err).clamp(-1.5, 1.5))?;
+                                StageResult::Running
+                            }
+                            _ => {
+                                ctx.world.command_drive(agent, 0.0, 0.0)?;
+                                StageResult::Done
+                            }
+                        },
                     }
-                    None => match final_yaw {
-                        Some(yaw) if wrap_angle(*yaw - heading).abs() > 0.01 => {
-                            let err = wrap_angle(*yaw - heading);
-                            ctx.world
-                                .command_drive(agent, 0.0, (2.5 * err).clamp(-1.5, 1.5))?;
-                            StageResult::Running
-                        }
-                        _ => {
-                            ctx.world.command_drive(agent, 0.0, 0.0)?;
-                            StageResult::Done
-                        }
-                    },
                 }
-                .pipe(|r| {
-                    if *elapsed > 240.0 {
-                        StageResult::Failed(FailReason::Aborted)
-                    } else {
-                        r
-                    }
-                })
             }
             Stage::Reverse {
                 from,
@@ -781,10 +781,3 @@ impl UgvMachine {
         }
     }
 }
-
-trait Pipe: Sized {
-    fn pipe<R>(self, f: impl FnOnce(Self) -> R) -> R {
-        f(self)
-    }
-}
-impl<T> Pipe for T {}
