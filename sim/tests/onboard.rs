@@ -62,6 +62,13 @@ fn run(
     }
 }
 
+fn ugv(world: &World) -> UgvMachine {
+    match world.mission().model(&AgentId::new("ugv1")) {
+        Some(VehicleModel::Ugv(m)) => UgvMachine::new(m.clone()),
+        _ => unreachable!(),
+    }
+}
+
 fn uav(world: &World, name: &str) -> UavMachine {
     match world.mission().model(&AgentId::new(name)) {
         Some(VehicleModel::Uav(m)) => UavMachine::new(m.clone()),
@@ -158,11 +165,7 @@ fn ugv_pick_and_place(colour: Colour) {
     let mut world = World::new(&Mission::default()).unwrap();
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("ugv1");
-    let model = match world.mission().model(&agent) {
-        Some(VehicleModel::Ugv(m)) => m.clone(),
-        _ => unreachable!(),
-    };
-    let mut m = M::Ugv(UgvMachine::new(model));
+    let mut m = M::Ugv(ugv(&world));
     let first = world
         .layout()
         .slots
@@ -219,11 +222,7 @@ fn every_pickup_spot_can_be_picked_from() {
         let (agent, mut m) = if spot.pile == WallKind::Uav {
             (AgentId::new("uav1"), M::Uav(uav(&world, "uav1")))
         } else {
-            let model = match world.mission().model(&AgentId::new("ugv1")) {
-                Some(VehicleModel::Ugv(m)) => m.clone(),
-                _ => unreachable!(),
-            };
-            (AgentId::new("ugv1"), M::Ugv(UgvMachine::new(model)))
+            (AgentId::new("ugv1"), M::Ugv(ugv(&world)))
         };
         let b = world.layout().pile_bricks[spot.bricks[0].0 as usize].clone();
         let task = TaskKind::Pick {
@@ -251,11 +250,7 @@ fn the_ugv_fills_its_deck_with_mixed_bricks() {
     let mut world = World::new(&Mission::default()).unwrap();
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("ugv1");
-    let model = match world.mission().model(&agent) {
-        Some(VehicleModel::Ugv(m)) => m.clone(),
-        _ => unreachable!(),
-    };
-    let mut m = M::Ugv(UgvMachine::new(model));
+    let mut m = M::Ugv(ugv(&world));
     for (k, colour) in [Colour::Red, Colour::Red, Colour::Red, Colour::Blue]
         .into_iter()
         .enumerate()
@@ -332,11 +327,7 @@ fn the_ugv_picks_every_column_of_a_block() {
             let mut world = World::new(&Mission::default()).unwrap();
             let mut oracle = Oracle::new(&world);
             let agent = AgentId::new("ugv1");
-            let model = match world.mission().model(&agent) {
-                Some(VehicleModel::Ugv(m)) => m.clone(),
-                _ => unreachable!(),
-            };
-            let mut m = M::Ugv(UgvMachine::new(model));
+            let mut m = M::Ugv(ugv(&world));
             let task = TaskKind::Pick {
                 spot: b.spot,
                 brick: b.id,

@@ -57,6 +57,14 @@ impl BrickType {
             WallKind::Ugv => self.points_ugv_wall,
         }
     }
+
+    /// Area of the largest white plate: what a plate detector's blob area is compared with.
+    pub fn largest_plate_area_m2(&self) -> f64 {
+        self.plates
+            .iter()
+            .map(|p| p.length_m * p.width_m)
+            .fold(0.0, f64::max)
+    }
 }
 
 /// A white ferromagnetic plate: its centre's offset along the brick from the brick's centre, and

@@ -20,7 +20,7 @@ use crate::explore;
 use crate::geometry::Pose2;
 #[cfg(test)]
 use crate::layout::SlotId;
-use crate::layout::{Layout, PileBrickId, SitePoses};
+use crate::layout::{Layout, PileBrickId, SitePoses, SpotId};
 use crate::messages::{
     Envelope, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
 };
@@ -750,6 +750,24 @@ impl GroundStation {
         }
     }
 
+    /// A brick taken from `spot` by `agent` for `task`: off the pile, onto the agent.
+    pub(super) fn picked(
+        &mut self,
+        now: f64,
+        agent: &AgentId,
+        task: TaskId,
+        spot: SpotId,
+        brick: PileBrickId,
+    ) {
+        self.after_pick(spot);
+        self.dashboard
+            .set_brick(brick, BrickState::Carried { agent: agent.clone() });
+        if let Some(record) = self.agents.get_mut(agent) {
+            record.carrying.push(brick);
+        }
+        self.log(now, Some(agent), EventKind::Picked { task, brick });
+    }
+
     fn complete(&mut self, now: f64, agent: &AgentId, task: TaskId) {
         let kind = match self.tasks.advance(now, task, TaskState::Completed, Some(agent)) {
             Ok(t) => t.kind.clone(),
@@ -764,13 +782,7 @@ impl GroundStation {
         match kind {
             TaskKind::Pick { spot, brick, .. } => {
                 self.release_spot_selection(now, spot);
-                self.after_pick(spot);
-                self.dashboard
-                    .set_brick(brick, BrickState::Carried { agent: agent.clone() });
-                if let Some(record) = self.agents.get_mut(agent) {
-                    record.carrying.push(brick);
-                }
-                self.log(now, Some(agent), EventKind::Picked { task, brick });
+                self.picked(now, agent, task, spot, brick);
             }
             TaskKind::Place { slot, colour, .. } => {
                 let (wall, run) = {

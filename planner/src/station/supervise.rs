@@ -68,13 +68,7 @@ impl GroundStation {
             match recent {
                 Some((task, spot, brick)) => {
                     self.dashboard.spot_mut(spot).remaining.retain(|b| *b != brick);
-                    self.after_pick(spot);
-                    self.dashboard
-                        .set_brick(brick, BrickState::Carried { agent: agent.clone() });
-                    if let Some(record) = self.agents.get_mut(agent) {
-                        record.carrying.push(brick);
-                    }
-                    self.log(now, Some(agent), EventKind::Picked { task, brick });
+                    self.picked(now, agent, task, spot, brick);
                 }
                 None => self.log(
                     now,

@@ -214,11 +214,7 @@ impl UavMachine {
                     elapsed: 0.0,
                 });
                 let fx = self.down_fx();
-                let plate = brick
-                    .plates
-                    .iter()
-                    .map(|p| p.length_m * p.width_m)
-                    .fold(0.0, f64::max);
+                let plate = brick.largest_plate_area_m2();
                 self.stages.push_back(Stage::AlignPick {
                     colour: *colour,
                     desired_area: fx * fx * plate / (ALIGN_HEIGHT_M * ALIGN_HEIGHT_M),

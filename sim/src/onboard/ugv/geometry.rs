@@ -143,15 +143,7 @@ pub(super) fn locate_plate(
         return Ok(None);
     };
     let (cam, optical) = ctx.world.camera(&cam_id)?;
-    let plate = ctx
-        .world
-        .mission()
-        .bricks
-        .get(colour)
-        .plates
-        .iter()
-        .map(|p| p.length_m * p.width_m)
-        .fold(0.0, f64::max);
+    let plate = ctx.world.mission().bricks.get(colour).largest_plate_area_m2();
     let z = cam.fx_px * (plate / d.area_px.max(1.0)).sqrt();
     let at = |px: DVec2| chassis.inverse_transform_point(optical.transform_point(cam.ray(px) * z));
     let axis = DVec2::from_angle(d.yaw_deg.to_radians()) * 30.0;

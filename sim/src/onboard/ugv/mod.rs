@@ -115,6 +115,22 @@ enum Stage {
     },
 }
 
+impl Stage {
+    /// A gripper-face move to `up_m` above `to`, not started.
+    fn arm(to: Target, up_m: f64) -> Stage {
+        Stage::Arm {
+            to,
+            up_m,
+            started: false,
+            elapsed: 0.0,
+        }
+    }
+
+    fn magnet(on: bool) -> Stage {
+        Stage::Magnet { on, elapsed: 0.0 }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct UgvMachine {
     pub model: UgvModel,
@@ -255,45 +271,14 @@ impl UgvMachine {
                         started: false,
                         elapsed: 0.0,
                     },
-                    Stage::Arm {
-                        to: Target::Looked,
-                        up_m: 0.12,
-                        started: false,
-                        elapsed: 0.0,
-                    },
-                    Stage::Magnet {
-                        on: true,
-                        elapsed: 0.0,
-                    },
-                    Stage::Arm {
-                        to: Target::Looked,
-                        up_m: 0.002,
-                        started: false,
-                        elapsed: 0.0,
-                    },
+                    Stage::arm(Target::Looked, 0.12),
+                    Stage::magnet(true),
+                    Stage::arm(Target::Looked, 0.002),
                     Stage::WaitHold { elapsed: 0.0 },
-                    Stage::Arm {
-                        to: Target::Looked,
-                        up_m: 0.45,
-                        started: false,
-                        elapsed: 0.0,
-                    },
-                    Stage::Arm {
-                        to: Target::Deck(slot),
-                        up_m: 0.3,
-                        started: false,
-                        elapsed: 0.0,
-                    },
-                    Stage::Arm {
-                        to: Target::Deck(slot),
-                        up_m: 0.01,
-                        started: false,
-                        elapsed: 0.0,
-                    },
-                    Stage::Magnet {
-                        on: false,
-                        elapsed: 0.0,
-                    },
+                    Stage::arm(Target::Looked, 0.45),
+                    Stage::arm(Target::Deck(slot), 0.3),
+                    Stage::arm(Target::Deck(slot), 0.01),
+                    Stage::magnet(false),
                     Stage::Home { started: false },
                     Stage::CheckStowed {
                         slot,
@@ -341,29 +326,11 @@ impl UgvMachine {
                         elapsed: 0.0,
                     },
                     Stage::ChooseDeckPlate { slot: k as u32 },
-                    Stage::Arm {
-                        to: Target::Deck(k as u32),
-                        up_m: 0.25,
-                        started: false,
-                        elapsed: 0.0,
-                    },
-                    Stage::Magnet {
-                        on: true,
-                        elapsed: 0.0,
-                    },
-                    Stage::Arm {
-                        to: Target::Deck(k as u32),
-                        up_m: 0.002,
-                        started: false,
-                        elapsed: 0.0,
-                    },
+                    Stage::arm(Target::Deck(k as u32), 0.25),
+                    Stage::magnet(true),
+                    Stage::arm(Target::Deck(k as u32), 0.002),
                     Stage::WaitHold { elapsed: 0.0 },
-                    Stage::Arm {
-                        to: Target::Deck(k as u32),
-                        up_m: 0.35,
-                        started: false,
-                        elapsed: 0.0,
-                    },
+                    Stage::arm(Target::Deck(k as u32), 0.35),
                     Stage::Unstowed { slot: k as u32 },
                     Stage::LookPlace {
                         slot: *slot,
@@ -372,28 +339,10 @@ impl UgvMachine {
                         samples: Vec::new(),
                         elapsed: 0.0,
                     },
-                    Stage::Arm {
-                        to: Target::Drop,
-                        up_m: 0.2,
-                        started: false,
-                        elapsed: 0.0,
-                    },
-                    Stage::Arm {
-                        to: Target::Drop,
-                        up_m: 0.015,
-                        started: false,
-                        elapsed: 0.0,
-                    },
-                    Stage::Magnet {
-                        on: false,
-                        elapsed: 0.0,
-                    },
-                    Stage::Arm {
-                        to: Target::Drop,
-                        up_m: 0.25,
-                        started: false,
-                        elapsed: 0.0,
-                    },
+                    Stage::arm(Target::Drop, 0.2),
+                    Stage::arm(Target::Drop, 0.015),
+                    Stage::magnet(false),
+                    Stage::arm(Target::Drop, 0.25),
                     Stage::Home { started: false },
                 ]);
             }
