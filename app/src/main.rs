@@ -39,6 +39,8 @@ enum Command {
     Plan(cli::plan::Args),
     /// Run a whole trial in the rigid-body world: onboard autonomy, the planner, faults, score.
     Run(cli::run::Args),
+    /// Run the headless trial to a sim time and write what a camera or the overview sees (PNG).
+    Shot(cli::shot::Args),
 }
 
 impl Command {
@@ -49,6 +51,7 @@ impl Command {
             Command::Mission(command) => cli::mission::run(&command),
             Command::Plan(args) => cli::plan::run(&args),
             Command::Run(args) => cli::run::run(&args),
+            Command::Shot(args) => cli::shot::run(&args),
         }
     }
 }

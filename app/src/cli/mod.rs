@@ -7,6 +7,7 @@ pub mod pattern;
 pub mod plan;
 pub mod report;
 pub mod run;
+pub mod shot;
 pub mod validate;
 
 use std::path::{Path, PathBuf};
