@@ -2,3 +2,4 @@
 //! by the `mason` command line, the desktop app and the image-regression tests.
 
 pub mod render;
+pub mod sensors;

@@ -41,6 +41,8 @@ enum Command {
     Run(cli::run::Args),
     /// Run the headless trial to a sim time and write what a camera or the overview sees (PNG).
     Shot(cli::shot::Args),
+    /// Run one of the seed's detectors on an image and print the detection as JSON.
+    Detect(cli::detect::Args),
 }
 
 impl Command {
@@ -52,6 +54,7 @@ impl Command {
             Command::Plan(args) => cli::plan::run(&args),
             Command::Run(args) => cli::run::run(&args),
             Command::Shot(args) => cli::shot::run(&args),
+            Command::Detect(args) => cli::detect::run(&args),
         }
     }
 }

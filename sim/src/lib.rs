@@ -24,6 +24,7 @@ pub mod site;
 pub mod trial;
 pub mod uav;
 pub mod ugv;
+pub mod vision;
 pub mod world;
 
 pub use bricks::{Balance, BrickId, BrickState};

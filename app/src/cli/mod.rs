@@ -2,6 +2,7 @@
 //! (keeping their text, so diagnostics can be located in it), writing outputs atomically and
 //! printing diagnostics.
 
+pub mod detect;
 pub mod mission;
 pub mod pattern;
 pub mod plan;

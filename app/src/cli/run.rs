@@ -12,6 +12,7 @@ use serde::Serialize;
 
 use super::{EXIT_INVALID, MissionArgs, write_output};
 use crate::record::Recorder;
+use mason::sensors::{RenderedPerception, SensorStats, SharedPerception};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -32,6 +33,36 @@ pub struct Args {
     /// Write a rerun recording of the run.
     #[arg(long, value_name = "FILE.rrd")]
     pub rrd: Option<PathBuf>,
+    /// What the vehicles' detectors see: the oracle's projection of the truth with the
+    /// mission's camera noise, or images rendered with wgpu and run through the vision code.
+    #[arg(long, value_enum, default_value = "oracle")]
+    pub perception: PerceptionKind,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PerceptionKind {
+    Oracle,
+    Rendered,
+}
+
+/// Camera frames rendered and the time they took (rendered perception only).
+#[derive(Debug, Serialize)]
+pub struct CameraFrames {
+    pub frames: u64,
+    pub render_ms_per_frame: f64,
+    pub detect_ms_per_frame: f64,
+}
+
+impl CameraFrames {
+    fn of(s: &SensorStats) -> Self {
+        let per = |d: std::time::Duration| d.as_secs_f64() * 1e3 / s.frames.max(1) as f64;
+        Self {
+            frames: s.frames,
+            render_ms_per_frame: per(s.render),
+            detect_ms_per_frame: per(s.detect),
+        }
+    }
 }
 
 /// The JSON report: the trial's outcome and how the run went.
@@ -40,6 +71,9 @@ pub struct RunReport {
     pub mission: String,
     pub seed: u64,
     pub wall_time_secs: f64,
+    pub perception: PerceptionKind,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub camera_frames: Option<CameraFrames>,
     #[serde(flatten)]
     pub trial: TrialReport,
 }
@@ -60,7 +94,16 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         Some(path) => Some(Recorder::create(path, &source.mission)?),
         None => None,
     };
-    let mut trial = Trial::new(&source.mission, faults)?;
+    let (mut trial, sensors) = match args.perception {
+        PerceptionKind::Oracle => (Trial::new(&source.mission, faults)?, None),
+        PerceptionKind::Rendered => {
+            let sensors = SharedPerception::new(RenderedPerception::headless()?);
+            eprintln!("rendered perception on {}", sensors.0.borrow().gpu_name());
+            let world = mason_sim::World::new(&source.mission)?;
+            let trial = Trial::with_perception(world, Box::new(sensors.clone()), faults)?;
+            (trial, Some(sensors))
+        }
+    };
     let started = std::time::Instant::now();
     let tty = std::io::stderr().is_terminal();
     let mut last_line = -1.0;
@@ -94,11 +137,20 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         wall_time_secs,
         source.mission.rules.time_limit_secs,
     );
+    let camera_frames = sensors.map(|s| CameraFrames::of(&s.stats()));
+    if let Some(f) = &camera_frames {
+        println!(
+            "camera frames rendered: {} ({:.2} ms render and read-back, {:.2} ms detection per frame)",
+            f.frames, f.render_ms_per_frame, f.detect_ms_per_frame
+        );
+    }
     if let Some(path) = &args.report {
         let out = RunReport {
             mission: source.name.clone(),
             seed: source.mission.seed,
             wall_time_secs,
+            perception: args.perception,
+            camera_frames,
             trial: report,
         };
         write_output(Some(path), &(serde_json::to_string_pretty(&out)? + "\n"))?;

@@ -72,7 +72,13 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     while trial.time_secs() < args.at {
         trial.step()?;
     }
-    let img = capture(&mut renderer, &trial, &viewpoint, size)?;
+    let img = capture(
+        &mut renderer,
+        trial.world(),
+        Some(trial.station()),
+        &viewpoint,
+        size,
+    )?;
     let png = encode_png(&img)?;
     write_atomic(&args.out, &png).with_context(|| format!("{}: cannot write the image", args.out.display()))?;
     eprintln!(

@@ -4,7 +4,8 @@
 use glam::DVec3;
 use image::RgbaImage;
 use mason_planner::mission::AgentId;
-use mason_sim::{CameraId, Trial, World};
+use mason_planner::station::GroundStation;
+use mason_sim::{CameraId, World};
 
 use super::gpu::RenderError;
 use super::offscreen::Renderer;
@@ -42,15 +43,15 @@ pub fn overview(world: &World, width_px: u32, height_px: u32) -> ViewCamera {
 
 /// The view and draw list of a viewpoint in the world now; `size` overrides the camera's own.
 pub fn frame(
-    trial: &Trial,
+    world: &World,
+    station: Option<&GroundStation>,
     viewpoint: &Viewpoint,
     size: Option<(u32, u32)>,
 ) -> Result<(ViewCamera, DrawList), mason_sim::SimError> {
-    let world = trial.world();
     Ok(match viewpoint {
         Viewpoint::Overview => {
             let (w, h) = size.unwrap_or((1280, 720));
-            (overview(world, w, h), DrawList::world(world, None).with_overlays(trial, Overlays::ALL))
+            (overview(world, w, h), DrawList::world(world, None).with_overlays(world, station, Overlays::ALL))
         }
         Viewpoint::Camera(id) => {
             let (camera, optical) = world.camera(id)?;
@@ -63,14 +64,15 @@ pub fn frame(
     })
 }
 
-/// The picture a viewpoint takes of the trial now.
+/// The picture a viewpoint takes of the world now (with the station's planned legs, if given).
 pub fn capture(
     renderer: &mut Renderer,
-    trial: &Trial,
+    world: &World,
+    station: Option<&GroundStation>,
     viewpoint: &Viewpoint,
     size: Option<(u32, u32)>,
 ) -> Result<RgbaImage, CaptureError> {
-    let (view, list) = frame(trial, viewpoint, size)?;
+    let (view, list) = frame(world, station, viewpoint, size)?;
     Ok(renderer.render(&list, &view)?)
 }
 

@@ -11,7 +11,8 @@ use mason_planner::mission::AgentId;
 use mason_sim::palette::{self, Rgb8};
 use mason_sim::scene::{Owner, Shape, Solid, solids};
 use mason_sim::site::SitePart;
-use mason_sim::{Trial, World};
+use mason_planner::station::GroundStation;
+use mason_sim::World;
 use wgpu::util::DeviceExt;
 
 use super::mesh::{self, MeshData, Vertex};
@@ -144,9 +145,9 @@ impl DrawList {
         }
     }
 
-    /// The operator's overlays of a running trial.
-    pub fn with_overlays(mut self, trial: &Trial, overlays: Overlays) -> DrawList {
-        let world = trial.world();
+    /// The operator's overlays: corridors and empty slots from the world, planned legs from the
+    /// ground station when there is one.
+    pub fn with_overlays(mut self, world: &World, station: Option<&GroundStation>, overlays: Overlays) -> DrawList {
         let mission = world.mission();
         let arena = mission.arena.size_m;
         if overlays.corridors {
@@ -177,8 +178,8 @@ impl DrawList {
                 ));
             }
         }
-        if overlays.legs {
-            for a in trial.station().agents().values() {
+        if let (true, Some(station)) = (overlays.legs, station) {
+            for a in station.agents().values() {
                 let Some(leg) = &a.leg else { continue };
                 let colour = [1.0, 1.0, 0.2, 1.0];
                 for p in [leg.from_m, leg.to_m] {

@@ -60,6 +60,9 @@ pub enum SimError {
     BadStep(f64),
     #[error(transparent)]
     Ledger(#[from] LedgerError),
+    /// A camera sensor could not produce an image (the renderer's error, as text).
+    #[error("camera sensor: {0}")]
+    Sensor(String),
 }
 
 fn list(d: &[Diagnostic]) -> String {

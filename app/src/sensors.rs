@@ -1,0 +1,259 @@
+//! Rendered perception: each camera query renders that camera's image with wgpu and runs the
+//! seed's detectors on the pixels (`mason_sim::vision`), a drop-in for the oracle behind the
+//! same `Perception` trait. The behaviours already query each camera at its own rate; a second
+//! query of one camera in the same physics step reuses the image.
+//!
+//! Image measurements become body-frame places the way the vehicle would: the edge's pixel is
+//! a ray from the camera, met with the plane the plan says that edge lies in (the vehicle
+//! knows its own pose and the wall's layout).
+//! - The last laid brick: the far end face looks at the side camera, so its image extreme is
+//!   the face's bottom edge; the ray meets the slot's bottom plane, and the point reported is
+//!   straight above, on the top, where the oracle puts it.
+//! - An empty first layer (layers count from 1): the channel's start, whose image extreme is the top of its side
+//!   walls there; the ray meets the plane of those tops, and the point drops to the floor.
+//! - An empty upper layer: the start of the layer below, on its top.
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use glam::{DVec2, DVec3};
+use image::RgbaImage;
+use mason_planner::colour::{Colour, WallKind};
+use mason_sim::camera::PinholeCamera;
+use mason_sim::perception::{EdgeKind, PlaceTarget};
+use mason_sim::site::SitePart;
+use mason_sim::vision::edge::{EdgeClass, EdgeEnd, EdgeTarget, detect_edge};
+use mason_sim::vision::front::detect_front;
+use mason_sim::vision::pick::detect_pick;
+use mason_sim::{BlobDetection, CameraId, EdgeDetection, Frame, Perception, SimError, World};
+
+use crate::render::{DrawList, RenderError, Renderer, ViewCamera};
+
+/// Time spent, for the benchmarks and the run summary.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SensorStats {
+    pub frames: u64,
+    pub render: Duration,
+    pub detect: Duration,
+}
+
+/// Cameras rendered on the GPU, their images run through the detectors.
+#[derive(Debug)]
+pub struct RenderedPerception {
+    renderer: Renderer,
+    /// The last image of each camera, and the physics step (and state hash) it shows.
+    frames: HashMap<(String, String), ((u64, u64), RgbaImage)>,
+    pub stats: SensorStats,
+}
+
+impl RenderedPerception {
+    pub fn new(renderer: Renderer) -> Self {
+        Self {
+            renderer,
+            frames: HashMap::new(),
+            stats: SensorStats::default(),
+        }
+    }
+
+    /// A renderer on the first adapter; fails with what to install when there is none.
+    pub fn headless() -> Result<Self, RenderError> {
+        Ok(Self::new(Renderer::headless()?))
+    }
+
+    pub fn gpu_name(&self) -> String {
+        self.renderer.gpu.describe()
+    }
+
+    /// The camera's image now, its model and optical frame.
+    pub fn image(&mut self, world: &World, id: &CameraId) -> Result<(&RgbaImage, PinholeCamera, Frame), SimError> {
+        let (camera, optical) = world.camera(id)?;
+        let key = (id.agent.to_string(), id.camera.clone());
+        // The same world state: the step count alone would confuse two worlds.
+        let step = (world.steps(), world.state_hash());
+        let fresh = self.frames.get(&key).is_some_and(|(s, _)| *s == step);
+        if !fresh {
+            let started = Instant::now();
+            let view = ViewCamera::pinhole(&camera, optical);
+            let list = DrawList::world(world, Some(&id.agent));
+            let img = self
+                .renderer
+                .render(&list, &view)
+                .map_err(|e| SimError::Sensor(format!("camera {}/{}: {e}", id.agent, id.camera)))?;
+            self.stats.frames += 1;
+            self.stats.render += started.elapsed();
+            self.frames.insert(key.clone(), (step, img));
+        }
+        let img = self
+            .frames
+            .get(&key)
+            .map(|(_, img)| img)
+            .ok_or_else(|| SimError::Sensor("camera image missing after rendering".into()))?;
+        Ok((img, camera, optical))
+    }
+
+}
+
+/// Where the pixel's ray from the camera meets the horizontal plane at `z`, if in front.
+pub fn ray_to_plane(camera: &PinholeCamera, optical: &Frame, px: DVec2, z: f64) -> Option<DVec3> {
+    let dir = optical.q * camera.ray(px);
+    if dir.z.abs() < 1e-9 {
+        return None;
+    }
+    let t = (z - optical.p_m.z) / dir.z;
+    (t > 0.0).then(|| optical.p_m + dir * t)
+}
+
+/// What the plan says the place camera should find for `target`, and where.
+struct Expected {
+    kind: EdgeKind,
+    class: EdgeClass,
+    end: EdgeEnd,
+    /// The point the oracle reports (top of the brick's end, or the run's start at its layer).
+    point: DVec3,
+    /// The plane the image extreme lies in, and the drop from it to `point`.
+    plane_z: f64,
+}
+
+fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
+    let layout = world.layout();
+    let run = layout.run(target.wall, target.run)?;
+    let last = world
+        .placed(target.wall)
+        .into_keys()
+        .map(|slot| layout.slot(slot))
+        .filter(|s| s.run == target.run && s.layer == target.layer)
+        .max_by(|a, b| a.end_m.total_cmp(&b.end_m));
+    let height = |colour: Colour| world.mission().bricks.get(colour).height_m;
+    if let Some(slot) = last {
+        let h = height(slot.colour);
+        let bottom = slot.pose.p_m.z - h / 2.0;
+        let end = run.point(slot.end_m, 0.0);
+        return Some(Expected {
+            kind: EdgeKind::BrickEdge,
+            class: EdgeClass::Brick(slot.colour),
+            end: EdgeEnd::End,
+            point: DVec3::new(end.x, end.y, bottom + h),
+            plane_z: bottom,
+        });
+    }
+    let first = layout
+        .slots
+        .iter()
+        .find(|s| s.wall == target.wall && s.run == target.run && s.layer == target.layer)?;
+    let base = first.pose.p_m.z - height(first.colour) / 2.0;
+    let start = run.point(0.0, base - run.start_m.z);
+    if target.layer <= 1 {
+        let side_top = world
+            .site()
+            .iter()
+            .filter(|b| b.part == SitePart::UavWallChannelSide || b.part == SitePart::UgvWallBase)
+            .filter(|b| (b.frame.p_m - start).truncate().length() < 1.0 + b.half_m.max_element())
+            .map(|b| b.frame.p_m.z + b.half_m.z)
+            .fold(base, f64::max);
+        return Some(Expected {
+            kind: EdgeKind::Channel,
+            class: if target.wall == WallKind::Uav { EdgeClass::Steel } else { EdgeClass::AnyBrick },
+            end: EdgeEnd::Start,
+            point: start,
+            plane_z: side_top.min(base + 0.3),
+        });
+    }
+    Some(Expected {
+        kind: EdgeKind::Channel,
+        class: EdgeClass::AnyBrick,
+        end: EdgeEnd::Start,
+        point: start,
+        plane_z: base,
+    })
+}
+
+impl Perception for RenderedPerception {
+    fn pick(&mut self, world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError> {
+        let (img, _, _) = self.image(world, camera)?;
+        let started = Instant::now();
+        let found = detect_pick(img, colour).map(|b| b.detection());
+        self.stats.detect += started.elapsed();
+        Ok(found)
+    }
+
+    fn place(&mut self, world: &World, camera: &CameraId, target: PlaceTarget) -> Result<Option<EdgeDetection>, SimError> {
+        let Some(exp) = expected(world, target) else {
+            return Ok(None);
+        };
+        let Some(run) = world.layout().run(target.wall, target.run) else {
+            return Ok(None);
+        };
+        let dir = run.dir.extend(0.0);
+        let (img, cam, optical) = self.image(world, camera)?;
+        let (Some(near), Some(ahead)) = (cam.project(&optical, exp.point), cam.project(&optical, exp.point + dir * 0.1)) else {
+            return Ok(None);
+        };
+        let query = EdgeTarget {
+            class: exp.class,
+            end: exp.end,
+            run_dir_px: (ahead - near).normalize_or(DVec2::X),
+            near_px: near,
+        };
+        let started = Instant::now();
+        let found = detect_edge(img, query);
+        self.stats.detect += started.elapsed();
+        let Some(found) = found else {
+            return Ok(None);
+        };
+        let (s, c) = found.angle_deg.to_radians().sin_cos();
+        let along = found.point_px + DVec2::new(c, s) * 20.0;
+        let (Some(p), Some(q)) = (
+            ray_to_plane(&cam, &optical, found.point_px, exp.plane_z),
+            ray_to_plane(&cam, &optical, along, exp.plane_z),
+        ) else {
+            return Ok(None);
+        };
+        let point = DVec3::new(p.x, p.y, exp.point.z);
+        let (body, _) = world.mount_frames(&camera.agent)?;
+        let run_dir = body.q.conjugate() * (q - p).normalize_or(dir);
+        Ok(Some(EdgeDetection {
+            kind: exp.kind,
+            point_px: found.point_px,
+            angle_deg: found.angle_deg,
+            point_body_m: body.inverse_transform_point(point),
+            yaw_body_rad: run_dir.y.atan2(run_dir.x),
+        }))
+    }
+
+    fn front(&mut self, world: &World, camera: &CameraId, colour: Colour) -> Result<Option<BlobDetection>, SimError> {
+        let (img, _, _) = self.image(world, camera)?;
+        let started = Instant::now();
+        let found = detect_front(img, colour).map(|b| b.detection());
+        self.stats.detect += started.elapsed();
+        Ok(found)
+    }
+}
+
+/// A handle on rendered perception that a trial can own while the caller still reads its
+/// [`SensorStats`].
+#[derive(Debug, Clone)]
+pub struct SharedPerception(pub std::rc::Rc<std::cell::RefCell<RenderedPerception>>);
+
+impl SharedPerception {
+    pub fn new(p: RenderedPerception) -> Self {
+        Self(std::rc::Rc::new(std::cell::RefCell::new(p)))
+    }
+
+    pub fn stats(&self) -> SensorStats {
+        self.0.borrow().stats
+    }
+}
+
+impl Perception for SharedPerception {
+    fn pick(&mut self, world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError> {
+        self.0.borrow_mut().pick(world, camera, colour)
+    }
+
+    fn place(&mut self, world: &World, camera: &CameraId, target: PlaceTarget) -> Result<Option<EdgeDetection>, SimError> {
+        self.0.borrow_mut().place(world, camera, target)
+    }
+
+    fn front(&mut self, world: &World, camera: &CameraId, colour: Colour) -> Result<Option<BlobDetection>, SimError> {
+        self.0.borrow_mut().front(world, camera, colour)
+    }
+}

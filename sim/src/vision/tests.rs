@@ -1,0 +1,411 @@
+//! The detectors on synthetic images drawn in palette colours under shading.
+
+use glam::DVec2;
+use image::RgbaImage;
+use mason_planner::colour::Colour;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::draw::{canvas, fill, moments, rect};
+use super::*;
+use crate::palette::{self, AMBIENT};
+use crate::perception::polygon::normalise_axis_deg;
+
+const W: u32 = 640;
+const H: u32 = 480;
+
+fn ground() -> RgbaImage {
+    canvas(W, H, palette::GROUND, 0.8)
+}
+
+/// A brick of `colour` from above: its plate (`plate` x `plate * 0.75`) centred on a body
+/// half as long again and a third as wide again, as the red brick's.
+fn brick_from_above(img: &mut RgbaImage, colour: Colour, c: DVec2, plate: f64, angle_deg: f64) -> Vec<DVec2> {
+    let (pl, pw) = (plate, plate * 0.75);
+    fill(
+        img,
+        &rect(c, pl * 1.5, pw * 4.0 / 3.0, angle_deg),
+        palette::brick(colour),
+        0.6,
+    );
+    let p = rect(c, pl, pw, angle_deg);
+    fill(img, &p, palette::PLATE, 0.9);
+    p
+}
+
+fn axis_error_deg(a: f64, b: f64) -> f64 {
+    normalise_axis_deg(a - b).abs()
+}
+
+#[derive(Debug, Default)]
+struct Errors {
+    n: usize,
+    sum: [f64; 3],
+    max: [f64; 3],
+}
+
+impl Errors {
+    fn add(&mut self, e: [f64; 3]) {
+        self.n += 1;
+        for k in 0..3 {
+            self.sum[k] += e[k];
+            self.max[k] = self.max[k].max(e[k]);
+        }
+    }
+
+    fn mean(&self) -> [f64; 3] {
+        self.sum.map(|s| s / self.n as f64)
+    }
+}
+
+#[test]
+fn pick_measures_rotated_plates_on_red_bricks_under_any_shade() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2020);
+    let aspects = [0.20 / 0.15, 0.30 / 0.15, 0.19 / 0.15];
+    let mut errors = Errors::default();
+    for _ in 0..300 {
+        let area = (rng.random_range(500f64.ln()..20000f64.ln())).exp();
+        let aspect = aspects[rng.random_range(0..aspects.len())];
+        let (l, w) = ((area * aspect).sqrt(), (area / aspect).sqrt());
+        let angle = rng.random_range(-180.0..180.0);
+        let reach = (l * 1.5).hypot(w * 4.0 / 3.0) / 2.0 + 2.0;
+        let c = DVec2::new(
+            rng.random_range(reach..f64::from(W) - reach),
+            rng.random_range(reach..f64::from(H) - reach),
+        );
+        let mut img = canvas(W, H, palette::GROUND, rng.random_range(AMBIENT..1.0));
+        fill(
+            &mut img,
+            &rect(c, l * 1.5, w * 4.0 / 3.0, angle),
+            palette::brick(Colour::Red),
+            rng.random_range(AMBIENT..1.0),
+        );
+        let plate = rect(c, l, w, angle);
+        fill(&mut img, &plate, palette::PLATE, rng.random_range(0.7..1.0));
+        let truth = moments(&plate);
+        for colour in [None, Some(Colour::Red)] {
+            let b = detect_pick(&img, colour).expect("the plate is seen");
+            let e = [
+                b.centre_px.distance(truth.centroid),
+                axis_error_deg(b.yaw_deg, angle),
+                (b.area_px / truth.area - 1.0).abs(),
+            ];
+            assert!(
+                e[0] < 0.5 && e[1] < 0.5 && e[2] < 0.02,
+                "area {area:.0} aspect {aspect:.2} angle {angle:.1}: {e:?}"
+            );
+            errors.add(e);
+        }
+        assert!(detect_pick(&img, Some(Colour::Blue)).is_none());
+    }
+    let (m, x) = (errors.mean(), errors.max);
+    eprintln!(
+        "pick over {} poses: centre mean {:.3} max {:.3} px, yaw mean {:.3} max {:.3} deg, area mean {:.2} max {:.2} %",
+        errors.n,
+        m[0],
+        x[0],
+        m[1],
+        x[1],
+        m[2] * 100.0,
+        x[2] * 100.0
+    );
+}
+
+#[test]
+fn the_colour_filter_picks_the_blue_plate_over_a_nearer_red_one() {
+    let mut img = ground();
+    let red = brick_from_above(&mut img, Colour::Red, DVec2::new(330.0, 250.0), 50.0, 10.0);
+    let blue = brick_from_above(&mut img, Colour::Blue, DVec2::new(120.0, 100.0), 50.0, -30.0);
+    let at = |c: Option<Colour>| detect_pick(&img, c).map(|b| b.centre_px);
+    assert!(
+        at(Some(Colour::Blue))
+            .expect("blue")
+            .distance(moments(&blue).centroid)
+            < 0.5
+    );
+    assert!(
+        at(Some(Colour::Red))
+            .expect("red")
+            .distance(moments(&red).centroid)
+            < 0.5
+    );
+    assert!(at(None).expect("any").distance(moments(&red).centroid) < 0.5);
+    assert_eq!(at(Some(Colour::Green)), None);
+}
+
+#[test]
+fn pick_takes_the_plate_nearest_the_centre_among_the_large_ones() {
+    let mut img = ground();
+    let big = brick_from_above(&mut img, Colour::Green, DVec2::new(120.0, 100.0), 60.0, 0.0);
+    let near = brick_from_above(&mut img, Colour::Green, DVec2::new(340.0, 250.0), 45.0, 0.0);
+    let found = detect_pick(&img, None).expect("a plate");
+    assert!(found.centre_px.distance(moments(&near).centroid) < 0.5);
+    // Under half the largest's area, the near one no longer counts.
+    let mut img = ground();
+    brick_from_above(&mut img, Colour::Green, DVec2::new(120.0, 100.0), 60.0, 0.0);
+    brick_from_above(&mut img, Colour::Green, DVec2::new(340.0, 250.0), 40.0, 0.0);
+    let found = detect_pick(&img, None).expect("a plate");
+    assert!(found.centre_px.distance(moments(&big).centroid) < 0.5);
+    assert!(!found.contour.is_empty());
+}
+
+#[test]
+fn an_axis_aligned_plate_has_yaw_zero_and_a_vertical_one_ninety() {
+    for (angle, yaw) in [(0.0, 0.0), (90.0, 90.0), (-90.0, 90.0), (180.0, 0.0)] {
+        let mut img = ground();
+        brick_from_above(&mut img, Colour::Orange, DVec2::new(320.0, 240.0), 80.0, angle);
+        assert_eq!(detect_pick(&img, None).expect("a plate").yaw_deg, yaw, "{angle}");
+    }
+}
+
+#[test]
+fn the_contour_runs_round_the_plate() {
+    let mut img = ground();
+    let plate = brick_from_above(&mut img, Colour::Red, DVec2::new(200.0, 150.0), 60.0, 30.0);
+    let b = detect_pick(&img, None).expect("a plate");
+    let m = moments(&plate);
+    let r_max = 30.0f64.hypot(22.5) + 1.0;
+    assert!(b.contour.len() > 100);
+    for [x, y] in &b.contour {
+        let p = DVec2::new(f64::from(*x) + 0.5, f64::from(*y) + 0.5);
+        assert!(p.distance(m.centroid) < r_max, "{p}");
+    }
+}
+
+/// A brick of `colour` seen from the front and above: its front face and its top face, and a
+/// plate on the top running to the top face's far edge (a notch in the colour's outline).
+fn brick_from_the_front(img: &mut RgbaImage, colour: Colour, dx: f64) -> Vec<DVec2> {
+    let at = |x: f64, y: f64| DVec2::new(x + dx, y);
+    let body = palette::brick(colour);
+    fill(
+        img,
+        &[
+            at(100.0, 250.0),
+            at(300.0, 250.0),
+            at(300.0, 330.0),
+            at(100.0, 330.0),
+        ],
+        body,
+        0.5,
+    );
+    fill(
+        img,
+        &[
+            at(120.0, 200.0),
+            at(280.0, 200.0),
+            at(300.0, 250.0),
+            at(100.0, 250.0),
+        ],
+        body,
+        0.95,
+    );
+    fill(
+        img,
+        &[
+            at(150.0, 200.0),
+            at(250.0, 200.0),
+            at(256.0, 232.0),
+            at(144.0, 232.0),
+        ],
+        palette::PLATE,
+        0.9,
+    );
+    vec![
+        at(120.0, 200.0),
+        at(280.0, 200.0),
+        at(300.0, 250.0),
+        at(300.0, 330.0),
+        at(100.0, 330.0),
+        at(100.0, 250.0),
+    ]
+}
+
+#[test]
+fn front_takes_the_whole_brick_despite_its_plate_notch() {
+    let mut img = ground();
+    let red = brick_from_the_front(&mut img, Colour::Red, 0.0);
+    brick_from_the_front(&mut img, Colour::Blue, 300.0);
+    let truth = moments(&red);
+    let b = detect_front(&img, Colour::Red).expect("the red brick");
+    assert!(
+        b.centre_px.distance(truth.centroid) < 0.5,
+        "{} vs {}",
+        b.centre_px,
+        truth.centroid
+    );
+    assert!((b.area_px / truth.area - 1.0).abs() < 0.01);
+    let colour_only = blobs(&colour_mask(&img, Colour::Red), 30);
+    assert!(
+        colour_only[0].area_px < 0.9 * truth.area,
+        "the plate notches the colour"
+    );
+    assert!(detect_front(&img, Colour::Blue).expect("blue").centre_px.x > 400.0);
+    assert!(detect_front(&img, Colour::Green).is_none());
+}
+
+#[test]
+fn front_ignores_a_lone_plate() {
+    let mut img = ground();
+    fill(
+        &mut img,
+        &rect(DVec2::new(320.0, 240.0), 60.0, 40.0, 0.0),
+        palette::PLATE,
+        1.0,
+    );
+    assert!(detect_front(&img, Colour::Red).is_none());
+}
+
+fn target(class: EdgeClass, end: EdgeEnd, run_deg: f64, near_px: DVec2) -> EdgeTarget {
+    EdgeTarget {
+        class,
+        end,
+        run_dir_px: DVec2::from_angle(run_deg.to_radians()),
+        near_px,
+    }
+}
+
+#[test]
+fn edge_finds_both_ends_of_a_rotated_brick() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut errors = Errors::default();
+    for _ in 0..200 {
+        let angle: f64 = rng.random_range(-180.0..180.0);
+        let (l, w) = (rng.random_range(120.0..360.0), rng.random_range(20.0..50.0));
+        let c = DVec2::new(rng.random_range(280.0..360.0), rng.random_range(200.0..280.0));
+        let mut img = canvas(W, H, palette::GROUND, rng.random_range(AMBIENT..1.0));
+        fill(
+            &mut img,
+            &rect(c, l, w, angle),
+            palette::brick(Colour::Red),
+            rng.random_range(AMBIENT..1.0),
+        );
+        let u = DVec2::from_angle(angle.to_radians());
+        let run = angle + rng.random_range(-20.0..20.0);
+        for (end, sign) in [(EdgeEnd::End, 1.0), (EdgeEnd::Start, -1.0)] {
+            let want = c + u * (sign * l / 2.0);
+            let near = want + DVec2::new(rng.random_range(-30.0..30.0), rng.random_range(-30.0..30.0));
+            let found =
+                detect_edge(&img, target(EdgeClass::Brick(Colour::Red), end, run, near)).expect("an edge");
+            let turned = (found.angle_deg - angle + 180.0).rem_euclid(360.0) - 180.0;
+            let e = [
+                found.point_px.distance(want),
+                turned.abs(),
+                ((found.point_px - want).dot(u) * sign).abs(),
+            ];
+            assert!(
+                e[0] < 1.0 && e[1] < 1.0,
+                "angle {angle:.1} l {l:.0} w {w:.0} {end:?}: {e:?}"
+            );
+            errors.add(e);
+        }
+    }
+    let (m, x) = (errors.mean(), errors.max);
+    eprintln!(
+        "edge over {} ends: point mean {:.3} max {:.3} px (along the run mean {:.3} max {:.3}), angle mean {:.3} max {:.3} deg",
+        errors.n, m[0], x[0], m[2], x[2], m[1], x[1]
+    );
+}
+
+#[test]
+fn edge_takes_the_brick_nearest_where_the_plan_expects_it() {
+    let mut img = ground();
+    fill(
+        &mut img,
+        &rect(DVec2::new(300.0, 150.0), 200.0, 40.0, 0.0),
+        palette::brick(Colour::Red),
+        0.7,
+    );
+    fill(
+        &mut img,
+        &rect(DVec2::new(250.0, 330.0), 240.0, 40.0, 0.0),
+        palette::brick(Colour::Red),
+        0.7,
+    );
+    let class = EdgeClass::Brick(Colour::Red);
+    let upper = detect_edge(&img, target(class, EdgeEnd::End, 0.0, DVec2::new(420.0, 180.0))).expect("upper");
+    assert!(
+        upper.point_px.distance(DVec2::new(400.0, 150.0)) < 1.0,
+        "{}",
+        upper.point_px
+    );
+    let lower = detect_edge(&img, target(class, EdgeEnd::End, 0.0, DVec2::new(420.0, 300.0))).expect("lower");
+    assert!(
+        lower.point_px.distance(DVec2::new(370.0, 330.0)) < 1.0,
+        "{}",
+        lower.point_px
+    );
+    // Run the other way: the end is on the left and the angle turns round.
+    let back = detect_edge(&img, target(class, EdgeEnd::End, 180.0, DVec2::new(100.0, 320.0))).expect("back");
+    assert!(back.point_px.distance(DVec2::new(130.0, 330.0)) < 1.0 && back.angle_deg == 180.0);
+}
+
+#[test]
+fn edge_of_a_run_of_mixed_bricks_and_of_a_channel() {
+    let mut img = ground();
+    fill(
+        &mut img,
+        &rect(DVec2::new(320.0, 240.0), 500.0, 60.0, 5.0),
+        palette::CHANNEL_STEEL,
+        0.8,
+    );
+    let u = DVec2::from_angle(5f64.to_radians());
+    let c = DVec2::new(320.0, 240.0);
+    fill(
+        &mut img,
+        &rect(c - u * 175.0, 150.0, 40.0, 5.0),
+        palette::brick(Colour::Red),
+        0.9,
+    );
+    brick_from_above(&mut img, Colour::Blue, c - u * 50.0, 66.0, 5.0);
+    let run = detect_edge(&img, target(EdgeClass::AnyBrick, EdgeEnd::End, 0.0, c)).expect("the run");
+    assert!(run.point_px.distance(c + u * 24.5) < 1.0, "{}", run.point_px);
+    assert!((run.angle_deg - 5.0).abs() < 1.0);
+    let start =
+        detect_edge(&img, target(EdgeClass::Steel, EdgeEnd::Start, 0.0, c - u * 250.0)).expect("steel");
+    assert!(start.point_px.distance(c - u * 250.0) < 1.0, "{}", start.point_px);
+}
+
+#[test]
+fn a_blob_without_an_axis_takes_the_run_direction() {
+    let mut img = ground();
+    fill(
+        &mut img,
+        &rect(DVec2::new(320.0, 240.0), 60.0, 60.0, 0.0),
+        palette::brick(Colour::Green),
+        0.8,
+    );
+    let t = target(
+        EdgeClass::Brick(Colour::Green),
+        EdgeEnd::End,
+        90.0,
+        DVec2::new(320.0, 240.0),
+    );
+    let found = detect_edge(&img, t).expect("a square");
+    assert!((found.angle_deg - 90.0).abs() < 1e-9);
+    assert!(
+        found.point_px.distance(DVec2::new(320.0, 270.0)) < 1.0,
+        "{}",
+        found.point_px
+    );
+}
+
+#[test]
+fn nothing_is_found_on_plain_ground_or_in_tiny_images() {
+    let any = target(EdgeClass::AnyBrick, EdgeEnd::End, 0.0, DVec2::ZERO);
+    let steel = EdgeTarget {
+        class: EdgeClass::Steel,
+        ..any
+    };
+    for img in [
+        ground(),
+        RgbaImage::new(0, 0),
+        RgbaImage::new(1, 1),
+        canvas(1, 1, palette::PLATE, 1.0),
+    ] {
+        assert!(detect_pick(&img, None).is_none());
+        assert!(detect_pick(&img, Some(Colour::Red)).is_none());
+        assert!(detect_front(&img, Colour::Orange).is_none());
+        assert!(detect_edge(&img, any).is_none() && detect_edge(&img, steel).is_none());
+        assert!(blobs(&plate_mask(&img), 0).len() <= 1);
+    }
+}
