@@ -223,7 +223,7 @@ mod tests {
     use mason_planner::mission::Mission;
 
     fn world() -> World {
-        World::new(&Mission::embedded_default()).unwrap()
+        World::new(&Mission::embedded_default().unwrap()).unwrap()
     }
 
     #[test]
