@@ -443,3 +443,22 @@ fn detect_prints_the_plate_of_a_golden_image_as_json() {
     assert_eq!(missing.code, Some(2));
     assert!(missing.stderr.contains("nope.png: cannot read the image"), "{}", missing.stderr);
 }
+
+#[test]
+fn no_gpu_adapter_is_a_clear_error_not_a_blank_image() {
+    let dir = TempDir::new("no-adapter");
+    let out = Command::new(env!("CARGO_BIN_EXE_mason"))
+        .args(["shot", "--at", "0", "--view", "overview", "--out", "o.png"])
+        .current_dir(dir.path())
+        // Only Vulkan, and a Vulkan loader that finds no driver.
+        .env("WGPU_BACKEND", "vulkan")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("no GPU adapter"), "{stderr}");
+    assert!(stderr.contains("mesa-vulkan-drivers"), "{stderr}");
+    assert_eq!(dir.entries(), Vec::<String>::new());
+}
