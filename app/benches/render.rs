@@ -10,8 +10,8 @@
 use std::time::Instant;
 
 use glam::DVec2;
-use mason::render::capture::{Viewpoint, frame};
 use mason::render::Renderer;
+use mason::render::capture::{Viewpoint, frame};
 use mason_planner::colour::Colour;
 use mason_planner::mission::{AgentId, Mission};
 use mason_sim::vision::edge::{EdgeClass, EdgeEnd, EdgeTarget, detect_edge};
@@ -51,14 +51,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         run_dir_px: DVec2::Y,
         near_px: centre,
     };
-    println!("detect pick 640x480: {:.3} ms", time_per(100, || detect_pick(&img, Some(Colour::Red))));
-    println!("detect front 640x480: {:.3} ms", time_per(100, || detect_front(&img, Colour::Red)));
-    println!("detect edge 640x480: {:.3} ms", time_per(100, || detect_edge(&img, edge)));
+    println!(
+        "detect pick 640x480: {:.3} ms",
+        time_per(100, || detect_pick(&img, Some(Colour::Red)))
+    );
+    println!(
+        "detect front 640x480: {:.3} ms",
+        time_per(100, || detect_front(&img, Colour::Red))
+    );
+    println!(
+        "detect edge 640x480: {:.3} ms",
+        time_per(100, || detect_edge(&img, edge))
+    );
 
     // Real-time factor: 120 s of the default mission from t = 0.
     let sim_secs = 120.0;
-    let cameras = [("uav1", "down"), ("uav2", "down"), ("uav3", "side"), ("ugv1", "front")]
-        .map(|(a, c)| Viewpoint::Camera(CameraId::new(&AgentId::new(a), c)));
+    let cameras = [
+        ("uav1", "down"),
+        ("uav2", "down"),
+        ("uav3", "side"),
+        ("ugv1", "front"),
+    ]
+    .map(|(a, c)| Viewpoint::Camera(CameraId::new(&AgentId::new(a), c)));
     let baseline = {
         let mut t = Trial::new(&mission, Vec::new())?;
         let started = Instant::now();

@@ -65,7 +65,11 @@ impl RenderedPerception {
     }
 
     /// The camera's image now, its model and optical frame.
-    pub fn image(&mut self, world: &World, id: &CameraId) -> Result<(&RgbaImage, PinholeCamera, Frame), SimError> {
+    pub fn image(
+        &mut self,
+        world: &World,
+        id: &CameraId,
+    ) -> Result<(&RgbaImage, PinholeCamera, Frame), SimError> {
         let (camera, optical) = world.camera(id)?;
         let key = (id.agent.to_string(), id.camera.clone());
         // The same world state: the step count alone would confuse two worlds.
@@ -90,7 +94,6 @@ impl RenderedPerception {
             .ok_or_else(|| SimError::Sensor("camera image missing after rendering".into()))?;
         Ok((img, camera, optical))
     }
-
 }
 
 /// Where the pixel's ray from the camera meets the horizontal plane at `z`, if in front.
@@ -152,7 +155,11 @@ fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
             .fold(base, f64::max);
         return Some(Expected {
             kind: EdgeKind::Channel,
-            class: if target.wall == WallKind::Uav { EdgeClass::Steel } else { EdgeClass::AnyBrick },
+            class: if target.wall == WallKind::Uav {
+                EdgeClass::Steel
+            } else {
+                EdgeClass::AnyBrick
+            },
             end: EdgeEnd::Start,
             point: start,
             plane_z: side_top.min(base + 0.3),
@@ -168,7 +175,12 @@ fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
 }
 
 impl Perception for RenderedPerception {
-    fn pick(&mut self, world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError> {
+    fn pick(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Option<Colour>,
+    ) -> Result<Option<BlobDetection>, SimError> {
         let (img, _, _) = self.image(world, camera)?;
         let started = Instant::now();
         let found = detect_pick(img, colour).map(|b| b.detection());
@@ -176,7 +188,12 @@ impl Perception for RenderedPerception {
         Ok(found)
     }
 
-    fn place(&mut self, world: &World, camera: &CameraId, target: PlaceTarget) -> Result<Option<EdgeDetection>, SimError> {
+    fn place(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        target: PlaceTarget,
+    ) -> Result<Option<EdgeDetection>, SimError> {
         let Some(exp) = expected(world, target) else {
             return Ok(None);
         };
@@ -185,7 +202,10 @@ impl Perception for RenderedPerception {
         };
         let dir = run.dir.extend(0.0);
         let (img, cam, optical) = self.image(world, camera)?;
-        let (Some(near), Some(ahead)) = (cam.project(&optical, exp.point), cam.project(&optical, exp.point + dir * 0.1)) else {
+        let (Some(near), Some(ahead)) = (
+            cam.project(&optical, exp.point),
+            cam.project(&optical, exp.point + dir * 0.1),
+        ) else {
             return Ok(None);
         };
         let query = EdgeTarget {
@@ -220,7 +240,12 @@ impl Perception for RenderedPerception {
         }))
     }
 
-    fn front(&mut self, world: &World, camera: &CameraId, colour: Colour) -> Result<Option<BlobDetection>, SimError> {
+    fn front(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Colour,
+    ) -> Result<Option<BlobDetection>, SimError> {
         let (img, _, _) = self.image(world, camera)?;
         let started = Instant::now();
         let found = detect_front(img, colour).map(|b| b.detection());
@@ -245,15 +270,30 @@ impl SharedPerception {
 }
 
 impl Perception for SharedPerception {
-    fn pick(&mut self, world: &World, camera: &CameraId, colour: Option<Colour>) -> Result<Option<BlobDetection>, SimError> {
+    fn pick(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Option<Colour>,
+    ) -> Result<Option<BlobDetection>, SimError> {
         self.0.borrow_mut().pick(world, camera, colour)
     }
 
-    fn place(&mut self, world: &World, camera: &CameraId, target: PlaceTarget) -> Result<Option<EdgeDetection>, SimError> {
+    fn place(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        target: PlaceTarget,
+    ) -> Result<Option<EdgeDetection>, SimError> {
         self.0.borrow_mut().place(world, camera, target)
     }
 
-    fn front(&mut self, world: &World, camera: &CameraId, colour: Colour) -> Result<Option<BlobDetection>, SimError> {
+    fn front(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Colour,
+    ) -> Result<Option<BlobDetection>, SimError> {
         self.0.borrow_mut().front(world, camera, colour)
     }
 }

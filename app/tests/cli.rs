@@ -393,14 +393,30 @@ fn run_refuses_a_bad_fault_file_with_its_location() {
 #[test]
 fn shot_writes_a_camera_image_of_the_asked_size() {
     let dir = TempDir::new("shot");
-    let run = mason(&dir, &["shot", "--at", "0.5", "--camera", "uav1/down", "--size", "320x240", "--out", "down.png"]);
+    let run = mason(
+        &dir,
+        &[
+            "shot",
+            "--at",
+            "0.5",
+            "--camera",
+            "uav1/down",
+            "--size",
+            "320x240",
+            "--out",
+            "down.png",
+        ],
+    );
     assert_eq!(run.code, Some(0), "{}", run.stderr);
     let img = image::open(dir.path().join("down.png")).unwrap().to_rgba8();
     assert_eq!(img.dimensions(), (320, 240));
     // Not blank: the ground's grid shows.
     let first = *img.get_pixel(0, 0);
     assert!(img.pixels().any(|p| *p != first), "a uniform image");
-    let overview = mason(&dir, &["shot", "--at", "0", "--view", "overview", "--out", "o.png"]);
+    let overview = mason(
+        &dir,
+        &["shot", "--at", "0", "--view", "overview", "--out", "o.png"],
+    );
     assert_eq!(overview.code, Some(0), "{}", overview.stderr);
     assert_eq!(image::open(dir.path().join("o.png")).unwrap().width(), 1280);
 }
@@ -408,12 +424,33 @@ fn shot_writes_a_camera_image_of_the_asked_size() {
 #[test]
 fn shot_names_what_is_wrong_with_its_arguments() {
     let dir = TempDir::new("shot-bad");
-    let run = mason(&dir, &["shot", "--at", "0", "--camera", "uav1/nose", "--out", "x.png"]);
+    let run = mason(
+        &dir,
+        &["shot", "--at", "0", "--camera", "uav1/nose", "--out", "x.png"],
+    );
     assert_eq!(run.code, Some(2));
-    assert!(run.stderr.contains("uav1 has no camera \"nose\" (it has: down, side)"), "{}", run.stderr);
+    assert!(
+        run.stderr
+            .contains("uav1 has no camera \"nose\" (it has: down, side)"),
+        "{}",
+        run.stderr
+    );
     let run = mason(&dir, &["shot", "--at", "0", "--camera", "uav1", "--out", "x.png"]);
     assert!(run.stderr.contains("expected AGENT/CAMERA"), "{}", run.stderr);
-    let run = mason(&dir, &["shot", "--at", "0", "--camera", "uav1/down", "--size", "big", "--out", "x.png"]);
+    let run = mason(
+        &dir,
+        &[
+            "shot",
+            "--at",
+            "0",
+            "--camera",
+            "uav1/down",
+            "--size",
+            "big",
+            "--out",
+            "x.png",
+        ],
+    );
     assert!(run.stderr.contains("expected WIDTHxHEIGHT"), "{}", run.stderr);
     assert_eq!(dir.entries(), Vec::<String>::new(), "nothing written on an error");
 }
@@ -436,12 +473,26 @@ fn detect_prints_the_plate_of_a_golden_image_as_json() {
     image::RgbaImage::from_pixel(64, 48, image::Rgba([96, 104, 88, 255]))
         .save(dir.path().join("ground.png"))
         .unwrap();
-    let none = mason(&dir, &["detect", "ground.png", "--kind", "ugv-front", "--colour", "orange"]);
+    let none = mason(
+        &dir,
+        &[
+            "detect",
+            "ground.png",
+            "--kind",
+            "ugv-front",
+            "--colour",
+            "orange",
+        ],
+    );
     let v: serde_json::Value = serde_json::from_str(&none.stdout).unwrap();
     assert_eq!(v["found"], false);
     let missing = mason(&dir, &["detect", "nope.png"]);
     assert_eq!(missing.code, Some(2));
-    assert!(missing.stderr.contains("nope.png: cannot read the image"), "{}", missing.stderr);
+    assert!(
+        missing.stderr.contains("nope.png: cannot read the image"),
+        "{}",
+        missing.stderr
+    );
 }
 
 #[test]

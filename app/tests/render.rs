@@ -18,13 +18,20 @@ fn every_shader_file_is_a_pipeline_and_validates() {
     known.sort();
     assert_eq!(on_disk, known, "shaders/ and the renderer's pipelines disagree");
     for (name, source) in SHADERS {
-        let module = naga::front::wgsl::parse_str(source).unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
-        let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default());
+        let module = naga::front::wgsl::parse_str(source)
+            .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+        let mut validator = naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::default(),
+        );
         validator
             .validate(&module)
             .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
         for stage in ["vs_main", "fs_main"] {
-            assert!(module.entry_points.iter().any(|e| e.name == stage), "{name} has no {stage}");
+            assert!(
+                module.entry_points.iter().any(|e| e.name == stage),
+                "{name} has no {stage}"
+            );
         }
     }
 }

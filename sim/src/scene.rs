@@ -133,7 +133,14 @@ fn uav_solids(out: &mut Vec<Solid>, u: &crate::uav::Uav, body: &Frame) {
         let len = tip.length();
         let yaw = tip.y.atan2(tip.x);
         let arm = body.compose(&Frame::new(tip / 2.0, DQuat::from_rotation_z(yaw)));
-        push(out, &owner, Shape::Cube, arm, DVec3::new(len / 2.0, 0.015, 0.015), palette::UAV_BODY);
+        push(
+            out,
+            &owner,
+            Shape::Cube,
+            arm,
+            DVec3::new(len / 2.0, 0.015, 0.015),
+            palette::UAV_BODY,
+        );
         let rotor = at(tip + DVec3::Z * FRAME_HALF_HEIGHT_M * 0.6);
         push(
             out,
@@ -185,7 +192,14 @@ fn ugv_solids(out: &mut Vec<Solid>, u: &crate::ugv::Ugv, chassis: &Frame) {
             DVec3::new(sx * m.wheelbase_m / 2.0, sy * m.track_m / 2.0, r),
             DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2),
         ));
-        push(out, &owner, Shape::Cylinder, wheel, DVec3::new(r, r, 0.05), palette::HUSKY_WHEEL);
+        push(
+            out,
+            &owner,
+            Shape::Cylinder,
+            wheel,
+            DVec3::new(r, r, 0.05),
+            palette::HUSKY_WHEEL,
+        );
     }
     // The UR5: a cylinder per link between successive DH frames, and the tool pad.
     let links = u.link_frames(chassis);

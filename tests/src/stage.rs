@@ -73,7 +73,10 @@ pub fn fill_wall(world: &mut World, n: usize) {
             .map(|b| b.id)
             .unwrap();
         used.push(brick);
-        let to = Frame::new(slot.pose.p_m + DVec3::Z * 0.005, DQuat::from_rotation_z(slot.pose.yaw_rad));
+        let to = Frame::new(
+            slot.pose.p_m + DVec3::Z * 0.005,
+            DQuat::from_rotation_z(slot.pose.yaw_rad),
+        );
         world.teleport_brick(brick, to).unwrap();
     }
     world.run_until(world.time_secs() + 1.0).unwrap();
@@ -104,7 +107,16 @@ pub fn uav_at_wall(world: &mut World, n: usize, height_m: f64) {
 
 /// ugv1 `distance_m` in front of the UGV pile's first block, facing it.
 pub fn ugv_facing_pile(world: &mut World, distance_m: f64) {
-    let brick = brick_of(world, WallKind::Ugv, world.bricks().iter().find(|b| b.pile == WallKind::Ugv).unwrap().colour);
+    let brick = brick_of(
+        world,
+        WallKind::Ugv,
+        world
+            .bricks()
+            .iter()
+            .find(|b| b.pile == WallKind::Ugv)
+            .unwrap()
+            .colour,
+    );
     let target = world.brick_frame(brick).p_m;
     let pile = &world.mission().ugv_pile;
     let centre = pile.centre_m.extend(0.0);

@@ -14,7 +14,12 @@ fn renderer() -> Renderer {
     Renderer::headless().unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn shot(r: &mut Renderer, world: &mason_sim::World, view: &Viewpoint, size: Option<(u32, u32)>) -> image::RgbaImage {
+fn shot(
+    r: &mut Renderer,
+    world: &mason_sim::World,
+    view: &Viewpoint,
+    size: Option<(u32, u32)>,
+) -> image::RgbaImage {
     capture(r, world, None, view, size).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -42,8 +47,16 @@ fn uav_down_camera_over_the_pile() {
     let mut world = stage::default_world();
     let brick = stage::brick_of(&world, WallKind::Uav, Colour::Green);
     stage::uav_over_brick(&mut world, brick, DVec3::new(0.05, -0.03, 0.0), 1.2, 0.2);
-    let img = shot(&mut r, &world, &Viewpoint::Camera(CameraId::new(&stage::uav1(), "down")), None);
-    assert!(count(&img, mason_sim::vision::masks::is_plate) > 500, "no plate in view");
+    let img = shot(
+        &mut r,
+        &world,
+        &Viewpoint::Camera(CameraId::new(&stage::uav1(), "down")),
+        None,
+    );
+    assert!(
+        count(&img, mason_sim::vision::masks::is_plate) > 500,
+        "no plate in view"
+    );
     check("uav_down_pile", &img);
 }
 
@@ -52,9 +65,20 @@ fn uav_side_camera_at_the_wall() {
     let mut r = renderer();
     let mut world = stage::default_world();
     stage::uav_at_wall(&mut world, 2, 1.5);
-    let img = shot(&mut r, &world, &Viewpoint::Camera(CameraId::new(&stage::uav1(), "side")), None);
-    assert!(count(&img, mason_sim::vision::masks::is_steel) > 500, "no channel in view");
-    assert!(count(&img, |c| mason_sim::vision::masks::brick_colour_of(c).is_some()) > 500, "no brick in view");
+    let img = shot(
+        &mut r,
+        &world,
+        &Viewpoint::Camera(CameraId::new(&stage::uav1(), "side")),
+        None,
+    );
+    assert!(
+        count(&img, mason_sim::vision::masks::is_steel) > 500,
+        "no channel in view"
+    );
+    assert!(
+        count(&img, |c| mason_sim::vision::masks::brick_colour_of(c).is_some()) > 500,
+        "no brick in view"
+    );
     check("uav_side_wall", &img);
 }
 
@@ -63,7 +87,12 @@ fn ugv_front_camera_facing_the_pile() {
     let mut r = renderer();
     let mut world = stage::default_world();
     stage::ugv_facing_pile(&mut world, 3.0);
-    let img = shot(&mut r, &world, &Viewpoint::Camera(CameraId::new(&stage::ugv1(), "front")), None);
+    let img = shot(
+        &mut r,
+        &world,
+        &Viewpoint::Camera(CameraId::new(&stage::ugv1(), "front")),
+        None,
+    );
     assert!(count(&img, |c| mason_sim::vision::masks::brick_colour_of(c).is_some()) > 2000);
     check("ugv_front_pile", &img);
 }

@@ -42,20 +42,25 @@ fn pick_detector_accuracy_on_rendered_plates() {
     for _ in 0..60 {
         let yaw = rng.random_range(-3.1..3.1);
         world
-            .teleport_brick(brick, Frame::new(spot + DVec3::Z * (b.size_m.z / 2.0), DQuat::from_rotation_z(yaw)))
+            .teleport_brick(
+                brick,
+                Frame::new(spot + DVec3::Z * (b.size_m.z / 2.0), DQuat::from_rotation_z(yaw)),
+            )
             .unwrap();
         let height = rng.random_range(0.6..2.5);
         let offset = DVec3::new(rng.random_range(-0.2..0.2), rng.random_range(-0.2..0.2), 0.0) * height;
         stage::uav_over_brick(&mut world, brick, offset, height, rng.random_range(-3.1..3.1));
         let truth = true_pick(&world, &camera, Some(Colour::Blue)).unwrap().unwrap();
         let img = capture(&mut r, &world, None, &Viewpoint::Camera(camera.clone()), None).unwrap();
-        let found = detect_pick(&img, Some(Colour::Blue)).unwrap_or_else(|| panic!("no plate at height {height}"));
+        let found =
+            detect_pick(&img, Some(Colour::Blue)).unwrap_or_else(|| panic!("no plate at height {height}"));
         e.n += 1;
         if truth.area_px < 500.0 {
             continue;
         }
         e.centre.push(found.centre_px.distance(truth.centre_px));
-        e.yaw.push(normalise_axis_deg(found.yaw_deg - truth.yaw_deg).abs());
+        e.yaw
+            .push(normalise_axis_deg(found.yaw_deg - truth.yaw_deg).abs());
         let depth = cam.fx_px * (plate_area / found.area_px).sqrt();
         // The plate stands proud of the brick's top, where the height is measured from.
         let truth_depth = height - mason_sim::scene::PLATE_PROUD_M;
@@ -88,21 +93,41 @@ fn place_detector_finds_the_last_brick_and_the_channel_start() {
     use mason_sim::perception::{EdgeKind, PlaceTarget, true_place};
     let mut p = RenderedPerception::headless().unwrap_or_else(|e| panic!("{e}"));
     let camera = CameraId::new(&stage::uav1(), "side");
-    let target = PlaceTarget { wall: WallKind::Uav, run: 1, layer: 1 };
-    for (n, kind) in [(2, EdgeKind::BrickEdge), (1, EdgeKind::BrickEdge), (0, EdgeKind::Channel)] {
+    let target = PlaceTarget {
+        wall: WallKind::Uav,
+        run: 1,
+        layer: 1,
+    };
+    for (n, kind) in [
+        (2, EdgeKind::BrickEdge),
+        (1, EdgeKind::BrickEdge),
+        (0, EdgeKind::Channel),
+    ] {
         for height in [1.2, 1.8] {
             let mut world = stage::default_world();
             stage::uav_at_wall(&mut world, n, height);
-            assert_eq!(world.placed(WallKind::Uav).len(), n, "staged bricks did not settle in their slots");
+            assert_eq!(
+                world.placed(WallKind::Uav).len(),
+                n,
+                "staged bricks did not settle in their slots"
+            );
             let truth = true_place(&world, &camera, target).unwrap().unwrap();
-            let found = p.place(&world, &camera, target).unwrap().unwrap_or_else(|| panic!("{n} bricks, {height} m: nothing found"));
+            let found = p
+                .place(&world, &camera, target)
+                .unwrap()
+                .unwrap_or_else(|| panic!("{n} bricks, {height} m: nothing found"));
             assert_eq!(found.kind, kind);
             assert_eq!(truth.kind, kind);
             let err = (found.point_body_m - truth.point_body_m).truncate().length();
             let yaw = (found.yaw_body_rad - truth.yaw_body_rad).to_degrees();
-            println!("{n} bricks at {height} m: edge {err:.3} m from the truth, run heading off by {yaw:.2} deg");
+            println!(
+                "{n} bricks at {height} m: edge {err:.3} m from the truth, run heading off by {yaw:.2} deg"
+            );
             assert!(err < 0.03, "{n} bricks at {height} m: the edge is {err:.3} m off");
-            assert!(yaw.abs() < 3.0, "{n} bricks at {height} m: heading {yaw:.2} deg off");
+            assert!(
+                yaw.abs() < 3.0,
+                "{n} bricks at {height} m: heading {yaw:.2} deg off"
+            );
         }
     }
 }

@@ -30,7 +30,12 @@ pub struct Args {
     #[arg(long, value_name = "COLOUR", value_parser = parse_colour)]
     pub colour: Option<Colour>,
     /// `place`: direction of the run in the image, degrees from image x towards image y.
-    #[arg(long, value_name = "DEG", default_value_t = 90.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "DEG",
+        default_value_t = 90.0,
+        allow_negative_numbers = true
+    )]
     pub run_dir_deg: f64,
     /// `place`: where the edge is expected, `X,Y` in pixels (default: the image centre).
     #[arg(long, value_name = "X,Y")]
@@ -60,7 +65,10 @@ fn parse_colour(s: &str) -> Result<Colour, String> {
 fn parse_point(s: &str) -> anyhow::Result<DVec2> {
     let bad = || anyhow::anyhow!("--near {s:?}: expected X,Y in pixels, as 320,240");
     let (x, y) = s.split_once(',').ok_or_else(bad)?;
-    Ok(DVec2::new(x.trim().parse().map_err(|_| bad())?, y.trim().parse().map_err(|_| bad())?))
+    Ok(DVec2::new(
+        x.trim().parse().map_err(|_| bad())?,
+        y.trim().parse().map_err(|_| bad())?,
+    ))
 }
 
 /// The JSON printed: `found`, then the blob (centre, yaw, area) and for `place` the edge.

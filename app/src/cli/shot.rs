@@ -23,7 +23,12 @@ pub struct Args {
     #[arg(long, value_name = "SECS")]
     pub at: f64,
     /// An onboard camera, AGENT/CAMERA (as uav1/down, uav2/side, ugv1/front, ugv1/arm).
-    #[arg(long, value_name = "AGENT/CAMERA", conflicts_with = "view", required_unless_present = "view")]
+    #[arg(
+        long,
+        value_name = "AGENT/CAMERA",
+        conflicts_with = "view",
+        required_unless_present = "view"
+    )]
     pub camera: Option<String>,
     /// A view that is not a camera's: `overview`, the whole arena with corridors, legs and
     /// empty slots.
@@ -80,7 +85,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         size,
     )?;
     let png = encode_png(&img)?;
-    write_atomic(&args.out, &png).with_context(|| format!("{}: cannot write the image", args.out.display()))?;
+    write_atomic(&args.out, &png)
+        .with_context(|| format!("{}: cannot write the image", args.out.display()))?;
     eprintln!(
         "{}: {}x{} at {:.2} s on {}",
         args.out.display(),

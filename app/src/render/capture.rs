@@ -27,7 +27,9 @@ impl Viewpoint {
             Some((agent, camera)) if !agent.is_empty() && !camera.is_empty() && !camera.contains('/') => {
                 Ok(Viewpoint::Camera(CameraId::new(&AgentId::new(agent), camera)))
             }
-            _ => Err(format!("camera {spec:?}: expected AGENT/CAMERA, as uav1/down or ugv1/front")),
+            _ => Err(format!(
+                "camera {spec:?}: expected AGENT/CAMERA, as uav1/down or ugv1/front"
+            )),
         }
     }
 }
@@ -38,7 +40,13 @@ pub fn overview(world: &World, width_px: u32, height_px: u32) -> ViewCamera {
     let centre = DVec3::new(a.x / 2.0, a.y / 2.0, 0.0);
     let span = a.x.max(a.y);
     let eye = centre + DVec3::new(0.0, -0.75 * a.y - 0.25 * span, 0.55 * span);
-    ViewCamera::look_at(eye, centre + DVec3::new(0.0, 0.05 * a.y, 0.0), 60.0, width_px, height_px)
+    ViewCamera::look_at(
+        eye,
+        centre + DVec3::new(0.0, 0.05 * a.y, 0.0),
+        60.0,
+        width_px,
+        height_px,
+    )
 }
 
 /// The view and draw list of a viewpoint in the world now; `size` overrides the camera's own.
@@ -51,7 +59,10 @@ pub fn frame(
     Ok(match viewpoint {
         Viewpoint::Overview => {
             let (w, h) = size.unwrap_or((1280, 720));
-            (overview(world, w, h), DrawList::world(world, None).with_overlays(world, station, Overlays::ALL))
+            (
+                overview(world, w, h),
+                DrawList::world(world, None).with_overlays(world, station, Overlays::ALL),
+            )
         }
         Viewpoint::Camera(id) => {
             let (camera, optical) = world.camera(id)?;
@@ -117,7 +128,10 @@ pub fn encode_png(img: &RgbaImage) -> Result<Vec<u8>, RenderError> {
 pub fn parse_size(spec: &str) -> Result<(u32, u32), String> {
     let bad = || format!("size {spec:?}: expected WIDTHxHEIGHT in pixels, as 640x480");
     let (w, h) = spec.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    let (w, h): (u32, u32) = (
+        w.trim().parse().map_err(|_| bad())?,
+        h.trim().parse().map_err(|_| bad())?,
+    );
     if w == 0 || h == 0 || w > 8192 || h > 8192 {
         return Err(format!("size {spec:?}: each side must be 1 to 8192 pixels"));
     }
@@ -135,7 +149,10 @@ mod tests {
             Viewpoint::Camera(CameraId::new(&AgentId::new("uav1"), "down"))
         );
         for bad in ["uav1", "/down", "uav1/", "a/b/c"] {
-            assert!(Viewpoint::camera(bad).unwrap_err().contains("AGENT/CAMERA"), "{bad}");
+            assert!(
+                Viewpoint::camera(bad).unwrap_err().contains("AGENT/CAMERA"),
+                "{bad}"
+            );
         }
         assert_eq!(parse_size("640x480").unwrap(), (640, 480));
         assert!(parse_size("640").unwrap_err().contains("WIDTHxHEIGHT"));

@@ -49,10 +49,16 @@ impl Target {
         };
         let colour = texture(
             COLOUR_FORMAT,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC | wgpu::TextureUsages::TEXTURE_BINDING,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
             "offscreen colour",
         );
-        let depth = texture(DEPTH_FORMAT, wgpu::TextureUsages::RENDER_ATTACHMENT, "offscreen depth");
+        let depth = texture(
+            DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+            "offscreen depth",
+        );
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         let padded_row = (width * 4).div_ceil(align) * align;
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
@@ -81,7 +87,9 @@ pub struct Renderer {
 
 impl std::fmt::Debug for Renderer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Renderer").field("gpu", &self.gpu.describe()).finish_non_exhaustive()
+        f.debug_struct("Renderer")
+            .field("gpu", &self.gpu.describe())
+            .finish_non_exhaustive()
     }
 }
 
@@ -106,7 +114,10 @@ impl Renderer {
             )));
         }
         let device = &self.gpu.device;
-        let target = self.targets.entry((w, h)).or_insert_with(|| Target::new(device, w, h));
+        let target = self
+            .targets
+            .entry((w, h))
+            .or_insert_with(|| Target::new(device, w, h));
         self.scene.prepare(device, &self.gpu.queue, list, view);
         let colour_view = target.colour.create_view(&Default::default());
         let depth_view = target.depth.create_view(&Default::default());
@@ -174,7 +185,9 @@ fn read_back(gpu: &Gpu, target: &Target) -> Result<RgbaImage, RenderError> {
         .map_err(|e| RenderError::ReadBack(e.to_string()))?;
     let mut pixels = Vec::with_capacity((target.width * target.height * 4) as usize);
     {
-        let data = slice.get_mapped_range().map_err(|e| RenderError::ReadBack(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| RenderError::ReadBack(e.to_string()))?;
         for row in data.chunks(target.padded_row as usize) {
             pixels.extend_from_slice(&row[..(target.width * 4) as usize]);
         }

@@ -8,11 +8,11 @@ use bytemuck::{Pod, Zeroable};
 use glam::{DQuat, DVec3};
 use mason_planner::colour::Colour;
 use mason_planner::mission::AgentId;
+use mason_planner::station::GroundStation;
+use mason_sim::World;
 use mason_sim::palette::{self, Rgb8};
 use mason_sim::scene::{Owner, Shape, Solid, solids};
 use mason_sim::site::SitePart;
-use mason_planner::station::GroundStation;
-use mason_sim::World;
 use wgpu::util::DeviceExt;
 
 use super::mesh::{self, MeshData, Vertex};
@@ -129,7 +129,8 @@ impl DrawList {
         for s in solids(world, viewer) {
             // The nets are mesh: seen through, faintly.
             if s.owner == Owner::Site(SitePart::Net) {
-                list.ghosts.push(instance(s.frame.p_m, s.frame.q, s.half_m, rgba(s.rgb, 0.15)));
+                list.ghosts
+                    .push(instance(s.frame.p_m, s.frame.q, s.half_m, rgba(s.rgb, 0.15)));
             } else {
                 list.push_solid(&s);
             }
@@ -147,7 +148,12 @@ impl DrawList {
 
     /// The operator's overlays: corridors and empty slots from the world, planned legs from the
     /// ground station when there is one.
-    pub fn with_overlays(mut self, world: &World, station: Option<&GroundStation>, overlays: Overlays) -> DrawList {
+    pub fn with_overlays(
+        mut self,
+        world: &World,
+        station: Option<&GroundStation>,
+        overlays: Overlays,
+    ) -> DrawList {
         let mission = world.mission();
         let arena = mission.arena.size_m;
         if overlays.corridors {
@@ -161,10 +167,13 @@ impl DrawList {
             }
         }
         if overlays.ghost_slots {
-            let filled: Vec<_> = [mason_planner::colour::WallKind::Uav, mason_planner::colour::WallKind::Ugv]
-                .into_iter()
-                .flat_map(|w| world.placed(w).into_keys())
-                .collect();
+            let filled: Vec<_> = [
+                mason_planner::colour::WallKind::Uav,
+                mason_planner::colour::WallKind::Ugv,
+            ]
+            .into_iter()
+            .flat_map(|w| world.placed(w).into_keys())
+            .collect();
             for slot in &world.layout().slots {
                 if filled.contains(&slot.id) {
                     continue;
@@ -292,7 +301,8 @@ impl std::fmt::Debug for SceneRenderer {
 
 const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 4] =
     wgpu::vertex_attr_array![2 => Float32x3, 3 => Float32x3, 4 => Float32x4, 5 => Float32x4];
-const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 2] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
+    wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
 const LINE_ATTRIBUTES: [wgpu::VertexAttribute; 2] = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4];
 
 struct PipelineSpec<'a> {
@@ -370,7 +380,10 @@ impl SceneRenderer {
         let both = wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT;
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("scene view"),
-            entries: &[uniform_entry(0, both), uniform_entry(1, wgpu::ShaderStages::FRAGMENT)],
+            entries: &[
+                uniform_entry(0, both),
+                uniform_entry(1, wgpu::ShaderStages::FRAGMENT),
+            ],
         });
         let view_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("scene view"),
@@ -426,42 +439,62 @@ impl SceneRenderer {
         })];
         let tri = wgpu::PrimitiveTopology::TriangleList;
         Self {
-            ground: pipeline(device, &layout, format, PipelineSpec {
-                label: "ground",
-                wgsl: GROUND_WGSL,
-                buffers: &[],
-                topology: tri,
-                cull: None,
-                blend: None,
-                depth_write: true,
-            }),
-            mesh: pipeline(device, &layout, format, PipelineSpec {
-                label: "mesh",
-                wgsl: MESH_WGSL,
-                buffers: &mesh_buffers,
-                topology: tri,
-                cull: Some(wgpu::Face::Back),
-                blend: None,
-                depth_write: true,
-            }),
-            ghost: pipeline(device, &layout, format, PipelineSpec {
-                label: "ghost",
-                wgsl: GHOST_WGSL,
-                buffers: &mesh_buffers,
-                topology: tri,
-                cull: None,
-                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                depth_write: false,
-            }),
-            lines_pipeline: pipeline(device, &layout, format, PipelineSpec {
-                label: "lines",
-                wgsl: LINES_WGSL,
-                buffers: &line_buffers,
-                topology: wgpu::PrimitiveTopology::LineList,
-                cull: None,
-                blend: None,
-                depth_write: true,
-            }),
+            ground: pipeline(
+                device,
+                &layout,
+                format,
+                PipelineSpec {
+                    label: "ground",
+                    wgsl: GROUND_WGSL,
+                    buffers: &[],
+                    topology: tri,
+                    cull: None,
+                    blend: None,
+                    depth_write: true,
+                },
+            ),
+            mesh: pipeline(
+                device,
+                &layout,
+                format,
+                PipelineSpec {
+                    label: "mesh",
+                    wgsl: MESH_WGSL,
+                    buffers: &mesh_buffers,
+                    topology: tri,
+                    cull: Some(wgpu::Face::Back),
+                    blend: None,
+                    depth_write: true,
+                },
+            ),
+            ghost: pipeline(
+                device,
+                &layout,
+                format,
+                PipelineSpec {
+                    label: "ghost",
+                    wgsl: GHOST_WGSL,
+                    buffers: &mesh_buffers,
+                    topology: tri,
+                    cull: None,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    depth_write: false,
+                },
+            ),
+            lines_pipeline: pipeline(
+                device,
+                &layout,
+                format,
+                PipelineSpec {
+                    label: "lines",
+                    wgsl: LINES_WGSL,
+                    buffers: &line_buffers,
+                    topology: wgpu::PrimitiveTopology::LineList,
+                    cull: None,
+                    blend: None,
+                    depth_write: true,
+                },
+            ),
             bind_group,
             view_buffer,
             cube: MeshBuffers::new(device, &mesh::cube(), "cube"),
@@ -473,8 +506,16 @@ impl SceneRenderer {
     }
 
     /// Uploads a frame's draw data and view.
-    pub fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, list: &DrawList, view: &ViewCamera) {
-        let sun = DVec3::from_array(palette::SUN_DIR.map(f64::from)).normalize().as_vec3();
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        list: &DrawList,
+        view: &ViewCamera,
+    ) {
+        let sun = DVec3::from_array(palette::SUN_DIR.map(f64::from))
+            .normalize()
+            .as_vec3();
         let uniform = ViewUniform {
             view_proj: view.view_proj().to_cols_array_2d(),
             eye: view.optical.p_m.as_vec3().extend(1.0).to_array(),
@@ -520,7 +561,12 @@ impl SceneRenderer {
         }
     }
 
-    fn draw_mesh(&self, pass: &mut wgpu::RenderPass<'_>, mesh: &MeshBuffers, instances: std::ops::Range<u32>) {
+    fn draw_mesh(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        mesh: &MeshBuffers,
+        instances: std::ops::Range<u32>,
+    ) {
         if instances.is_empty() {
             return;
         }

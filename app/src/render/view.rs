@@ -56,7 +56,10 @@ impl ViewCamera {
         let view = (target - eye).normalize_or(DVec3::X);
         let right = view.cross(DVec3::Z).normalize_or(DVec3::Y);
         let down = view.cross(right);
-        let optical = Frame::new(eye, DQuat::from_mat3(&DMat3::from_cols(right, down, view)).normalize());
+        let optical = Frame::new(
+            eye,
+            DQuat::from_mat3(&DMat3::from_cols(right, down, view)).normalize(),
+        );
         let w = f64::from(width_px);
         let fx = w / 2.0 / (hfov_deg.to_radians() / 2.0).tan();
         Self {
@@ -71,9 +74,17 @@ impl ViewCamera {
     }
 
     /// Orbit about `target`: `yaw_deg` from +x towards +y, `pitch_deg` above the horizon.
-    pub fn orbit(target: DVec3, distance_m: f64, yaw_deg: f64, pitch_deg: f64, width_px: u32, height_px: u32) -> Self {
+    pub fn orbit(
+        target: DVec3,
+        distance_m: f64,
+        yaw_deg: f64,
+        pitch_deg: f64,
+        width_px: u32,
+        height_px: u32,
+    ) -> Self {
         let (yaw, pitch) = (yaw_deg.to_radians(), pitch_deg.to_radians());
-        let eye = target + DVec3::new(pitch.cos() * yaw.cos(), pitch.cos() * yaw.sin(), pitch.sin()) * distance_m;
+        let eye =
+            target + DVec3::new(pitch.cos() * yaw.cos(), pitch.cos() * yaw.sin(), pitch.sin()) * distance_m;
         Self::look_at(eye, target, 60.0, width_px, height_px)
     }
 
@@ -129,7 +140,11 @@ mod tests {
         let body = Frame::yaw(DVec3::new(12.0, 7.0, 3.0), 0.7);
         let optical = body.compose(&cam.mount);
         let v = ViewCamera::pinhole(&cam, optical);
-        for p in [DVec3::new(12.3, 7.2, 0.2), DVec3::new(11.5, 6.0, 0.0), DVec3::new(12.0, 7.0, 1.0)] {
+        for p in [
+            DVec3::new(12.3, 7.2, 0.2),
+            DVec3::new(11.5, 6.0, 0.0),
+            DVec3::new(12.0, 7.0, 1.0),
+        ] {
             let expected = cam.project(&optical, p).unwrap();
             let got = to_pixels(&v, p);
             assert!((got - expected).length() < 1e-3, "{p}: {got} vs {expected}");
@@ -138,7 +153,13 @@ mod tests {
 
     #[test]
     fn look_at_puts_the_target_in_the_middle_with_up_up() {
-        let v = ViewCamera::look_at(DVec3::new(-10.0, -10.0, 20.0), DVec3::new(20.0, 15.0, 0.0), 60.0, 640, 480);
+        let v = ViewCamera::look_at(
+            DVec3::new(-10.0, -10.0, 20.0),
+            DVec3::new(20.0, 15.0, 0.0),
+            60.0,
+            640,
+            480,
+        );
         let c = to_pixels(&v, DVec3::new(20.0, 15.0, 0.0));
         assert!((c - DVec2::new(320.0, 240.0)).length() < 1e-3, "{c}");
         let above = to_pixels(&v, DVec3::new(20.0, 15.0, 2.0));
@@ -147,7 +168,13 @@ mod tests {
 
     #[test]
     fn resizing_keeps_the_field_of_view() {
-        let v = ViewCamera::look_at(DVec3::new(0.0, 0.0, 10.0), DVec3::new(10.0, 0.0, 0.0), 60.0, 640, 480);
+        let v = ViewCamera::look_at(
+            DVec3::new(0.0, 0.0, 10.0),
+            DVec3::new(10.0, 0.0, 0.0),
+            60.0,
+            640,
+            480,
+        );
         let r = v.resized(320, 240);
         let p = DVec3::new(10.0, 1.0, 0.5);
         assert!((to_pixels(&r, p) * 2.0 - to_pixels(&v, p)).length() < 1e-3);
