@@ -1,10 +1,10 @@
 //! Blobs of a binary mask: 8-connected components with their moments, box and outline.
 
 use glam::DVec2;
-use image::{GrayImage, ImageBuffer, Luma};
-use imageproc::contours::{BorderType, find_contours};
-use imageproc::region_labelling::{Connectivity, connected_components};
+use image::GrayImage;
 
+use super::contour::trace_outer;
+use super::label::{Labels, Sums, label};
 use crate::perception::BlobDetection;
 use crate::perception::polygon::normalise_axis_deg;
 
@@ -50,13 +50,36 @@ pub struct Blob {
     pub mu11: f64,
     pub bbox: PixelBox,
     /// The outer border: the blob's own boundary pixels (integer pixel indices, so a pixel's
-    /// centre is half a pixel further), in tracing order.
+    /// centre is half a pixel further), clockwise on screen from its first pixel in raster order.
     pub contour: Vec<[i32; 2]>,
     /// Its label in the labelling it came from.
     pub(crate) label: u32,
 }
 
 impl Blob {
+    fn of(s: &Sums, label: u32, labels: &Labels) -> Blob {
+        let n = s.n as f64;
+        let (mx, my) = (s.sx as f64 / n, s.sy as f64 / n);
+        // Central moments do not change with the half-pixel shift to pixel centres.
+        let mu20 = s.sxx as f64 / n - mx * mx;
+        let mu02 = s.syy as f64 / n - my * my;
+        let mu11 = s.sxy as f64 / n - mx * my;
+        Blob {
+            area_px: n,
+            centre_px: DVec2::new(mx + 0.5, my + 0.5),
+            yaw_deg: normalise_axis_deg((0.5 * (2.0 * mu11).atan2(mu20 - mu02)).to_degrees()),
+            mu20,
+            mu02,
+            mu11,
+            bbox: PixelBox {
+                min: s.min,
+                max: s.max,
+            },
+            contour: trace_outer(labels, label, s.first),
+            label,
+        }
+    }
+
     /// Standard deviations along the major and minor axes, px.
     pub fn axes_px(&self) -> (f64, f64) {
         let mean = (self.mu20 + self.mu02) / 2.0;
@@ -96,8 +119,6 @@ pub fn blobs(mask: &GrayImage, min_area_px: u32) -> Vec<Blob> {
     Labelled::of(mask, min_area_px).blobs
 }
 
-pub(crate) type Labels = ImageBuffer<Luma<u32>, Vec<u32>>;
-
 /// A mask's labels (0 background, components 1..) and the blobs kept from them.
 #[derive(Debug)]
 pub(crate) struct Labelled {
@@ -107,14 +128,13 @@ pub(crate) struct Labelled {
 
 impl Labelled {
     pub fn of(mask: &GrayImage, min_area_px: u32) -> Labelled {
-        let binary = binarise(mask);
-        let labels = connected_components(&binary, Connectivity::Eight, Luma([0u8]));
-        let mut blobs: Vec<Blob> = accumulate(&labels)
-            .into_iter()
+        let (labels, sums) = label(mask);
+        let mut blobs: Vec<Blob> = sums
+            .iter()
             .enumerate()
             .skip(1)
             .filter(|(_, s)| s.n >= u64::from(min_area_px.max(1)))
-            .map(|(label, s)| s.blob(label as u32, &labels))
+            .map(|(l, s)| Blob::of(s, l as u32, &labels))
             .collect();
         blobs.sort_by(|a, b| b.area_px.total_cmp(&a.area_px));
         Labelled { labels, blobs }
@@ -150,115 +170,10 @@ impl Labelled {
     }
 }
 
-/// Connected-component labelling compares pixel values, so every foreground value must be one.
-fn binarise(mask: &GrayImage) -> GrayImage {
-    let mut out = mask.clone();
-    for p in out.pixels_mut() {
-        p.0[0] = if p.0[0] != 0 { 255 } else { 0 };
-    }
-    out
-}
-
-/// Exact integer sums of a label's pixel indices: count, first and second moments, box.
-#[derive(Debug, Clone, Copy)]
-struct Sums {
-    n: u64,
-    sx: u64,
-    sy: u64,
-    sxx: u64,
-    syy: u64,
-    sxy: u64,
-    min: [u32; 2],
-    max: [u32; 2],
-}
-
-impl Default for Sums {
-    fn default() -> Self {
-        Sums {
-            n: 0,
-            sx: 0,
-            sy: 0,
-            sxx: 0,
-            syy: 0,
-            sxy: 0,
-            min: [u32::MAX; 2],
-            max: [0; 2],
-        }
-    }
-}
-
-impl Sums {
-    fn add(&mut self, x: u32, y: u32) {
-        let (xu, yu) = (u64::from(x), u64::from(y));
-        self.n += 1;
-        self.sx += xu;
-        self.sy += yu;
-        self.sxx += xu * xu;
-        self.syy += yu * yu;
-        self.sxy += xu * yu;
-        self.min = [self.min[0].min(x), self.min[1].min(y)];
-        self.max = [self.max[0].max(x + 1), self.max[1].max(y + 1)];
-    }
-
-    fn blob(&self, label: u32, labels: &Labels) -> Blob {
-        let n = self.n as f64;
-        let (mx, my) = (self.sx as f64 / n, self.sy as f64 / n);
-        // Central moments do not change with the half-pixel shift to pixel centres.
-        let mu20 = self.sxx as f64 / n - mx * mx;
-        let mu02 = self.syy as f64 / n - my * my;
-        let mu11 = self.sxy as f64 / n - mx * my;
-        let bbox = PixelBox {
-            min: self.min,
-            max: self.max,
-        };
-        Blob {
-            area_px: n,
-            centre_px: DVec2::new(mx + 0.5, my + 0.5),
-            yaw_deg: normalise_axis_deg((0.5 * (2.0 * mu11).atan2(mu20 - mu02)).to_degrees()),
-            mu20,
-            mu02,
-            mu11,
-            bbox,
-            contour: outer_contour(labels, label, bbox),
-            label,
-        }
-    }
-}
-
-/// One pass over the labels: the sums of every label (index 0, the background, stays empty).
-fn accumulate(labels: &Labels) -> Vec<Sums> {
-    let mut sums: Vec<Sums> = Vec::new();
-    for (x, y, l) in labels.enumerate_pixels() {
-        let l = l.0[0] as usize;
-        if l == 0 {
-            continue;
-        }
-        if l >= sums.len() {
-            sums.resize(l + 1, Sums::default());
-        }
-        sums[l].add(x, y);
-    }
-    sums
-}
-
-/// The outer border of one label, traced on its box with a one-pixel empty margin.
-fn outer_contour(labels: &Labels, label: u32, bbox: PixelBox) -> Vec<[i32; 2]> {
-    let crop = GrayImage::from_fn(bbox.width() + 2, bbox.height() + 2, |x, y| {
-        let inside = x >= 1 && y >= 1 && x <= bbox.width() && y <= bbox.height();
-        let hit = inside && labels.get_pixel(bbox.min[0] + x - 1, bbox.min[1] + y - 1).0[0] == label;
-        Luma([if hit { 255 } else { 0 }])
-    });
-    let (ox, oy) = (bbox.min[0] as i32 - 1, bbox.min[1] as i32 - 1);
-    find_contours::<i32>(&crop)
-        .into_iter()
-        .find(|c| c.border_type == BorderType::Outer)
-        .map(|c| c.points.iter().map(|p| [p.x + ox, p.y + oy]).collect())
-        .unwrap_or_default()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use image::Luma;
 
     fn mask(w: u32, h: u32, on: impl Fn(u32, u32) -> bool) -> GrayImage {
         GrayImage::from_fn(w, h, |x, y| Luma([if on(x, y) { 255 } else { 0 }]))

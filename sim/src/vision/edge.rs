@@ -15,10 +15,10 @@ pub const EDGE_MIN_AREA_PX: u32 = 30;
 pub const MIN_ELONGATION: f64 = 1.5;
 /// Depth of the band of pixels at the blob's extreme whose mean gives the edge.
 pub const END_BAND_PX: f64 = 1.5;
-/// How far beyond the band's mean the edge lies: half the band, to its last pixel centres, and
-/// a quarter pixel more to the boundary (which lies 0 to 1 px past the last centre, depending
-/// on how the end is tilted to the pixel grid).
-pub const END_OUTSET_PX: f64 = END_BAND_PX / 2.0 + 0.25;
+/// How far beyond the band's mean the edge lies: half the band. The centres of an end tilted
+/// to the pixel grid reach its boundary, so that is unbiased there; an end along the grid
+/// reads up to 0.75 px short.
+pub const END_OUTSET_PX: f64 = END_BAND_PX / 2.0;
 /// Blobs whose nearest pixel is within this of the nearest blob's count as equally near.
 pub const NEAR_TIE_PX: f64 = 1.0;
 
@@ -82,9 +82,15 @@ pub fn detect_edge(img: &RgbaImage, target: EdgeTarget) -> Option<EdgeFound> {
     let along = end_coordinate(&seg, blob, axis * sign)? * sign;
     Some(EdgeFound {
         point_px: blob.centre_px + axis * along,
-        angle_deg: axis.y.atan2(axis.x).to_degrees(),
+        angle_deg: direction_deg(axis),
         blob: blob.clone(),
     })
+}
+
+/// The direction of `v` in (-180, 180] degrees from image x towards image y.
+fn direction_deg(v: DVec2) -> f64 {
+    let a = v.y.atan2(v.x).to_degrees();
+    if a <= -180.0 { a + 360.0 } else { a }
 }
 
 fn segment(img: &RgbaImage, class: EdgeClass) -> Labelled {
@@ -100,6 +106,9 @@ fn segment(img: &RgbaImage, class: EdgeClass) -> Labelled {
 fn nearest(seg: &Labelled, p: DVec2) -> Option<usize> {
     let mut by_label = vec![f64::INFINITY; seg.blobs.iter().map(|b| b.label as usize + 1).max()?];
     for (x, y, l) in seg.labels.enumerate_pixels() {
+        if l.0[0] == 0 {
+            continue;
+        }
         if let Some(d) = by_label.get_mut(l.0[0] as usize) {
             let (x, y) = (f64::from(x), f64::from(y));
             let off = DVec2::new((x - p.x).max(p.x - x - 1.0), (y - p.y).max(p.y - y - 1.0)).max(DVec2::ZERO);

@@ -7,8 +7,6 @@
 use image::{GrayImage, Luma, RgbaImage};
 use mason_planner::colour::Colour;
 
-use crate::palette::hsv;
-
 /// A plate pixel has at most this saturation...
 pub const PLATE_MAX_SATURATION: f32 = 0.18;
 /// ...and at least this value: the plate shaded by 0.7 (0.66) passes, the brightest other
@@ -30,7 +28,7 @@ pub const STEEL_VALUE: (f32, f32) = (0.06, 0.4);
 
 /// Hue window `[lo, hi)` in degrees of a brick colour; red's wraps around 0. The windows are
 /// disjoint: red 345-15, orange 18-50, green 90-170, blue 195-255 (albedos 0, 33, 130, 225).
-pub fn hue_window_deg(colour: Colour) -> (f32, f32) {
+pub const fn hue_window_deg(colour: Colour) -> (f32, f32) {
     match colour {
         Colour::Red => (345.0, 15.0),
         Colour::Orange => (18.0, 50.0),
@@ -49,25 +47,75 @@ fn in_window(h: f32, (lo, hi): (f32, f32)) -> bool {
 
 /// Whether a pixel is the white plate: bright and unsaturated.
 pub fn is_plate(rgb: [u8; 3]) -> bool {
-    let (_, s, v) = hsv(rgb);
+    let (s, v) = saturation_value(rgb);
     s <= PLATE_MAX_SATURATION && v >= PLATE_MIN_VALUE
 }
 
 /// The brick colour a pixel shows, if any: saturated, not too dark, in one hue window.
 pub fn brick_colour_of(rgb: [u8; 3]) -> Option<Colour> {
-    let (h, s, v) = hsv(rgb);
+    let (s, v) = saturation_value(rgb);
     if s < BRICK_MIN_SATURATION || v < BRICK_MIN_VALUE {
         return None;
     }
-    Colour::ALL.into_iter().find(|c| in_window(h, hue_window_deg(*c)))
+    let h = hue_deg(rgb);
+    BRICK_WINDOWS
+        .iter()
+        .find(|(_, w)| in_window(h, *w))
+        .map(|(c, _)| *c)
+}
+
+const BRICK_WINDOWS: [(Colour, (f32, f32)); 4] = [
+    (Colour::Red, hue_window_deg(Colour::Red)),
+    (Colour::Orange, hue_window_deg(Colour::Orange)),
+    (Colour::Green, hue_window_deg(Colour::Green)),
+    (Colour::Blue, hue_window_deg(Colour::Blue)),
+];
+
+/// Whether a pixel shows brick colour `colour` (as [`brick_colour_of`], without comparing
+/// colours per pixel).
+pub fn is_brick_colour(rgb: [u8; 3], colour: Colour) -> bool {
+    is_brick_in(rgb, hue_window_deg(colour))
+}
+
+fn is_brick_in(rgb: [u8; 3], window: (f32, f32)) -> bool {
+    let (s, v) = saturation_value(rgb);
+    s >= BRICK_MIN_SATURATION && v >= BRICK_MIN_VALUE && in_window(hue_deg(rgb), window)
+}
+
+/// Hue as [`hsv`](crate::palette::hsv) has it (to float rounding), without its floating-point
+/// remainder, which costs more than the rest of a pixel's classification.
+fn hue_deg(rgb: [u8; 3]) -> f32 {
+    let [r, g, b] = rgb.map(|c| f32::from(c) / 255.0);
+    let max = r.max(g).max(b);
+    let d = max - r.min(g).min(b);
+    let sector = if d <= 0.0 {
+        0.0
+    } else if max == r {
+        (g - b) / d
+    } else if max == g {
+        (b - r) / d + 2.0
+    } else {
+        (r - g) / d + 4.0
+    };
+    let h = 60.0 * sector;
+    if h < 0.0 { h + 360.0 } else { h }
+}
+
+/// Saturation and value as [`hsv`](crate::palette::hsv) has them: most pixels of a frame fail
+/// on these, before any hue is needed.
+fn saturation_value(rgb: [u8; 3]) -> (f32, f32) {
+    let [r, g, b] = rgb.map(|c| f32::from(c) / 255.0);
+    let max = r.max(g).max(b);
+    let min = r.min(g).min(b);
+    (if max > 0.0 { (max - min) / max } else { 0.0 }, max)
 }
 
 /// Whether a pixel is the wall's steel channel: a dull, dark blue-grey.
 pub fn is_steel(rgb: [u8; 3]) -> bool {
-    let (h, s, v) = hsv(rgb);
-    in_window(h, STEEL_HUE_DEG)
-        && (STEEL_SATURATION.0..STEEL_SATURATION.1).contains(&s)
+    let (s, v) = saturation_value(rgb);
+    (STEEL_SATURATION.0..STEEL_SATURATION.1).contains(&s)
         && (STEEL_VALUE.0..=STEEL_VALUE.1).contains(&v)
+        && in_window(hue_deg(rgb), STEEL_HUE_DEG)
 }
 
 /// The mask of the pixels `class` accepts (alpha is ignored).
@@ -87,7 +135,8 @@ pub fn plate_mask(img: &RgbaImage) -> GrayImage {
 
 /// The bodies of bricks of `colour`.
 pub fn colour_mask(img: &RgbaImage, colour: Colour) -> GrayImage {
-    mask_where(img, |rgb| brick_colour_of(rgb) == Some(colour))
+    let window = hue_window_deg(colour);
+    mask_where(img, |rgb| is_brick_in(rgb, window))
 }
 
 /// The bodies of bricks of any colour.
@@ -112,7 +161,7 @@ pub fn union(a: &GrayImage, b: &GrayImage) -> GrayImage {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::palette::{self, AMBIENT};
+    use crate::palette::{self, AMBIENT, hsv};
 
     fn shade(rgb: [u8; 3], f: f32) -> [u8; 3] {
         rgb.map(|c| (f32::from(c) * f).round() as u8)
@@ -164,6 +213,9 @@ mod tests {
             for f in shades(AMBIENT) {
                 let p = shade(palette::brick(c), f);
                 assert_eq!(brick_colour_of(p), Some(c), "{c:?} at {f}");
+                for other in Colour::ALL {
+                    assert_eq!(is_brick_colour(p, other), other == c, "{c:?} at {f}");
+                }
                 assert!(!is_plate(p) && !is_steel(p), "{c:?} at {f}");
             }
         }
@@ -176,6 +228,20 @@ mod tests {
             for o in OTHERS.iter().filter(|o| **o != palette::CHANNEL_STEEL) {
                 assert!(!is_steel(shade(*o, f)), "{o:?} at {f} reads as steel");
             }
+        }
+    }
+
+    #[test]
+    fn saturation_and_value_are_those_of_hsv() {
+        for rgb in [
+            [0, 0, 0],
+            [255, 255, 255],
+            [200, 40, 40],
+            [55, 62, 78],
+            [3, 250, 17],
+        ] {
+            let (_, s, v) = hsv(rgb);
+            assert_eq!(saturation_value(rgb), (s, v), "{rgb:?}");
         }
     }
 

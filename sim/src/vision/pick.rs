@@ -7,7 +7,8 @@ use imageproc::morphology::dilate;
 use mason_planner::colour::Colour;
 
 use super::blob::{Blob, Labelled};
-use super::masks::{brick_colour_of, plate_mask};
+use super::label::Labels;
+use super::masks::{is_brick_colour, plate_mask};
 use crate::perception::right_candidate;
 
 /// Plates smaller than this are noise or too far to aim at.
@@ -24,24 +25,11 @@ pub const RING_MIN_SHARE: f64 = 0.5;
 /// plate) is at least [`RING_MIN_SHARE`] of that brick colour; then the one
 /// [`right_candidate`] picks about the image centre.
 pub fn detect_pick(img: &RgbaImage, colour: Option<Colour>) -> Option<Blob> {
-    let plates = Labelled::of(&plate_mask(img), PICK_MIN_AREA_PX);
-    let candidates: Vec<Blob> = match colour {
-        None => plates.blobs,
-        Some(c) => {
-            let keep: Vec<bool> = plates
-                .blobs
-                .iter()
-                .map(|b| ring_share(img, &plates, b, c) >= RING_MIN_SHARE)
-                .collect();
-            plates
-                .blobs
-                .into_iter()
-                .zip(keep)
-                .filter_map(|(b, k)| k.then_some(b))
-                .collect()
-        }
-    };
-    choose(candidates, image_centre(img))
+    let Labelled { labels, mut blobs } = Labelled::of(&plate_mask(img), PICK_MIN_AREA_PX);
+    if let Some(c) = colour {
+        blobs.retain(|b| ring_share(img, &labels, b, c) >= RING_MIN_SHARE);
+    }
+    choose(blobs, image_centre(img))
 }
 
 /// The centre of an image in pixel coordinates (pixel (i, j) centred at (i + 0.5, j + 0.5)).
@@ -58,22 +46,22 @@ pub(crate) fn choose(mut blobs: Vec<Blob>, centre: DVec2) -> Option<Blob> {
 }
 
 /// The share of the ring around `plate` that shows brick colour `colour`.
-fn ring_share(img: &RgbaImage, plates: &Labelled, plate: &Blob, colour: Colour) -> f64 {
+fn ring_share(img: &RgbaImage, plates: &Labels, plate: &Blob, colour: Colour) -> f64 {
     let region = plate.bbox.grown(u32::from(RING_PX), img.width(), img.height());
     let own = GrayImage::from_fn(region.width(), region.height(), |x, y| {
-        let l = plates.labels.get_pixel(region.min[0] + x, region.min[1] + y).0[0];
+        let l = plates.get_pixel(region.min[0] + x, region.min[1] + y).0[0];
         Luma([if l == plate.label { 255 } else { 0 }])
     });
     let near = dilate(&own, Norm::LInf, RING_PX);
     let (mut ring, mut coloured) = (0u32, 0u32);
     for (x, y, p) in near.enumerate_pixels() {
         let (gx, gy) = (region.min[0] + x, region.min[1] + y);
-        if p.0[0] == 0 || plates.labels.get_pixel(gx, gy).0[0] != 0 {
+        if p.0[0] == 0 || plates.get_pixel(gx, gy).0[0] != 0 {
             continue;
         }
         ring += 1;
         let [r, g, b, _] = img.get_pixel(gx, gy).0;
-        coloured += u32::from(brick_colour_of([r, g, b]) == Some(colour));
+        coloured += u32::from(is_brick_colour([r, g, b], colour));
     }
     if ring == 0 {
         0.0

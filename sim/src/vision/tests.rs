@@ -40,6 +40,8 @@ fn axis_error_deg(a: f64, b: f64) -> f64 {
 #[derive(Debug, Default)]
 struct Errors {
     n: usize,
+    /// Detections off by 0.5 degrees or 2 % or more.
+    beyond: usize,
     sum: [f64; 3],
     max: [f64; 3],
 }
@@ -47,9 +49,9 @@ struct Errors {
 impl Errors {
     fn add(&mut self, e: [f64; 3]) {
         self.n += 1;
-        for k in 0..3 {
-            self.sum[k] += e[k];
-            self.max[k] = self.max[k].max(e[k]);
+        for ((sum, max), e) in self.sum.iter_mut().zip(&mut self.max).zip(e) {
+            *sum += e;
+            *max = max.max(e);
         }
     }
 
@@ -58,11 +60,27 @@ impl Errors {
     }
 }
 
+/// The area a pixel count can be trusted to: 2 %, or on a small blob with a side along the
+/// pixel grid, where a whole row or column of pixel centres falls in or out at once, half a
+/// pixel all round.
+fn area_tolerance(l: f64, w: f64) -> f64 {
+    ((l + w) / (2.0 * l * w)).max(0.02)
+}
+
+/// The yaw a pixel blob can be trusted to: 0.5 degrees, or what quantisation allows on a
+/// near-square blob. A long side tilted slightly off the pixel grid is drawn as one column step,
+/// which misplaces slivers up to a pixel wide along it and shifts mu11 by up to about L / 12
+/// px^2; the axis turns by that over the variance gap (L^2 - W^2) / 12.
+fn yaw_tolerance_deg(l: f64, w: f64) -> f64 {
+    (l / (l * l - w * w)).to_degrees().max(0.5)
+}
+
 #[test]
 fn pick_measures_rotated_plates_on_red_bricks_under_any_shade() {
     let mut rng = ChaCha8Rng::seed_from_u64(2020);
+    // The plates of the red, green and blue, and orange bricks.
     let aspects = [0.20 / 0.15, 0.30 / 0.15, 0.19 / 0.15];
-    let mut errors = Errors::default();
+    let (mut small, mut large) = (Errors::default(), Errors::default());
     for _ in 0..300 {
         let area = (rng.random_range(500f64.ln()..20000f64.ln())).exp();
         let aspect = aspects[rng.random_range(0..aspects.len())];
@@ -74,15 +92,17 @@ fn pick_measures_rotated_plates_on_red_bricks_under_any_shade() {
             rng.random_range(reach..f64::from(H) - reach),
         );
         let mut img = canvas(W, H, palette::GROUND, rng.random_range(AMBIENT..1.0));
+        let body = rect(c, l * 1.5, w * 4.0 / 3.0, angle);
         fill(
             &mut img,
-            &rect(c, l * 1.5, w * 4.0 / 3.0, angle),
+            &body,
             palette::brick(Colour::Red),
             rng.random_range(AMBIENT..1.0),
         );
         let plate = rect(c, l, w, angle);
         fill(&mut img, &plate, palette::PLATE, rng.random_range(0.7..1.0));
         let truth = moments(&plate);
+        let bin = if area < 5000.0 { &mut small } else { &mut large };
         for colour in [None, Some(Colour::Red)] {
             let b = detect_pick(&img, colour).expect("the plate is seen");
             let e = [
@@ -90,25 +110,33 @@ fn pick_measures_rotated_plates_on_red_bricks_under_any_shade() {
                 axis_error_deg(b.yaw_deg, angle),
                 (b.area_px / truth.area - 1.0).abs(),
             ];
+            let yaw_tol = yaw_tolerance_deg(l, w);
+            let pose = format!("area {area:.0} aspect {aspect:.2} angle {angle:.1}");
             assert!(
-                e[0] < 0.5 && e[1] < 0.5 && e[2] < 0.02,
-                "area {area:.0} aspect {aspect:.2} angle {angle:.1}: {e:?}"
+                e[0] < 0.5 && e[1] < yaw_tol && e[2] < area_tolerance(l, w),
+                "{pose}: {e:?}"
             );
-            errors.add(e);
+            bin.add(e);
+            bin.beyond += usize::from(e[1] >= 0.5 || e[2] >= 0.02);
         }
         assert!(detect_pick(&img, Some(Colour::Blue)).is_none());
     }
-    let (m, x) = (errors.mean(), errors.max);
-    eprintln!(
-        "pick over {} poses: centre mean {:.3} max {:.3} px, yaw mean {:.3} max {:.3} deg, area mean {:.2} max {:.2} %",
-        errors.n,
-        m[0],
-        x[0],
-        m[1],
-        x[1],
-        m[2] * 100.0,
-        x[2] * 100.0
-    );
+    for (name, e) in [("500-5000 px", &small), ("5000-20000 px", &large)] {
+        let (m, x) = (e.mean(), e.max);
+        eprintln!(
+            "pick, {name}, {} detections: centre mean {:.3} max {:.3} px, yaw mean {:.3} max {:.3} deg, \
+             area mean {:.2} max {:.2} %, {} beyond 0.5 deg or 2 %",
+            e.n,
+            m[0],
+            x[0],
+            m[1],
+            x[1],
+            m[2] * 100.0,
+            x[2] * 100.0,
+            e.beyond
+        );
+        assert!(m[1] < 0.5, "{name}: mean yaw error {}", m[1]);
+    }
 }
 
 #[test]
@@ -136,14 +164,17 @@ fn the_colour_filter_picks_the_blue_plate_over_a_nearer_red_one() {
 #[test]
 fn pick_takes_the_plate_nearest_the_centre_among_the_large_ones() {
     let mut img = ground();
-    let big = brick_from_above(&mut img, Colour::Green, DVec2::new(120.0, 100.0), 60.0, 0.0);
-    let near = brick_from_above(&mut img, Colour::Green, DVec2::new(340.0, 250.0), 45.0, 0.0);
+    let big = brick_from_above(&mut img, Colour::Green, DVec2::new(120.3, 100.2), 60.0, 0.0);
+    let near = brick_from_above(&mut img, Colour::Green, DVec2::new(340.3, 250.2), 45.0, 0.0);
     let found = detect_pick(&img, None).expect("a plate");
-    assert!(found.centre_px.distance(moments(&near).centroid) < 0.5);
+    assert!(
+        found.centre_px.distance(moments(&near).centroid) < 0.5,
+        "{found:?}"
+    );
     // Under half the largest's area, the near one no longer counts.
     let mut img = ground();
-    brick_from_above(&mut img, Colour::Green, DVec2::new(120.0, 100.0), 60.0, 0.0);
-    brick_from_above(&mut img, Colour::Green, DVec2::new(340.0, 250.0), 40.0, 0.0);
+    brick_from_above(&mut img, Colour::Green, DVec2::new(120.3, 100.2), 60.0, 0.0);
+    brick_from_above(&mut img, Colour::Green, DVec2::new(340.3, 250.2), 40.0, 0.0);
     let found = detect_pick(&img, None).expect("a plate");
     assert!(found.centre_px.distance(moments(&big).centroid) < 0.5);
     assert!(!found.contour.is_empty());
@@ -301,7 +332,8 @@ fn edge_finds_both_ends_of_a_rotated_brick() {
     }
     let (m, x) = (errors.mean(), errors.max);
     eprintln!(
-        "edge over {} ends: point mean {:.3} max {:.3} px (along the run mean {:.3} max {:.3}), angle mean {:.3} max {:.3} deg",
+        "edge over {} ends: point mean {:.3} max {:.3} px (along the run mean {:.3} max {:.3}), \
+         angle mean {:.3} max {:.3} deg",
         errors.n, m[0], x[0], m[2], x[2], m[1], x[1]
     );
 }
@@ -341,28 +373,38 @@ fn edge_takes_the_brick_nearest_where_the_plan_expects_it() {
 
 #[test]
 fn edge_of_a_run_of_mixed_bricks_and_of_a_channel() {
-    let mut img = ground();
-    fill(
-        &mut img,
-        &rect(DVec2::new(320.0, 240.0), 500.0, 60.0, 5.0),
-        palette::CHANNEL_STEEL,
-        0.8,
-    );
     let u = DVec2::from_angle(5f64.to_radians());
     let c = DVec2::new(320.0, 240.0);
+    let channel = |img: &mut RgbaImage| fill(img, &rect(c, 500.0, 60.0, 5.0), palette::CHANNEL_STEEL, 0.8);
+    let mut img = ground();
+    channel(&mut img);
     fill(
         &mut img,
         &rect(c - u * 175.0, 150.0, 40.0, 5.0),
         palette::brick(Colour::Red),
         0.9,
     );
-    brick_from_above(&mut img, Colour::Blue, c - u * 50.0, 66.0, 5.0);
+    brick_from_above(&mut img, Colour::Blue, c - u * 40.0, 80.0, 5.0);
     let run = detect_edge(&img, target(EdgeClass::AnyBrick, EdgeEnd::End, 0.0, c)).expect("the run");
-    assert!(run.point_px.distance(c + u * 24.5) < 1.0, "{}", run.point_px);
+    assert!(run.point_px.distance(c + u * 20.0) < 1.0, "{}", run.point_px);
     assert!((run.angle_deg - 5.0).abs() < 1.0);
-    let start =
-        detect_edge(&img, target(EdgeClass::Steel, EdgeEnd::Start, 0.0, c - u * 250.0)).expect("steel");
+    assert!(
+        run.blob.area_px > 150.0 * 40.0 + 120.0 * 80.0 * 0.99,
+        "one blob, red and blue"
+    );
+    // The channel's start, with a brick laid further along that leaves the channel's sides showing.
+    let mut img = ground();
+    channel(&mut img);
+    fill(
+        &mut img,
+        &rect(c, 150.0, 40.0, 5.0),
+        palette::brick(Colour::Red),
+        0.9,
+    );
+    let near = c - u * 240.0 + DVec2::new(0.0, 20.0);
+    let start = detect_edge(&img, target(EdgeClass::Steel, EdgeEnd::Start, 0.0, near)).expect("steel");
     assert!(start.point_px.distance(c - u * 250.0) < 1.0, "{}", start.point_px);
+    assert!((start.angle_deg - 5.0).abs() < 1.0);
 }
 
 #[test]
@@ -408,4 +450,40 @@ fn nothing_is_found_on_plain_ground_or_in_tiny_images() {
         assert!(detect_edge(&img, any).is_none() && detect_edge(&img, steel).is_none());
         assert!(blobs(&plate_mask(&img), 0).len() <= 1);
     }
+}
+
+/// Run with `--ignored --nocapture` to see the time per VGA frame (the dev profile builds this
+/// crate at opt-level 2 and imageproc at 3, close to release).
+#[test]
+#[ignore = "timing, for reading by hand"]
+fn time_per_vga_frame() {
+    let mut img = ground();
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for _ in 0..40 {
+        let c = DVec2::new(rng.random_range(40.0..600.0), rng.random_range(40.0..440.0));
+        let colour = Colour::ALL[rng.random_range(0..4)];
+        brick_from_above(
+            &mut img,
+            colour,
+            c,
+            rng.random_range(10.0..50.0),
+            rng.random_range(0.0..180.0),
+        );
+    }
+    let mask = plate_mask(&img);
+    let time = |name: &str, f: &dyn Fn()| {
+        let t = std::time::Instant::now();
+        for _ in 0..20 {
+            f();
+        }
+        eprintln!("{name}: {:.2} ms", t.elapsed().as_secs_f64() * 1000.0 / 20.0);
+    };
+    time("plate_mask", &|| drop(plate_mask(&img)));
+    time("blobs", &|| drop(blobs(&mask, 30)));
+    time("any_brick_mask", &|| drop(any_brick_mask(&img)));
+    time("detect_pick(None)", &|| drop(detect_pick(&img, None)));
+    time("detect_pick(Red)", &|| drop(detect_pick(&img, Some(Colour::Red))));
+    time("detect_front", &|| drop(detect_front(&img, Colour::Red)));
+    let t = target(EdgeClass::AnyBrick, EdgeEnd::End, 0.0, DVec2::new(320.0, 240.0));
+    time("detect_edge", &|| drop(detect_edge(&img, t)));
 }
