@@ -1,15 +1,6 @@
 // The ground: one large quad at z = 0 generated from the vertex index, with a 1 m grid, a
-// brighter 5 m grid and the arena's outline drawn procedurally from the world position.
-
-struct View {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    sun: vec4<f32>,
-    // x, y: arena size (metres); z: margin drawn around it; w: unused.
-    arena: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> view: View;
+// brighter 5 m grid and the arena's outline drawn procedurally from the world position (the
+// view uniform is in common.wgsl).
 
 struct Colours {
     ground: vec4<f32>,

@@ -1,16 +1,7 @@
 // Planned legs and other overlay lines for the operator view: world-space line lists with a
 // colour per vertex, unlit, depth tested.
 
-struct View {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    sun: vec4<f32>,
-    arena: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> view: View;
-
-struct VertexIn {
+struct LineIn {
     @location(0) position: vec3<f32>,
     @location(1) colour: vec4<f32>,
 };
@@ -21,7 +12,7 @@ struct VertexOut {
 };
 
 @vertex
-fn vs_main(v: VertexIn) -> VertexOut {
+fn vs_main(v: LineIn) -> VertexOut {
     var out: VertexOut;
     out.clip = view.view_proj * vec4<f32>(v.position, 1.0);
     out.colour = v.colour;

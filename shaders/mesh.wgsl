@@ -1,53 +1,9 @@
-// Opaque solids: instanced unit meshes (cube, cylinder) placed by position, rotation and half
-// extents, shaded by an ambient term plus one directional light. Colours are display values
-// written as they are (no sRGB conversion), so detectors see albedo times shading.
-
-struct View {
-    view_proj: mat4x4<f32>,
-    eye: vec4<f32>,
-    // xyz: unit direction towards the sun; w: ambient.
-    sun: vec4<f32>,
-    // x: arena size x, y: arena size y (metres); z, w unused here.
-    arena: vec4<f32>,
-};
-
-@group(0) @binding(0) var<uniform> view: View;
-
-struct VertexIn {
-    @location(0) position: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-};
-
-struct InstanceIn {
-    @location(2) centre: vec3<f32>,
-    @location(3) half_extent: vec3<f32>,
-    @location(4) rotation: vec4<f32>,
-    @location(5) colour: vec4<f32>,
-};
-
-struct VertexOut {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) normal: vec3<f32>,
-    @location(1) colour: vec4<f32>,
-};
-
-fn rotate(q: vec4<f32>, v: vec3<f32>) -> vec3<f32> {
-    let t = 2.0 * cross(q.xyz, v);
-    return v + q.w * t + cross(q.xyz, t);
-}
-
-@vertex
-fn vs_main(v: VertexIn, i: InstanceIn) -> VertexOut {
-    let world = i.centre + rotate(i.rotation, v.position * i.half_extent);
-    var out: VertexOut;
-    out.clip = view.view_proj * vec4<f32>(world, 1.0);
-    out.normal = normalize(rotate(i.rotation, v.normal / i.half_extent));
-    out.colour = i.colour;
-    return out;
-}
+// Opaque solids (vertex stage `vs_instance` in common.wgsl), shaded by an ambient term plus one
+// directional light. Colours are display values written as they are (no sRGB conversion), so
+// detectors see albedo times shading.
 
 @fragment
-fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+fn fs_main(in: InstanceOut) -> @location(0) vec4<f32> {
     let n = normalize(in.normal);
     let lambert = max(dot(n, view.sun.xyz), 0.0);
     let ambient = view.sun.w;

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use mason::render::scene::SHADERS;
+use mason::render::scene::{COMMON_WGSL_FILE, SHADERS};
 
 #[test]
 fn every_shader_file_is_a_pipeline_and_validates() {
@@ -15,6 +15,7 @@ fn every_shader_file_is_a_pipeline_and_validates() {
         .collect();
     on_disk.sort();
     let mut known: Vec<String> = SHADERS.iter().map(|(n, _)| n.to_string()).collect();
+    known.push(COMMON_WGSL_FILE.to_string());
     known.sort();
     assert_eq!(on_disk, known, "shaders/ and the renderer's pipelines disagree");
     for (name, source) in SHADERS {
@@ -27,11 +28,8 @@ fn every_shader_file_is_a_pipeline_and_validates() {
         validator
             .validate(&module)
             .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
-        for stage in ["vs_main", "fs_main"] {
-            assert!(
-                module.entry_points.iter().any(|e| e.name == stage),
-                "{name} has no {stage}"
-            );
-        }
+        let has = |stage: &str| module.entry_points.iter().any(|e| e.name == stage);
+        assert!(has("fs_main"), "{name} has no fs_main");
+        assert!(has("vs_main") || has("vs_instance"), "{name} has no vertex stage");
     }
 }

@@ -1,5 +1,5 @@
 //! The wgpu renderer: a scene of instanced solids drawn by long-lived pipelines (WGSL in
-//! `shaders/`, one file per pipeline), rendered offscreen from any pinhole camera and read back
+//! `shaders/`, one file per pipeline after `common.wgsl`), rendered offscreen from any pinhole camera and read back
 //! as RGBA rows. Onboard cameras, `mason shot` and the image tests all go through
 //! [`Renderer::render`].
 

@@ -22,12 +22,27 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Ground drawn this far beyond the arena's edge.
 pub const GROUND_MARGIN_M: f32 = 12.0;
 
-const MESH_WGSL: &str = include_str!("../../../shaders/mesh.wgsl");
-const GHOST_WGSL: &str = include_str!("../../../shaders/ghost.wgsl");
-const GROUND_WGSL: &str = include_str!("../../../shaders/ground.wgsl");
-const LINES_WGSL: &str = include_str!("../../../shaders/lines.wgsl");
+/// Each pipeline's file with `shaders/common.wgsl` (the view uniform and the instanced vertex
+/// stage) in front of it: WGSL has no includes.
+macro_rules! shader {
+    ($file:literal) => {
+        concat!(
+            include_str!("../../../shaders/common.wgsl"),
+            "\n",
+            include_str!(concat!("../../../shaders/", $file))
+        )
+    };
+}
 
-/// Every shader, by file name, for validation.
+const MESH_WGSL: &str = shader!("mesh.wgsl");
+const GHOST_WGSL: &str = shader!("ghost.wgsl");
+const GROUND_WGSL: &str = shader!("ground.wgsl");
+const LINES_WGSL: &str = shader!("lines.wgsl");
+
+/// The file every pipeline's shader starts with.
+pub const COMMON_WGSL_FILE: &str = "common.wgsl";
+
+/// Every pipeline's shader (common part included), by file name, for validation.
 pub const SHADERS: [(&str, &str); 4] = [
     ("mesh.wgsl", MESH_WGSL),
     ("ghost.wgsl", GHOST_WGSL),
@@ -308,6 +323,7 @@ const LINE_ATTRIBUTES: [wgpu::VertexAttribute; 2] = wgpu::vertex_attr_array![0 =
 struct PipelineSpec<'a> {
     label: &'a str,
     wgsl: &'a str,
+    vertex_entry: &'a str,
     buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
     topology: wgpu::PrimitiveTopology,
     cull: Option<wgpu::Face>,
@@ -330,7 +346,7 @@ fn pipeline(
         layout: Some(layout),
         vertex: wgpu::VertexState {
             module: &module,
-            entry_point: Some("vs_main"),
+            entry_point: Some(spec.vertex_entry),
             compilation_options: Default::default(),
             buffers: spec.buffers,
         },
@@ -446,6 +462,7 @@ impl SceneRenderer {
                 PipelineSpec {
                     label: "ground",
                     wgsl: GROUND_WGSL,
+                vertex_entry: "vs_main",
                     buffers: &[],
                     topology: tri,
                     cull: None,
@@ -460,6 +477,7 @@ impl SceneRenderer {
                 PipelineSpec {
                     label: "mesh",
                     wgsl: MESH_WGSL,
+                vertex_entry: "vs_instance",
                     buffers: &mesh_buffers,
                     topology: tri,
                     cull: Some(wgpu::Face::Back),
@@ -474,6 +492,7 @@ impl SceneRenderer {
                 PipelineSpec {
                     label: "ghost",
                     wgsl: GHOST_WGSL,
+                vertex_entry: "vs_instance",
                     buffers: &mesh_buffers,
                     topology: tri,
                     cull: None,
@@ -488,6 +507,7 @@ impl SceneRenderer {
                 PipelineSpec {
                     label: "lines",
                     wgsl: LINES_WGSL,
+                vertex_entry: "vs_main",
                     buffers: &line_buffers,
                     topology: wgpu::PrimitiveTopology::LineList,
                     cull: None,
