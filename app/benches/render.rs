@@ -50,6 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         end: EdgeEnd::Start,
         run_dir_px: DVec2::Y,
         near_px: centre,
+        band_px: None,
     };
     println!(
         "detect pick 640x480: {:.3} ms",

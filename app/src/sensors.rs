@@ -19,10 +19,11 @@ use std::time::{Duration, Instant};
 use glam::{DVec2, DVec3};
 use image::RgbaImage;
 use mason_planner::colour::{Colour, WallKind};
+use mason_planner::layout::Run;
 use mason_sim::camera::PinholeCamera;
-use mason_sim::perception::{EdgeKind, PlaceTarget};
+use mason_sim::perception::{EdgeKind, PlaceTarget, true_pick, true_place};
 use mason_sim::site::SitePart;
-use mason_sim::vision::edge::{EdgeClass, EdgeEnd, EdgeTarget, detect_edge};
+use mason_sim::vision::edge::{EdgeClass, EdgeEnd, EdgeTarget, detect_edge, detect_line};
 use mason_sim::vision::front::detect_front;
 use mason_sim::vision::pick::detect_pick;
 use mason_sim::{BlobDetection, CameraId, EdgeDetection, Frame, Perception, SimError, World};
@@ -35,7 +36,60 @@ pub struct SensorStats {
     pub frames: u64,
     pub render: Duration,
     pub detect: Duration,
+    /// The place detector against the oracle's truth, metres in the body frame's plane.
+    pub place: TruthCheck,
+    /// The pick detector against the oracle's truth, pixels of centre.
+    pub pick: TruthCheck,
 }
+
+/// How a detector's answers compared with the truth over a run: the debugging figure behind a
+/// controller that misbehaves only on rendered images.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TruthCheck {
+    /// Both found something: errors summed over these.
+    pub compared: u64,
+    pub error_sum: f64,
+    pub error_max: f64,
+    /// Answers off by more than the check's threshold.
+    pub off: u64,
+    /// The truth is in view and the detector found nothing.
+    pub missed: u64,
+    /// The detector found something the truth does not have.
+    pub spurious: u64,
+}
+
+impl TruthCheck {
+    fn record(&mut self, error: Option<f64>, truth: bool, found: bool, threshold: f64) {
+        match (truth, found, error) {
+            (true, true, Some(e)) => {
+                self.compared += 1;
+                self.error_sum += e;
+                self.error_max = self.error_max.max(e);
+                if e > threshold {
+                    self.off += 1;
+                }
+            }
+            (true, false, _) => self.missed += 1,
+            (false, true, _) => self.spurious += 1,
+            _ => {}
+        }
+    }
+
+    pub fn mean(&self) -> f64 {
+        self.error_sum / self.compared.max(1) as f64
+    }
+}
+
+/// Half the corridor an edge is looked for in, in run widths: the run and a margin.
+pub const CORRIDOR_HALF_WIDTHS: f64 = 0.7;
+
+/// An edge found this close to the image border is cut by it, and refused.
+pub const BORDER_PX: f64 = 3.0;
+
+/// A place answer further than this from the truth counts as off.
+pub const PLACE_OFF_M: f64 = 0.05;
+/// A pick centre further than this from the truth counts as off.
+pub const PICK_OFF_PX: f64 = 3.0;
 
 /// Cameras rendered on the GPU, their images run through the detectors.
 #[derive(Debug)]
@@ -106,6 +160,18 @@ pub fn ray_to_plane(camera: &PinholeCamera, optical: &Frame, px: DVec2, z: f64) 
     (t > 0.0).then(|| optical.p_m + dir * t)
 }
 
+/// Whether another run of the wall ends or starts where `run` starts (a zig-zag corner), so
+/// that the channel runs on past its start.
+fn starts_at_corner(world: &World, run: &Run) -> bool {
+    let start = run.start_m.truncate();
+    world.layout().runs.iter().any(|r| {
+        let (a, b) = (r.start_m.truncate(), r.start_m.truncate() + r.dir * r.length_m);
+        r.wall == run.wall
+            && r.number != run.number
+            && (a.distance(start) < run.width_m || b.distance(start) < run.width_m)
+    })
+}
+
 /// What the plan says the place camera should find for `target`, and where.
 struct Expected {
     kind: EdgeKind,
@@ -174,21 +240,9 @@ fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
     })
 }
 
-impl Perception for RenderedPerception {
-    fn pick(
-        &mut self,
-        world: &World,
-        camera: &CameraId,
-        colour: Option<Colour>,
-    ) -> Result<Option<BlobDetection>, SimError> {
-        let (img, _, _) = self.image(world, camera)?;
-        let started = Instant::now();
-        let found = detect_pick(img, colour).map(|b| b.detection());
-        self.stats.detect += started.elapsed();
-        Ok(found)
-    }
-
-    fn place(
+impl RenderedPerception {
+    /// The place camera's edge, measured on the rendered image.
+    fn measure_place(
         &mut self,
         world: &World,
         camera: &CameraId,
@@ -208,23 +262,62 @@ impl Perception for RenderedPerception {
         ) else {
             return Ok(None);
         };
+        // The run's corridor in the image: its width at the expected edge, a little wider.
+        let across = DVec3::new(-dir.y, dir.x, 0.0) * run.width_m * CORRIDOR_HALF_WIDTHS;
+        let band = cam
+            .project(&optical, exp.point + across)
+            .map_or(f64::INFINITY, |p| p.distance(near));
         let query = EdgeTarget {
             class: exp.class,
             end: exp.end,
             run_dir_px: (ahead - near).normalize_or(DVec2::X),
             near_px: near,
+            band_px: Some(band),
         };
+        // The plan's edge out of view: whatever blob extreme is found is not it.
+        if !cam.in_image(near) {
+            return Ok(None);
+        }
         let started = Instant::now();
-        let found = detect_edge(img, query);
+        let corner = exp.kind == EdgeKind::Channel && starts_at_corner(world, run);
+        let found = if corner {
+            // Joined to the run before it: there is no end to see, and the neighbour's steel
+            // runs into this run's corridor. The plan's place stands (the behaviour places by
+            // its pose estimate when the camera gives nothing).
+            None
+        } else {
+            // The end from its extreme; across and direction from a line fitted through the
+            // run's centres just inside it (an end slanted in the image shows only a corner
+            // at its extreme).
+            detect_edge(img, query).map(|end| {
+                let inside = match exp.end {
+                    EdgeEnd::End => (-band * 4.0, -2.0),
+                    EdgeEnd::Start => (2.0, band * 4.0),
+                };
+                let at_end = EdgeTarget {
+                    near_px: end.point_px,
+                    ..query
+                };
+                detect_line(img, at_end, inside.0, inside.1).unwrap_or(end)
+            })
+        };
         self.stats.detect += started.elapsed();
         let Some(found) = found else {
             return Ok(None);
         };
+        // An extreme on the image border is where the view ends, not where the blob does.
+        let (w, h) = (f64::from(cam.width_px), f64::from(cam.height_px));
+        let p = found.point_px;
+        if p.x < BORDER_PX || p.y < BORDER_PX || p.x > w - BORDER_PX || p.y > h - BORDER_PX {
+            return Ok(None);
+        }
+        // On a corner the point is the plan's own, at its own height.
+        let plane_z = if corner { exp.point.z } else { exp.plane_z };
         let (s, c) = found.angle_deg.to_radians().sin_cos();
         let along = found.point_px + DVec2::new(c, s) * 20.0;
         let (Some(p), Some(q)) = (
-            ray_to_plane(&cam, &optical, found.point_px, exp.plane_z),
-            ray_to_plane(&cam, &optical, along, exp.plane_z),
+            ray_to_plane(&cam, &optical, found.point_px, plane_z),
+            ray_to_plane(&cam, &optical, along, plane_z),
         ) else {
             return Ok(None);
         };
@@ -238,6 +331,43 @@ impl Perception for RenderedPerception {
             point_body_m: body.inverse_transform_point(point),
             yaw_body_rad: run_dir.y.atan2(run_dir.x),
         }))
+    }
+}
+
+impl Perception for RenderedPerception {
+    fn pick(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Option<Colour>,
+    ) -> Result<Option<BlobDetection>, SimError> {
+        let (img, _, _) = self.image(world, camera)?;
+        let started = Instant::now();
+        let found = detect_pick(img, colour).map(|b| b.detection());
+        self.stats.detect += started.elapsed();
+        let truth = true_pick(world, camera, colour)?;
+        let error = truth.zip(found).map(|(t, f)| t.centre_px.distance(f.centre_px));
+        self.stats
+            .pick
+            .record(error, truth.is_some(), found.is_some(), PICK_OFF_PX);
+        Ok(found)
+    }
+
+    fn place(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        target: PlaceTarget,
+    ) -> Result<Option<EdgeDetection>, SimError> {
+        let found = self.measure_place(world, camera, target)?;
+        let truth = true_place(world, camera, target)?;
+        let error = truth
+            .zip(found)
+            .map(|(t, f)| (t.point_body_m - f.point_body_m).truncate().length());
+        self.stats
+            .place
+            .record(error, truth.is_some(), found.is_some(), PLACE_OFF_M);
+        Ok(found)
     }
 
     fn front(

@@ -40,6 +40,10 @@ pub struct Args {
     /// `place`: where the edge is expected, `X,Y` in pixels (default: the image centre).
     #[arg(long, value_name = "X,Y")]
     pub near: Option<String>,
+    /// `place`: only the blob's pixels in a corridor this wide (pixels) about the line through
+    /// `--near` along the run count.
+    #[arg(long, value_name = "PX")]
+    pub band: Option<f64>,
     /// Also print the blob's outer contour (pixel corners, for drawing).
     #[arg(long)]
     pub contour: bool,
@@ -133,6 +137,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
                 end,
                 run_dir_px: DVec2::new(c, s),
                 near_px: near,
+                band_px: args.band.map(|b| b / 2.0),
             };
             match detect_edge(&img, target) {
                 Some(e) => Output {

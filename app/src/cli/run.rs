@@ -12,7 +12,9 @@ use serde::Serialize;
 
 use super::{EXIT_INVALID, MissionArgs, write_output};
 use crate::record::Recorder;
-use mason::sensors::{RenderedPerception, SensorStats, SharedPerception};
+use mason::sensors::{
+    PICK_OFF_PX, PLACE_OFF_M, RenderedPerception, SensorStats, SharedPerception, TruthCheck,
+};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -52,6 +54,33 @@ pub struct CameraFrames {
     pub frames: u64,
     pub render_ms_per_frame: f64,
     pub detect_ms_per_frame: f64,
+    /// The place detector's answers against the truth (metres).
+    pub place_vs_truth: TruthReport,
+    /// The pick detector's centres against the truth (pixels).
+    pub pick_vs_truth: TruthReport,
+}
+
+#[derive(Debug, Serialize)]
+pub struct TruthReport {
+    pub compared: u64,
+    pub mean_error: f64,
+    pub max_error: f64,
+    pub off: u64,
+    pub missed: u64,
+    pub spurious: u64,
+}
+
+impl TruthReport {
+    fn of(c: &TruthCheck) -> Self {
+        Self {
+            compared: c.compared,
+            mean_error: c.mean(),
+            max_error: c.error_max,
+            off: c.off,
+            missed: c.missed,
+            spurious: c.spurious,
+        }
+    }
 }
 
 impl CameraFrames {
@@ -61,6 +90,8 @@ impl CameraFrames {
             frames: s.frames,
             render_ms_per_frame: per(s.render),
             detect_ms_per_frame: per(s.detect),
+            place_vs_truth: TruthReport::of(&s.place),
+            pick_vs_truth: TruthReport::of(&s.pick),
         }
     }
 }
@@ -142,6 +173,15 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         println!(
             "camera frames rendered: {} ({:.2} ms render and read-back, {:.2} ms detection per frame)",
             f.frames, f.render_ms_per_frame, f.detect_ms_per_frame
+        );
+        let (p, k) = (&f.place_vs_truth, &f.pick_vs_truth);
+        println!(
+            "place detector against the truth: {} compared, error mean {:.3} m, max {:.3} m, {} off by more than {PLACE_OFF_M} m, {} missed, {} spurious",
+            p.compared, p.mean_error, p.max_error, p.off, p.missed, p.spurious
+        );
+        println!(
+            "pick detector against the truth: {} compared, centre error mean {:.2} px, max {:.2} px, {} off by more than {PICK_OFF_PX} px, {} missed, {} spurious",
+            k.compared, k.mean_error, k.max_error, k.off, k.missed, k.spurious
         );
     }
     if let Some(path) = &args.report {

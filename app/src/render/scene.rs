@@ -134,7 +134,8 @@ pub struct DrawList {
 }
 
 impl DrawList {
-    /// The world as `viewer`'s cameras see it (without that vehicle), or all of it.
+    /// The world as `viewer`'s cameras see it (without that vehicle and the nets), or all of
+    /// it as the operator does.
     pub fn world(world: &World, viewer: Option<&AgentId>) -> DrawList {
         let arena = world.mission().arena.size_m;
         let mut list = DrawList {
@@ -142,10 +143,13 @@ impl DrawList {
             ..DrawList::default()
         };
         for s in solids(world, viewer) {
-            // The nets are mesh: seen through, faintly.
+            // The nets are mesh: the operator sees them faintly; a camera sees through them
+            // (and is spared blending them over its whole image).
             if s.owner == Owner::Site(SitePart::Net) {
-                list.ghosts
-                    .push(instance(s.frame.p_m, s.frame.q, s.half_m, rgba(s.rgb, 0.15)));
+                if viewer.is_none() {
+                    list.ghosts
+                        .push(instance(s.frame.p_m, s.frame.q, s.half_m, rgba(s.rgb, 0.15)));
+                }
             } else {
                 list.push_solid(&s);
             }
@@ -462,7 +466,7 @@ impl SceneRenderer {
                 PipelineSpec {
                     label: "ground",
                     wgsl: GROUND_WGSL,
-                vertex_entry: "vs_main",
+                    vertex_entry: "vs_main",
                     buffers: &[],
                     topology: tri,
                     cull: None,
@@ -477,7 +481,7 @@ impl SceneRenderer {
                 PipelineSpec {
                     label: "mesh",
                     wgsl: MESH_WGSL,
-                vertex_entry: "vs_instance",
+                    vertex_entry: "vs_instance",
                     buffers: &mesh_buffers,
                     topology: tri,
                     cull: Some(wgpu::Face::Back),
@@ -492,7 +496,7 @@ impl SceneRenderer {
                 PipelineSpec {
                     label: "ghost",
                     wgsl: GHOST_WGSL,
-                vertex_entry: "vs_instance",
+                    vertex_entry: "vs_instance",
                     buffers: &mesh_buffers,
                     topology: tri,
                     cull: None,
@@ -507,7 +511,7 @@ impl SceneRenderer {
                 PipelineSpec {
                     label: "lines",
                     wgsl: LINES_WGSL,
-                vertex_entry: "vs_main",
+                    vertex_entry: "vs_main",
                     buffers: &line_buffers,
                     topology: wgpu::PrimitiveTopology::LineList,
                     cull: None,

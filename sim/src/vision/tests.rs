@@ -292,6 +292,7 @@ fn target(class: EdgeClass, end: EdgeEnd, run_deg: f64, near_px: DVec2) -> EdgeT
         end,
         run_dir_px: DVec2::from_angle(run_deg.to_radians()),
         near_px,
+        band_px: None,
     }
 }
 
@@ -486,4 +487,55 @@ fn time_per_vga_frame() {
     time("detect_front", &|| drop(detect_front(&img, Colour::Red)));
     let t = target(EdgeClass::AnyBrick, EdgeEnd::End, 0.0, DVec2::new(320.0, 240.0));
     time("detect_edge", &|| drop(detect_edge(&img, t)));
+}
+
+#[test]
+fn line_follows_a_channel_past_a_neighbour_outside_its_corridor() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..40 {
+        let angle = rng.random_range(-80.0..80.0f64);
+        let dir = DVec2::from_angle(angle.to_radians());
+        let centre = DVec2::new(320.0, 240.0)
+            + DVec2::new(rng.random_range(-20.0..20.0), rng.random_range(-20.0..20.0));
+        let mut img = ground();
+        // A channel 40 px wide and 300 long, and a neighbour well outside its corridor.
+        fill(
+            &mut img,
+            &rect(centre, 300.0, 40.0, angle),
+            palette::CHANNEL_STEEL,
+            0.8,
+        );
+        fill(
+            &mut img,
+            &rect(centre + dir.perp() * 90.0, 300.0, 30.0, angle + 10.0),
+            palette::CHANNEL_STEEL,
+            0.8,
+        );
+        // The plan is 4 px off across and 3 degrees off in direction.
+        let near = centre + dir.perp() * 4.0;
+        let t = EdgeTarget {
+            band_px: Some(30.0),
+            ..target(EdgeClass::Steel, EdgeEnd::Start, angle + 3.0, near)
+        };
+        let found = edge::detect_line(&img, t, -100.0, 100.0).expect("a line");
+        let off = (found.point_px - centre).perp_dot(dir);
+        assert!(off.abs() < 0.6, "{angle}: {off} px across");
+        let turn = normalise_axis_deg(found.angle_deg - angle);
+        assert!(turn.abs() < 0.5, "{angle}: {turn} deg");
+    }
+    // No corridor, no line.
+    let t = target(EdgeClass::Steel, EdgeEnd::Start, 0.0, DVec2::new(320.0, 240.0));
+    assert!(
+        edge::detect_line(
+            &ground(),
+            EdgeTarget {
+                band_px: Some(10.0),
+                ..t
+            },
+            -50.0,
+            50.0
+        )
+        .is_none()
+    );
+    assert!(edge::detect_line(&ground(), t, -50.0, 50.0).is_none());
 }
