@@ -1,6 +1,7 @@
-// The ground: one large quad at z = 0 generated from the vertex index, with a 1 m grid, a
-// brighter 5 m grid and the arena's outline drawn procedurally from the world position (the
-// view uniform is in common.wgsl).
+// The ground: one large quad at z = 0 generated from the vertex index, flat, darker outside the
+// arena (the view uniform is in common.wgsl). The grid and the arena's outline are thin boxes
+// drawn by the mesh pipeline: a procedural grid cost as much as the rest of a camera frame on
+// a software rasteriser.
 
 struct Colours {
     ground: vec4<f32>,
@@ -31,29 +32,12 @@ fn vs_main(@builtin(vertex_index) index: u32) -> VertexOut {
     return out;
 }
 
-// Coverage of lines of the given width (metres) every `spacing` metres, antialiased by the
-// screen-space derivative so distant lines do not shimmer.
-fn grid_line(p: vec2<f32>, spacing: f32, width: f32) -> f32 {
-    let q = p / spacing;
-    let d = abs(fract(q - 0.5) - 0.5) * spacing;
-    let w = max(fwidth(p), vec2<f32>(1e-4));
-    let cover = 1.0 - smoothstep(vec2<f32>(width * 0.5), vec2<f32>(width * 0.5) + w, d);
-    return max(cover.x, cover.y);
-}
-
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let shade = view.sun.w + (1.0 - view.sun.w) * max(view.sun.z, 0.0);
     var colour = colours.ground.rgb;
-    let minor = grid_line(in.world, 1.0, 0.02);
-    let major = grid_line(in.world, 5.0, 0.06);
-    colour = mix(colour, colours.grid.rgb, max(minor * 0.6, major));
     let size = view.arena.xy;
     let inside = all(in.world >= vec2<f32>(0.0)) && all(in.world <= size);
-    let edge = min(min(in.world.x, size.x - in.world.x), min(in.world.y, size.y - in.world.y));
-    if (inside && edge < 0.1) {
-        colour = colours.outline.rgb;
-    }
     if (!inside) {
         colour = colour * 0.8;
     }

@@ -41,6 +41,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         println!("render + read-back {}x{}: {ms:.3} ms per frame", size.0, size.1);
     }
     let (view, list) = frame(trial.world(), None, &down, None)?;
+    let empty = mason::render::DrawList {
+        arena_m: list.arena_m,
+        ..Default::default()
+    };
+    println!(
+        "render + read-back 640x480, ground only: {:.3} ms per frame",
+        time_per(200, || r.render(&empty, &view))
+    );
     let ms = time_per(100, || frame(trial.world(), None, &down, None));
     println!("draw list from the world: {ms:.3} ms per frame");
     let img = r.render(&list, &view)?;

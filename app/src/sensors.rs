@@ -6,9 +6,11 @@
 //! Image measurements become body-frame places the way the vehicle would: the edge's pixel is
 //! a ray from the camera, met with the plane the plan says that edge lies in (the vehicle
 //! knows its own pose and the wall's layout).
-//! - The last laid brick: the far end face looks at the side camera, so its image extreme is
-//!   the face's bottom edge; the ray meets the slot's bottom plane, and the point reported is
-//!   straight above, on the top, where the oracle puts it.
+//! - The last laid brick: seen from beyond its end (the UAV's side camera looking back), the
+//!   end face shows and the image extreme is the face's bottom edge, so the ray meets the
+//!   slot's bottom plane and the point reported is straight above, on the top, where the
+//!   oracle puts it; seen from back over the brick (the UGV's arm camera), the top's edge
+//!   bounds the blob and the ray meets the top.
 //! - An empty first layer (layers count from 1): the channel's start, whose image extreme is the top of its side
 //!   walls there; the ray meets the plane of those tops, and the point drops to the floor.
 //! - An empty upper layer: the start of the layer below, on its top.
@@ -179,8 +181,12 @@ struct Expected {
     end: EdgeEnd,
     /// The point the oracle reports (top of the brick's end, or the run's start at its layer).
     point: DVec3,
-    /// The plane the image extreme lies in, and the drop from it to `point`.
+    /// The plane the image extreme lies in when the end's face is seen (the camera is beyond
+    /// the end, along the run)...
     plane_z: f64,
+    /// ... and when it is not (the camera is back over the brick): the top's edge then bounds
+    /// the blob.
+    unseen_face_z: f64,
 }
 
 fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
@@ -203,6 +209,7 @@ fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
             end: EdgeEnd::End,
             point: DVec3::new(end.x, end.y, bottom + h),
             plane_z: bottom,
+            unseen_face_z: bottom + h,
         });
     }
     let first = layout
@@ -212,23 +219,25 @@ fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
     let base = first.pose.p_m.z - height(first.colour) / 2.0;
     let start = run.point(0.0, base - run.start_m.z);
     if target.layer <= 1 {
+        // The UGV wall's first layer lies on its bare L base: no channel to measure; its arm
+        // camera places by the base's known pose.
+        if target.wall != WallKind::Uav {
+            return None;
+        }
         let side_top = world
             .site()
             .iter()
-            .filter(|b| b.part == SitePart::UavWallChannelSide || b.part == SitePart::UgvWallBase)
+            .filter(|b| b.part == SitePart::UavWallChannelSide)
             .filter(|b| (b.frame.p_m - start).truncate().length() < 1.0 + b.half_m.max_element())
             .map(|b| b.frame.p_m.z + b.half_m.z)
             .fold(base, f64::max);
         return Some(Expected {
             kind: EdgeKind::Channel,
-            class: if target.wall == WallKind::Uav {
-                EdgeClass::Steel
-            } else {
-                EdgeClass::AnyBrick
-            },
+            class: EdgeClass::Steel,
             end: EdgeEnd::Start,
             point: start,
             plane_z: side_top.min(base + 0.3),
+            unseen_face_z: side_top.min(base + 0.3),
         });
     }
     Some(Expected {
@@ -237,6 +246,7 @@ fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
         end: EdgeEnd::Start,
         point: start,
         plane_z: base,
+        unseen_face_z: base,
     })
 }
 
@@ -312,7 +322,14 @@ impl RenderedPerception {
             return Ok(None);
         }
         // On a corner the point is the plan's own, at its own height.
-        let plane_z = if corner { exp.point.z } else { exp.plane_z };
+        let beyond = (optical.p_m - exp.point).truncate().dot(run.dir) > 0.0;
+        let plane_z = if corner {
+            exp.point.z
+        } else if beyond {
+            exp.plane_z
+        } else {
+            exp.unseen_face_z
+        };
         let (s, c) = found.angle_deg.to_radians().sin_cos();
         let along = found.point_px + DVec2::new(c, s) * 20.0;
         let (Some(p), Some(q)) = (

@@ -21,6 +21,14 @@ use super::view::ViewCamera;
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Ground drawn this far beyond the arena's edge.
 pub const GROUND_MARGIN_M: f32 = 12.0;
+/// Grid lines stand this proud of the ground (the outline twice as much).
+pub const GRID_PROUD_M: f64 = 0.004;
+/// The arena's outline on the ground.
+pub const OUTLINE: Rgb8 = [200, 200, 190];
+
+fn mix(a: Rgb8, b: Rgb8, t: f64) -> Rgb8 {
+    [0, 1, 2].map(|i| (f64::from(a[i]) * (1.0 - t) + f64::from(b[i]) * t).round() as u8)
+}
 
 /// Each pipeline's file with `shaders/common.wgsl` (the view uniform and the instanced vertex
 /// stage) in front of it: WGSL has no includes.
@@ -134,14 +142,19 @@ pub struct DrawList {
 }
 
 impl DrawList {
-    /// The world as `viewer`'s cameras see it (without that vehicle and the nets), or all of
-    /// it as the operator does.
+    /// The world as `viewer`'s cameras see it (without that vehicle, the nets and the grid),
+    /// or all of it as the operator does.
     pub fn world(world: &World, viewer: Option<&AgentId>) -> DrawList {
         let arena = world.mission().arena.size_m;
         let mut list = DrawList {
             arena_m: [arena.x as f32, arena.y as f32],
             ..DrawList::default()
         };
+        // The grid is the operator's: onboard cameras see plain ground, and a software
+        // rasteriser is spared 300 screen-long slivers per frame.
+        if viewer.is_none() {
+            list.push_grid(arena.x, arena.y);
+        }
         for s in solids(world, viewer) {
             // The nets are mesh: the operator sees them faintly; a camera sees through them
             // (and is spared blending them over its whole image).
@@ -155,6 +168,38 @@ impl DrawList {
             }
         }
         list
+    }
+
+    /// The ground's 1 m grid (brighter every 5 m) and the arena's outline, as boxes just proud
+    /// of the ground, out to the margin drawn around the arena.
+    fn push_grid(&mut self, x_m: f64, y_m: f64) {
+        let m = f64::from(GROUND_MARGIN_M);
+        let minor = rgba(mix(palette::GROUND, palette::GROUND_GRID, 0.6), 1.0);
+        let major = rgba(palette::GROUND_GRID, 1.0);
+        let outline = rgba(OUTLINE, 1.0);
+        let line = |centre: DVec3, half: DVec3, colour| instance(centre, DQuat::IDENTITY, half, colour);
+        let (cx, cy) = (x_m / 2.0, y_m / 2.0);
+        let (hx, hy) = (cx + m, cy + m);
+        let z = GRID_PROUD_M / 2.0;
+        for k in (-m as i64)..=((x_m + m) as i64) {
+            let (w, c) = if k % 5 == 0 { (0.03, major) } else { (0.01, minor) };
+            self.cubes
+                .push(line(DVec3::new(k as f64, cy, z), DVec3::new(w, hy, z), c));
+        }
+        for k in (-m as i64)..=((y_m + m) as i64) {
+            let (w, c) = if k % 5 == 0 { (0.03, major) } else { (0.01, minor) };
+            self.cubes
+                .push(line(DVec3::new(cx, k as f64, z), DVec3::new(hx, w, z), c));
+        }
+        let z = GRID_PROUD_M;
+        for (centre, half) in [
+            (DVec3::new(cx, 0.0, z), DVec3::new(cx, 0.05, z)),
+            (DVec3::new(cx, y_m, z), DVec3::new(cx, 0.05, z)),
+            (DVec3::new(0.0, cy, z), DVec3::new(0.05, cy, z)),
+            (DVec3::new(x_m, cy, z), DVec3::new(0.05, cy, z)),
+        ] {
+            self.cubes.push(line(centre, half, outline));
+        }
     }
 
     fn push_solid(&mut self, s: &Solid) {
@@ -414,7 +459,7 @@ impl SceneRenderer {
         let colours = GroundColours {
             ground: rgba(palette::GROUND, 1.0),
             grid: rgba(palette::GROUND_GRID, 1.0),
-            outline: rgba([200, 200, 190], 1.0),
+            outline: rgba(OUTLINE, 1.0),
         };
         let colours_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("ground colours"),
