@@ -1,5 +1,6 @@
-//! Mason's top layer as a library: the wgpu renderer and the camera sensors built on it, used
-//! by the `mason` command line, the desktop app and the image-regression tests.
+//! Mason's top layer as a library: the wgpu renderer and the camera sensors built on it, and
+//! the desktop app (`gui`), used by the `mason` command line and the tests.
 
+pub mod gui;
 pub mod render;
 pub mod sensors;

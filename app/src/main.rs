@@ -21,12 +21,15 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(name = "mason", version)]
 struct Cli {
+    /// Without a subcommand, Mason opens its window on the embedded default mission.
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Open the desktop window on a mission: watch, steer and debug a live trial.
+    App(cli::app::Args),
     /// Check a mission (and optionally a replacement pattern) for problems.
     Validate(cli::validate::Args),
     /// Generate or check official pattern files.
@@ -48,6 +51,7 @@ enum Command {
 impl Command {
     fn run(self) -> anyhow::Result<ExitCode> {
         match self {
+            Command::App(args) => cli::app::run(&args),
             Command::Validate(args) => cli::validate::run(&args),
             Command::Pattern(command) => cli::pattern::run(&command),
             Command::Mission(command) => cli::mission::run(&command),
@@ -60,7 +64,8 @@ impl Command {
 }
 
 fn main() -> ExitCode {
-    match Cli::parse().command.run() {
+    let command = Cli::parse().command.unwrap_or(Command::App(cli::app::Args::default()));
+    match command.run() {
         Ok(code) => code,
         Err(e) => {
             // The planner's errors already read `file:line:col: message`.

@@ -2,6 +2,7 @@
 //! (keeping their text, so diagnostics can be located in it), writing outputs atomically and
 //! printing diagnostics.
 
+pub mod app;
 pub mod detect;
 pub mod mission;
 pub mod pattern;
@@ -60,7 +61,7 @@ impl MissionSource {
 }
 
 /// `--mission FILE [--pattern FILE]`, shared by the subcommands that run a mission.
-#[derive(Debug, clap::Args)]
+#[derive(Debug, Default, clap::Args)]
 pub struct MissionArgs {
     /// The mission file (TOML); the embedded MBZIRC 2020 mission when left out.
     #[arg(long, value_name = "FILE")]
