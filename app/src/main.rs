@@ -64,7 +64,9 @@ impl Command {
 }
 
 fn main() -> ExitCode {
-    let command = Cli::parse().command.unwrap_or(Command::App(cli::app::Args::default()));
+    let command = Cli::parse()
+        .command
+        .unwrap_or(Command::App(cli::app::Args::default()));
     match command.run() {
         Ok(code) => code,
         Err(e) => {

@@ -191,7 +191,10 @@ impl Live {
         }
         self.next_sample_secs = now + 1.0 / HISTORY_HZ;
         for o in self.trial.onboard() {
-            self.history.entry(o.agent.clone()).or_default().push(now, &o.control);
+            self.history
+                .entry(o.agent.clone())
+                .or_default()
+                .push(now, &o.control);
         }
     }
 }

@@ -30,7 +30,7 @@ pub fn controls(app: &mut MasonApp, ui: &mut egui::Ui) {
             live.playing = false;
             live.step_once();
         }
-        egui::ComboBox::from_id_salt("speed")
+        egui::ComboBox::from_label("speed")
             .selected_text(SPEEDS[live.speed].1)
             .show_ui(ui, |ui| {
                 for (i, (_, name)) in SPEEDS.iter().enumerate() {
@@ -38,7 +38,11 @@ pub fn controls(app: &mut MasonApp, ui: &mut egui::Ui) {
                 }
             });
         ui.separator();
-        if ui.button("Reset").on_hover_text("Start this seed again").clicked() {
+        if ui
+            .button("Reset")
+            .on_hover_text("Start this seed again")
+            .clicked()
+        {
             let seed = live.seed();
             restart(app, seed);
         }
@@ -94,7 +98,10 @@ pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
             let chosen = app.selected.as_ref() == Some(agent);
             let record = station.agents().get(agent);
             egui::Frame::group(ui.style()).show(ui, |ui| {
-                if ui.selectable_label(chosen, egui::RichText::new(agent.to_string()).strong()).clicked() {
+                if ui
+                    .selectable_label(chosen, egui::RichText::new(agent.to_string()).strong())
+                    .clicked()
+                {
                     select = Some(agent.clone());
                 }
                 let state = if o.is_down() {
@@ -120,10 +127,20 @@ pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
                     }
                 };
                 ui.label(format!("{state}; {task}"));
-                ui.label(format!("carrying {carrying}; picks {} places {}", o.picks, o.places));
+                ui.label(format!(
+                    "carrying {carrying}; picks {} places {}",
+                    o.picks, o.places
+                ));
                 if let Some(r) = record {
-                    let corridor = r.leg.as_ref().map_or("-".into(), |l| format!("{:.1} m", l.altitude_m));
-                    ui.label(format!("{}; {}; corridor {corridor}", link_text(&r.link), mode_text(&r.mode)));
+                    let corridor = r
+                        .leg
+                        .as_ref()
+                        .map_or("-".into(), |l| format!("{:.1} m", l.altitude_m));
+                    ui.label(format!(
+                        "{}; {}; corridor {corridor}",
+                        link_text(&r.link),
+                        mode_text(&r.mode)
+                    ));
                 }
                 ui.horizontal_wrapped(|ui| {
                     let a = agent.clone();
@@ -164,7 +181,10 @@ pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
                 ("Trial reset", OperatorCommand::Reset),
             ] {
                 if ui.button(label).clicked() {
-                    inject.push(Fault::Operator { at_secs: now, command });
+                    inject.push(Fault::Operator {
+                        at_secs: now,
+                        command,
+                    });
                 }
             }
         });
@@ -286,7 +306,10 @@ fn camera_image(app: &mut MasonApp, ui: &mut egui::Ui, id: &CameraId) {
     };
     let width = ui.available_width().min(w as f32);
     let scale = width / w as f32;
-    let response = ui.add(egui::Image::new((texture.id(), egui::vec2(width, h as f32 * scale))));
+    let response = ui.add(egui::Image::new((
+        texture.id(),
+        egui::vec2(width, h as f32 * scale),
+    )));
     let rect = response.rect;
     let to_screen = |p: DVec2| Pos2::new(rect.min.x + p.x as f32 * scale, rect.min.y + p.y as f32 * scale);
     let painter = ui.painter_at(rect);
@@ -324,7 +347,10 @@ fn overlay(painter: &egui::Painter, b: &Blob, centre: DVec2, to_screen: &dyn Fn(
         .map(|p| to_screen(DVec2::new(f64::from(p[0]), f64::from(p[1]))))
         .collect();
     if contour.len() > 2 {
-        painter.add(egui::Shape::closed_line(contour, Stroke::new(1.5, Color32::GREEN)));
+        painter.add(egui::Shape::closed_line(
+            contour,
+            Stroke::new(1.5, Color32::GREEN),
+        ));
     }
     let c = to_screen(b.centre_px);
     painter.circle_filled(c, 3.0, Color32::GREEN);
@@ -333,7 +359,11 @@ fn overlay(painter: &egui::Painter, b: &Blob, centre: DVec2, to_screen: &dyn Fn(
         [to_screen(b.centre_px - axis), to_screen(b.centre_px + axis)],
         Stroke::new(1.5, Color32::LIGHT_BLUE),
     );
-    painter.arrow(to_screen(centre), c - to_screen(centre), Stroke::new(1.5, Color32::RED));
+    painter.arrow(
+        to_screen(centre),
+        c - to_screen(centre),
+        Stroke::new(1.5, Color32::RED),
+    );
 }
 
 fn plots(app: &MasonApp, ui: &mut egui::Ui, agent: &AgentId) {

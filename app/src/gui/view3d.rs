@@ -112,7 +112,8 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
     let (w, h) = ((size.x.max(16.0)) as u32, (size.y.max(16.0)) as u32);
     let view = app.orbit.view(w, h);
     let world = app.live.trial.world();
-    let list = DrawList::world(world, None).with_overlays(world, Some(app.live.trial.station()), app.overlays);
+    let list =
+        DrawList::world(world, None).with_overlays(world, Some(app.live.trial.station()), app.overlays);
     let image = match app.renderer.render(&list, &view) {
         Ok(img) => img,
         Err(e) => {
@@ -127,7 +128,9 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
             t.clone()
         }
         None => {
-            let t = ui.ctx().load_texture("scene", colour, egui::TextureOptions::LINEAR);
+            let t = ui
+                .ctx()
+                .load_texture("scene", colour, egui::TextureOptions::LINEAR);
             app.scene = Some(t.clone());
             t
         }

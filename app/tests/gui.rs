@@ -1,0 +1,95 @@
+//! The desktop app driven headless with egui_kittest: run controls, selection, fault injection.
+//! The 3D view and camera panel render through the scene renderer (lavapipe in CI).
+
+#![allow(clippy::unwrap_used)]
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use mason::gui::MasonApp;
+use mason::gui::live::SPEEDS;
+use mason_planner::Mission;
+use mason_planner::mission::AgentId;
+
+fn harness() -> Harness<'static, MasonApp> {
+    let app = MasonApp::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+    Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(|ui, app: &mut MasonApp| app.show(ui), app)
+}
+
+#[test]
+fn play_pause_and_step_change_sim_time() {
+    let mut h = harness();
+    h.run();
+    assert_eq!(h.state().live.trial.time_secs(), 0.0, "starts paused");
+    h.get_by_label("Step").click();
+    h.run();
+    let step = h.state().live.trial.world().step_secs();
+    assert!((h.state().live.trial.time_secs() - step).abs() < 1e-9);
+    h.get_by_label("Play").click();
+    for _ in 0..5 {
+        h.step();
+    }
+    let played = h.state().live.trial.time_secs();
+    assert!(played > step, "playing advances sim time");
+    h.get_by_label("Pause").click();
+    h.run();
+    let paused = h.state().live.trial.time_secs();
+    for _ in 0..3 {
+        h.step();
+    }
+    assert_eq!(h.state().live.trial.time_secs(), paused, "paused stays put");
+}
+
+#[test]
+fn selecting_an_agent_fills_the_camera_panel_and_plots() {
+    let mut h = harness();
+    h.run();
+    assert!(h.query_by_label("down").is_none());
+    h.get_by_label("uav1").click();
+    h.run();
+    assert_eq!(h.state().selected, Some(AgentId::new("uav1")));
+    // Its two cameras are offered, the first shown, and the plots are there once sampled.
+    h.get_by_label("down");
+    h.get_by_label("side").click();
+    h.get_by_label("Step").click();
+    h.run();
+    assert_eq!(h.state().camera.as_deref(), Some("side"));
+    h.get_by_label("image errors");
+    h.get_by_label("commands");
+}
+
+#[test]
+fn an_injected_comm_loss_shows_in_the_event_log_and_the_fleet() {
+    let mut h = harness();
+    h.state_mut().live.speed = SPEEDS.len() - 1; // as fast as the budget allows
+    h.run();
+    h.get_all_by_label("comm loss 10 s").next().unwrap().click();
+    h.get_by_label("Play").click();
+    let mut lost = false;
+    for _ in 0..400 {
+        h.step();
+        if h.state().live.trial.time_secs() > 12.0 {
+            break;
+        }
+        lost |= h.query_by_label_contains("link LOST").is_some();
+    }
+    assert!(lost, "the fleet card showed the lost link");
+    let events: Vec<String> = h
+        .state()
+        .live
+        .trial
+        .station()
+        .events()
+        .iter()
+        .map(|e| e.to_string())
+        .collect();
+    assert!(
+        events
+            .iter()
+            .any(|e| e.contains("uav1") && e.contains("AgentLost")),
+        "{events:#?}"
+    );
+    // The event log lists it.
+    assert!(h.get_all_by_label_contains("uav1: AgentLost").next().is_some());
+}
