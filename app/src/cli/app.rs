@@ -12,6 +12,18 @@ pub struct Args {
     /// The run's seed; default: the mission's.
     #[arg(long, value_name = "N")]
     pub seed: Option<u64>,
+    /// Pin an onboard camera to the camera panel, AGENT/CAMERA (repeatable).
+    #[arg(long, value_name = "AGENT/CAMERA")]
+    pub camera: Vec<String>,
+    /// Start playing at once.
+    #[arg(long)]
+    pub play: bool,
+    /// Write a screenshot of the whole window (PNG) after `--screenshot-after` seconds of wall
+    /// time, then close.
+    #[arg(long, value_name = "FILE.png")]
+    pub screenshot: Option<std::path::PathBuf>,
+    #[arg(long, value_name = "SECS", default_value_t = 5.0, requires = "screenshot")]
+    pub screenshot_after: f64,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
@@ -21,6 +33,26 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     if let Some(seed) = args.seed {
         source.mission.seed = seed;
     }
-    mason::gui::run(&source.mission, &source.name)?;
+    if !(args.screenshot_after.is_finite() && args.screenshot_after >= 0.0) {
+        anyhow::bail!(
+            "--screenshot-after {}: expected seconds, 0 or more",
+            args.screenshot_after
+        );
+    }
+    let mut cameras = Vec::new();
+    for spec in &args.camera {
+        match mason::render::capture::Viewpoint::camera(spec).map_err(anyhow::Error::msg)? {
+            mason::render::capture::Viewpoint::Camera(id) => cameras.push(id),
+            mason::render::capture::Viewpoint::Overview => {}
+        }
+    }
+    let start = mason::gui::Start {
+        play: args.play,
+        cameras,
+        screenshot: args.screenshot.clone().map(|p| {
+            mason::gui::Screenshot::new(p, std::time::Duration::from_secs_f64(args.screenshot_after))
+        }),
+    };
+    mason::gui::run(&source.mission, &source.name, start)?;
     Ok(ExitCode::SUCCESS)
 }

@@ -30,13 +30,76 @@ pub struct MasonApp {
     pub follow: bool,
     /// The selected agent's camera shown in the camera panel.
     pub camera: Option<String>,
+    /// Cameras pinned to the camera panel, shown whatever is selected.
+    pub pinned: Vec<mason_sim::CameraId>,
+    /// Wall time of every UI frame so far, for the frame-time figure.
+    pub frame_stats: FrameStats,
     pub seed_input: u64,
     scene: Option<egui::TextureHandle>,
-    camera_texture: Option<egui::TextureHandle>,
+    camera_textures: std::collections::HashMap<String, egui::TextureHandle>,
     last_frame: Option<Instant>,
     /// Wall time of the last UI frame, for the status bar.
     pub frame_ms: f64,
     pub status: Option<String>,
+    /// A screenshot to take of the window, then close it (for CI and documentation).
+    pub screenshot: Option<Screenshot>,
+}
+
+/// Frame times of the window.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FrameStats {
+    pub frames: u64,
+    pub total_ms: f64,
+    pub max_ms: f64,
+}
+
+impl FrameStats {
+    fn add(&mut self, ms: f64) {
+        self.frames += 1;
+        self.total_ms += ms;
+        self.max_ms = self.max_ms.max(ms);
+    }
+
+    pub fn mean_ms(&self) -> f64 {
+        self.total_ms / self.frames.max(1) as f64
+    }
+}
+
+/// Take a picture of the whole window after some wall time, write it as PNG, and close.
+#[derive(Debug)]
+pub struct Screenshot {
+    pub path: std::path::PathBuf,
+    pub after: Duration,
+    started: Instant,
+    requested: bool,
+    /// Set by egui's callback: what writing the file gave.
+    done: std::sync::Arc<std::sync::Mutex<Option<Result<(), String>>>>,
+}
+
+impl Screenshot {
+    pub fn new(path: std::path::PathBuf, after: Duration) -> Self {
+        Self {
+            path,
+            after,
+            started: Instant::now(),
+            requested: false,
+            done: Default::default(),
+        }
+    }
+
+    /// What writing the file gave, once it has been written.
+    pub fn outcome(&self) -> Option<Result<(), String>> {
+        self.done.lock().ok().and_then(|d| d.clone())
+    }
+}
+
+fn save_png(path: &std::path::Path, img: &egui::ColorImage) -> Result<(), String> {
+    let [w, h] = img.size;
+    let bytes: Vec<u8> = img.pixels.iter().flat_map(|c| c.to_array()).collect();
+    let rgba = image::RgbaImage::from_raw(w as u32, h as u32, bytes)
+        .ok_or_else(|| "the screenshot's size does not match its pixels".to_string())?;
+    let png = crate::render::capture::encode_png(&rgba).map_err(|e| e.to_string())?;
+    mason_planner::mission::write_atomic(path, &png).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 impl std::fmt::Debug for MasonApp {
@@ -62,11 +125,14 @@ impl MasonApp {
             selected: None,
             follow: false,
             camera: None,
+            pinned: Vec::new(),
+            frame_stats: FrameStats::default(),
             scene: None,
-            camera_texture: None,
+            camera_textures: Default::default(),
             last_frame: None,
             frame_ms: 0.0,
             status: None,
+            screenshot: None,
         })
     }
 
@@ -105,6 +171,41 @@ impl MasonApp {
             .show(ui, |ui| panels::camera(self, ui));
         egui::CentralPanel::default().show(ui, |ui| view3d::show(self, ui));
         self.frame_ms = now.elapsed().as_secs_f64() * 1e3;
+        self.frame_stats.add(self.frame_ms);
+        self.screenshot_step(ui.ctx());
+    }
+
+    fn screenshot_step(&mut self, ctx: &egui::Context) {
+        let Some(shot) = &mut self.screenshot else {
+            return;
+        };
+        if let Some(outcome) = shot.outcome() {
+            let f = self.frame_stats;
+            eprintln!(
+                "{} frames, frame time mean {:.1} ms, max {:.1} ms (the sim's slice included)",
+                f.frames,
+                f.mean_ms(),
+                f.max_ms
+            );
+            match outcome {
+                Ok(()) => eprintln!("{}: window screenshot written", shot.path.display()),
+                Err(e) => eprintln!("error: window screenshot: {e}"),
+            }
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            self.screenshot = None;
+            return;
+        }
+        ctx.request_repaint();
+        if !shot.requested && shot.started.elapsed() >= shot.after {
+            shot.requested = true;
+            let (path, done) = (shot.path.clone(), shot.done.clone());
+            ctx.request_screenshot(move |img| {
+                let r = save_png(&path, &img);
+                if let Ok(mut d) = done.lock() {
+                    *d = Some(r);
+                }
+            });
+        }
     }
 }
 
@@ -114,9 +215,25 @@ impl eframe::App for MasonApp {
     }
 }
 
+/// How the window starts.
+#[derive(Debug, Default)]
+pub struct Start {
+    /// Play from the start.
+    pub play: bool,
+    /// Cameras pinned to the camera panel from the start.
+    pub cameras: Vec<mason_sim::CameraId>,
+    pub screenshot: Option<Screenshot>,
+}
+
 /// Opens the window on `mission` and runs until it is closed.
-pub fn run(mission: &Mission, title: &str) -> anyhow::Result<()> {
-    let app = MasonApp::new(mission)?;
+pub fn run(mission: &Mission, title: &str, start: Start) -> anyhow::Result<()> {
+    let mut app = MasonApp::new(mission)?;
+    app.live.playing = start.play;
+    for id in &start.cameras {
+        app.live.trial.world().camera(id)?;
+    }
+    app.pinned = start.cameras;
+    app.screenshot = start.screenshot;
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title(format!("Mason - {title}"))

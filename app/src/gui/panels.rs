@@ -246,6 +246,19 @@ fn task_colour(app: &MasonApp, agent: &AgentId) -> Option<Colour> {
 }
 
 pub fn camera(app: &mut MasonApp, ui: &mut egui::Ui) {
+    let mut unpin = None;
+    for (i, id) in app.pinned.clone().iter().enumerate() {
+        ui.horizontal(|ui| {
+            ui.strong(format!("{}/{}", id.agent, id.camera));
+            if ui.small_button("unpin").clicked() {
+                unpin = Some(i);
+            }
+        });
+        camera_image(app, ui, id);
+    }
+    if let Some(i) = unpin {
+        app.pinned.remove(i);
+    }
     let Some(agent) = app.selected.clone() else {
         ui.label("Select an agent (in the fleet list, the event log or the 3D view) to see its cameras and controller.");
         return;
@@ -259,10 +272,24 @@ pub fn camera(app: &mut MasonApp, ui: &mut egui::Ui) {
                 camera = Some(n.clone());
             }
         }
+        if let Some(n) = &camera
+            && ui
+                .small_button("pin")
+                .on_hover_text("Keep this camera in the panel")
+                .clicked()
+        {
+            let id = CameraId::new(&agent, n);
+            if !app.pinned.contains(&id) {
+                app.pinned.push(id);
+            }
+        }
     });
     app.camera = camera.clone();
     if let Some(name) = camera {
-        camera_image(app, ui, &CameraId::new(&agent, &name));
+        let id = CameraId::new(&agent, &name);
+        if !app.pinned.contains(&id) {
+            camera_image(app, ui, &id);
+        }
     }
     plots(app, ui, &agent);
 }
@@ -293,14 +320,15 @@ fn camera_image(app: &mut MasonApp, ui: &mut egui::Ui, id: &CameraId) {
     };
     let (w, h) = (img.width() as usize, img.height() as usize);
     let tex = egui::ColorImage::from_rgba_unmultiplied([w, h], img.as_raw());
-    let texture = match &mut app.camera_texture {
+    let key = format!("{}/{}", id.agent, id.camera);
+    let texture = match app.camera_textures.get_mut(&key) {
         Some(t) => {
             t.set(tex, egui::TextureOptions::LINEAR);
             t.clone()
         }
         None => {
-            let t = ui.ctx().load_texture("camera", tex, egui::TextureOptions::LINEAR);
-            app.camera_texture = Some(t.clone());
+            let t = ui.ctx().load_texture(&key, tex, egui::TextureOptions::LINEAR);
+            app.camera_textures.insert(key, t.clone());
             t
         }
     };
