@@ -11,7 +11,6 @@
 
 mod cli;
 mod locate;
-mod record;
 
 use std::process::ExitCode;
 

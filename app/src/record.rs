@@ -201,6 +201,21 @@ impl Recorder {
         Ok(())
     }
 
+    /// A camera image at sim time `now`, under `cameras/AGENT/CAMERA`.
+    pub fn record_image(
+        &mut self,
+        now: f64,
+        camera: &mason_sim::CameraId,
+        img: &image::RgbaImage,
+    ) -> anyhow::Result<()> {
+        self.rec.set_duration_secs(TIMELINE, now);
+        self.rec.log(
+            format!("cameras/{}/{}", camera.agent, camera.camera),
+            &rerun::Image::from_rgba32(img.as_raw().clone(), [img.width(), img.height()]),
+        )?;
+        Ok(())
+    }
+
     /// Writes everything out.
     pub fn finish(self) -> anyhow::Result<()> {
         self.rec.flush_blocking().context("flushing the recording")?;

@@ -93,3 +93,26 @@ fn an_injected_comm_loss_shows_in_the_event_log_and_the_fleet() {
     // The event log lists it.
     assert!(h.get_all_by_label_contains("uav1: AgentLost").next().is_some());
 }
+
+#[test]
+fn a_recording_of_the_live_run_holds_poses_and_camera_images() {
+    let mut h = harness();
+    let path = std::env::temp_dir().join(format!("mason-gui-{}.rrd", std::process::id()));
+    h.state_mut()
+        .pinned
+        .push(mason_sim::CameraId::new(&AgentId::new("uav1"), "down"));
+    h.state_mut().start_recording(path.clone()).unwrap();
+    h.get_by_label("Play").click();
+    for _ in 0..20 {
+        h.step();
+    }
+    h.get_by_label_contains("Stop recording").click();
+    h.step();
+    h.step();
+    assert!(h.state().recording.is_none());
+    let bytes = std::fs::read(&path).unwrap();
+    let _ = std::fs::remove_file(&path);
+    assert_eq!(&bytes[..4], b"RRF2", "a rerun file");
+    // Camera images (640x480 RGBA) make it far larger than poses alone would.
+    assert!(bytes.len() > 100_000, "{} bytes", bytes.len());
+}

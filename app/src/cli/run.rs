@@ -11,7 +11,7 @@ use mason_sim::{Trial, TrialReport};
 use serde::Serialize;
 
 use super::{EXIT_INVALID, MissionArgs, write_output};
-use crate::record::Recorder;
+use mason::record::Recorder;
 use mason::sensors::{
     PICK_OFF_PX, PLACE_OFF_M, RenderedPerception, SensorStats, SharedPerception, TruthCheck,
 };

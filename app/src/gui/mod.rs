@@ -43,6 +43,72 @@ pub struct MasonApp {
     pub status: Option<String>,
     /// A screenshot to take of the window, then close it (for CI and documentation).
     pub screenshot: Option<Screenshot>,
+    /// The rerun recording being written, if one is.
+    pub recording: Option<Recording>,
+}
+
+/// Camera images go into a recording at most this often, in sim time.
+pub const RECORD_IMAGE_PERIOD_SECS: f64 = 0.5;
+
+/// A rerun recording of the live run: poses, states, controller and events through
+/// [`crate::record::Recorder`], and the camera panels' images at a bounded rate.
+#[derive(Debug)]
+pub struct Recording {
+    pub path: std::path::PathBuf,
+    recorder: crate::record::Recorder,
+    next_image_secs: f64,
+    /// This frame's camera images are to be recorded.
+    images_due: bool,
+}
+
+impl MasonApp {
+    /// Starts recording to `path`.
+    pub fn start_recording(&mut self, path: std::path::PathBuf) -> anyhow::Result<()> {
+        let recorder = crate::record::Recorder::create(&path, &self.live.mission)?;
+        self.recording = Some(Recording {
+            path,
+            recorder,
+            next_image_secs: 0.0,
+            images_due: false,
+        });
+        Ok(())
+    }
+
+    /// Stops recording and writes the file out; returns its path.
+    pub fn stop_recording(&mut self) -> anyhow::Result<Option<std::path::PathBuf>> {
+        let Some(r) = self.recording.take() else {
+            return Ok(None);
+        };
+        r.recorder.finish()?;
+        Ok(Some(r.path))
+    }
+
+    fn record_frame(&mut self) {
+        let now = self.live.trial.time_secs();
+        let Some(r) = &mut self.recording else {
+            return;
+        };
+        r.images_due = now >= r.next_image_secs;
+        if r.images_due {
+            r.next_image_secs = now + RECORD_IMAGE_PERIOD_SECS;
+        }
+        if let Err(e) = r.recorder.record(&self.live.trial) {
+            self.status = Some(format!("recording stopped: {e:#}"));
+            self.recording = None;
+        }
+    }
+
+    /// Records a camera panel's image when this frame is due.
+    fn record_image(&mut self, id: &mason_sim::CameraId, img: &image::RgbaImage) {
+        let now = self.live.trial.time_secs();
+        if let Some(r) = &mut self.recording
+            && r.images_due
+            && let Err(e) = r.recorder.record_image(now, id, img)
+        {
+            self.status = Some(format!("recording stopped: {e:#}"));
+            self.recording = None;
+        }
+    }
 }
 
 /// Frame times of the window.
@@ -133,6 +199,7 @@ impl MasonApp {
             frame_ms: 0.0,
             status: None,
             screenshot: None,
+            recording: None,
         })
     }
 
@@ -153,6 +220,7 @@ impl MasonApp {
             .min(0.25);
         self.last_frame = Some(now);
         self.live.advance(wall_dt, SLICE_BUDGET);
+        self.record_frame();
         if self.live.playing {
             ui.ctx().request_repaint();
         }

@@ -51,6 +51,33 @@ pub fn controls(app: &mut MasonApp, ui: &mut egui::Ui) {
             restart(app, app.seed_input);
         }
         ui.separator();
+        match &app.recording {
+            None => {
+                if ui
+                    .button("Record")
+                    .on_hover_text("Start a rerun recording (.rrd) in the current directory")
+                    .clicked()
+                {
+                    let path = std::path::PathBuf::from(format!(
+                        "mason-seed{}-t{:.0}.rrd",
+                        app.live.seed(),
+                        app.live.trial.time_secs()
+                    ));
+                    app.status = app.start_recording(path).err().map(|e| format!("{e:#}"));
+                }
+            }
+            Some(r) => {
+                let label = format!("Stop recording {}", r.path.display());
+                if ui.button(label).clicked() {
+                    app.status = match app.stop_recording() {
+                        Ok(Some(p)) => Some(format!("wrote {}", p.display())),
+                        Ok(None) => None,
+                        Err(e) => Some(format!("{e:#}")),
+                    };
+                }
+            }
+        }
+        ui.separator();
         let t = app.live.trial.time_secs();
         let score = app.live.trial.score();
         ui.monospace(format!(
@@ -312,6 +339,7 @@ fn camera_image(app: &mut MasonApp, ui: &mut egui::Ui, id: &CameraId) {
             return;
         }
     };
+    app.record_image(id, &img);
     let colour = task_colour(app, &id.agent);
     let blob = match (id.camera.as_str(), colour) {
         ("front", Some(c)) => detect_front(&img, c),
