@@ -4,6 +4,7 @@
 //! panel and event log show the planner. The sim runs on the UI thread in slices bounded by a
 //! wall-time budget per frame, so the window answers at any speed.
 
+pub mod layout;
 pub mod live;
 mod panels;
 mod view3d;
@@ -45,6 +46,9 @@ pub struct MasonApp {
     pub screenshot: Option<Screenshot>,
     /// The rerun recording being written, if one is.
     pub recording: Option<Recording>,
+    pub preset: layout::Preset,
+    /// Where the chosen preset is saved, if anywhere.
+    pub layout_file: Option<std::path::PathBuf>,
 }
 
 /// Camera images go into a recording at most this often, in sim time.
@@ -200,7 +204,22 @@ impl MasonApp {
             status: None,
             screenshot: None,
             recording: None,
+            preset: layout::Preset::default(),
+            layout_file: None,
         })
+    }
+
+    /// Switches to a layout preset and saves the choice.
+    pub fn set_preset(&mut self, preset: layout::Preset) {
+        if self.preset == preset {
+            return;
+        }
+        self.preset = preset;
+        if let Some(path) = &self.layout_file
+            && let Err(e) = layout::save(path, &layout::Saved { preset })
+        {
+            self.status = Some(format!("cannot save the layout: {e:#}"));
+        }
     }
 
     /// Selects an agent (or none): the camera panel and plots follow it.
@@ -225,18 +244,26 @@ impl MasonApp {
             ui.ctx().request_repaint();
         }
         egui::Panel::top("controls").show(ui, |ui| panels::controls(self, ui));
-        egui::Panel::left("fleet")
-            .resizable(true)
-            .default_size(280.0)
-            .show(ui, |ui| panels::fleet(self, ui));
-        egui::Panel::bottom("events")
-            .resizable(true)
-            .default_size(150.0)
-            .show(ui, |ui| panels::events(self, ui));
-        egui::Panel::right("camera")
-            .resizable(true)
-            .default_size(420.0)
-            .show(ui, |ui| panels::camera(self, ui));
+        let (fleet, camera, events) = self.preset.sizes();
+        let salt = self.preset.name();
+        if let Some(w) = fleet {
+            egui::Panel::left(("fleet", salt))
+                .resizable(true)
+                .default_size(w)
+                .show(ui, |ui| panels::fleet(self, ui));
+        }
+        if let Some(h) = events {
+            egui::Panel::bottom(("events", salt))
+                .resizable(true)
+                .default_size(h)
+                .show(ui, |ui| panels::events(self, ui));
+        }
+        if let Some(w) = camera {
+            egui::Panel::right(("camera", salt))
+                .resizable(true)
+                .default_size(w)
+                .show(ui, |ui| panels::camera(self, ui));
+        }
         egui::CentralPanel::default().show(ui, |ui| view3d::show(self, ui));
         self.frame_ms = now.elapsed().as_secs_f64() * 1e3;
         self.frame_stats.add(self.frame_ms);
@@ -296,6 +323,12 @@ pub struct Start {
 /// Opens the window on `mission` and runs until it is closed.
 pub fn run(mission: &Mission, title: &str, start: Start) -> anyhow::Result<()> {
     let mut app = MasonApp::new(mission)?;
+    app.layout_file = layout::default_file();
+    if let Some(path) = &app.layout_file {
+        let (saved, warning) = layout::load(path);
+        app.preset = saved.preset;
+        app.status = warning;
+    }
     app.live.playing = start.play;
     for id in &start.cameras {
         app.live.trial.world().camera(id)?;

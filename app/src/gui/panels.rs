@@ -20,7 +20,7 @@ use super::live::SPEEDS;
 use crate::render::{DrawList, ViewCamera};
 
 pub fn controls(app: &mut MasonApp, ui: &mut egui::Ui) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let live = &mut app.live;
         let label = if live.playing { "Pause" } else { "Play" };
         if ui.button(label).clicked() {
@@ -84,6 +84,16 @@ pub fn controls(app: &mut MasonApp, ui: &mut egui::Ui) {
             "t {t:7.2} s   x{:5.1} real time   frame {:5.1} ms   points {}/{}",
             app.live.real_time_factor, app.frame_ms, score.points, score.max_points
         ));
+        ui.separator();
+        let mut preset = app.preset;
+        egui::ComboBox::from_label("layout")
+            .selected_text(preset.name())
+            .show_ui(ui, |ui| {
+                for p in super::layout::Preset::ALL {
+                    ui.selectable_value(&mut preset, p, p.name());
+                }
+            });
+        app.set_preset(preset);
         if let Some(e) = &app.live.error {
             ui.colored_label(Color32::RED, e);
         }
@@ -226,12 +236,79 @@ pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
             "UAV wall {}/{}   UGV wall {}/{}",
             score.uav_wall.placed, score.uav_wall.expected, score.ugv_wall.placed, score.ugv_wall.expected
         ));
+        slots(app, ui);
+        ui.separator();
+        ui.label("Pickup scores (rows of the UAV pile)");
+        heat_map(ui, &station.scores().values());
     });
     for f in inject {
         app.live.inject(f);
     }
     if select.is_some() {
         app.select(select);
+    }
+}
+
+/// The placement slots of each wall by run and layer: filled squares are laid, outlines empty.
+fn slots(app: &MasonApp, ui: &mut egui::Ui) {
+    let world = app.live.trial.world();
+    let layout = world.layout();
+    for wall in mason_planner::colour::WallKind::ALL {
+        let placed = world.placed(wall);
+        ui.label(format!("{wall} slots, top layer first"));
+        let (runs, layers) = app.live.mission.wall_shape(wall);
+        for layer in (1..=layers).rev() {
+            ui.horizontal(|ui| {
+                ui.spacing_mut().item_spacing.x = 1.0;
+                for run in 1..=runs {
+                    for s in layout
+                        .slots
+                        .iter()
+                        .filter(|s| s.wall == wall && s.run == run && s.layer == layer)
+                    {
+                        let [r, g, b] = mason_sim::palette::brick(s.colour);
+                        let c = Color32::from_rgb(r, g, b);
+                        let (rect, response) =
+                            ui.allocate_exact_size(egui::vec2(7.0, 10.0), egui::Sense::hover());
+                        if placed.contains_key(&s.id) {
+                            ui.painter().rect_filled(rect, 0.0, c);
+                        } else {
+                            ui.painter().rect_stroke(
+                                rect,
+                                0.0,
+                                Stroke::new(1.0, c),
+                                egui::StrokeKind::Inside,
+                            );
+                        }
+                        response.on_hover_text(format!(
+                            "run {run}, layer {layer}, slot {}: {}",
+                            s.index + 1,
+                            s.colour
+                        ));
+                    }
+                    ui.add_space(4.0);
+                }
+            });
+        }
+    }
+}
+
+/// A grid of values as shades, brighter for higher.
+fn heat_map(ui: &mut egui::Ui, values: &[Vec<f64>]) {
+    let max = values.iter().flatten().copied().fold(f64::MIN, f64::max);
+    let min = values.iter().flatten().copied().fold(f64::MAX, f64::min);
+    for row in values {
+        ui.horizontal(|ui| {
+            ui.spacing_mut().item_spacing.x = 2.0;
+            for v in row {
+                let t = if max > min { (v - min) / (max - min) } else { 0.5 };
+                let shade = (40.0 + 200.0 * t) as u8;
+                let (rect, response) = ui.allocate_exact_size(egui::vec2(28.0, 16.0), egui::Sense::hover());
+                ui.painter()
+                    .rect_filled(rect, 2.0, Color32::from_rgb(shade, shade / 2, 255 - shade));
+                response.on_hover_text(format!("{v:.3}"));
+            }
+        });
     }
 }
 
