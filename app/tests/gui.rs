@@ -116,3 +116,26 @@ fn a_recording_of_the_live_run_holds_poses_and_camera_images() {
     // Camera images (640x480 RGBA) make it far larger than poses alone would.
     assert!(bytes.len() > 100_000, "{} bytes", bytes.len());
 }
+
+/// Snapshots of the window on lavapipe (egui_kittest's wgpu renderer), paused after a few
+/// steps so that the pixels do not depend on the machine's speed; goldens in
+/// `app/tests/snapshots/`, refreshed with `UPDATE_SNAPSHOTS=1`.
+#[test]
+fn window_snapshots_in_two_layouts() {
+    let app = MasonApp::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .wgpu()
+        .build_ui_state(|ui, app: &mut MasonApp| app.show(ui), app);
+    h.state_mut().show_timing = false;
+    h.run();
+    h.get_by_label("uav1").click();
+    for _ in 0..3 {
+        h.get_by_label("Step").click();
+        h.run();
+    }
+    h.snapshot("app_operator");
+    h.state_mut().set_preset(mason::gui::layout::Preset::Controller);
+    h.run();
+    h.snapshot("app_controller");
+}

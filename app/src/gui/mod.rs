@@ -47,6 +47,9 @@ pub struct MasonApp {
     /// The rerun recording being written, if one is.
     pub recording: Option<Recording>,
     pub preset: layout::Preset,
+    /// Show wall-clock figures (frame time, real-time factor) in the status bar; snapshot tests
+    /// turn them off so the pixels do not depend on the machine's speed.
+    pub show_timing: bool,
     /// Where the chosen preset is saved, if anywhere.
     pub layout_file: Option<std::path::PathBuf>,
 }
@@ -205,6 +208,7 @@ impl MasonApp {
             screenshot: None,
             recording: None,
             preset: layout::Preset::default(),
+            show_timing: true,
             layout_file: None,
         })
     }

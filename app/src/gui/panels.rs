@@ -80,9 +80,17 @@ pub fn controls(app: &mut MasonApp, ui: &mut egui::Ui) {
         ui.separator();
         let t = app.live.trial.time_secs();
         let score = app.live.trial.score();
+        let timing = if app.show_timing {
+            format!(
+                "x{:5.1} real time   frame {:5.1} ms   ",
+                app.live.real_time_factor, app.frame_ms
+            )
+        } else {
+            String::new()
+        };
         ui.monospace(format!(
-            "t {t:7.2} s   x{:5.1} real time   frame {:5.1} ms   points {}/{}",
-            app.live.real_time_factor, app.frame_ms, score.points, score.max_points
+            "t {t:7.2} s   {timing}points {}/{}",
+            score.points, score.max_points
         ));
         ui.separator();
         let mut preset = app.preset;
@@ -315,17 +323,20 @@ fn heat_map(ui: &mut egui::Ui, values: &[Vec<f64>]) {
 pub fn events(app: &mut MasonApp, ui: &mut egui::Ui) {
     ui.heading("Events");
     let mut select = None;
-    egui::ScrollArea::vertical().stick_to_bottom(true).show(ui, |ui| {
-        let events = app.live.trial.station().events();
-        let from = events.len().saturating_sub(300);
-        for e in &events[from..] {
-            let text = e.to_string();
-            let r = ui.selectable_label(e.agent.is_some() && e.agent == app.selected, text);
-            if r.clicked() {
-                select = e.agent.clone();
+    egui::ScrollArea::vertical()
+        .auto_shrink([false, false])
+        .stick_to_bottom(true)
+        .show(ui, |ui| {
+            let events = app.live.trial.station().events();
+            let from = events.len().saturating_sub(300);
+            for e in &events[from..] {
+                let text = e.to_string();
+                let r = ui.selectable_label(e.agent.is_some() && e.agent == app.selected, text);
+                if r.clicked() {
+                    select = e.agent.clone();
+                }
             }
-        }
-    });
+        });
     if select.is_some() {
         app.select(select);
     }
