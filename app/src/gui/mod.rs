@@ -7,7 +7,7 @@
 pub mod layout;
 pub mod live;
 mod panels;
-mod view3d;
+pub mod view3d;
 
 use std::time::{Duration, Instant};
 
@@ -28,6 +28,8 @@ pub struct MasonApp {
     pub orbit: Orbit,
     pub overlays: Overlays,
     pub selected: Option<AgentId>,
+    /// A brick or slot clicked in the 3D view, shown in the fleet panel.
+    pub inspected: Option<view3d::Picked>,
     pub follow: bool,
     /// The selected agent's camera shown in the camera panel.
     pub camera: Option<String>,
@@ -196,6 +198,7 @@ impl MasonApp {
             orbit: Orbit::overview(a.x, a.y),
             overlays: Overlays::ALL,
             selected: None,
+            inspected: None,
             follow: false,
             camera: None,
             pinned: Vec::new(),

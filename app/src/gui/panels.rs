@@ -131,8 +131,43 @@ fn mode_text(mode: &Mode) -> String {
     }
 }
 
+/// The brick or slot clicked in the 3D view.
+fn inspected(app: &MasonApp, ui: &mut egui::Ui) {
+    use super::view3d::Picked;
+    let world = app.live.trial.world();
+    let text = match &app.inspected {
+        None => return,
+        Some(Picked::Agent(a)) => format!("{a}"),
+        Some(Picked::Brick(id)) => {
+            let b = &world.bricks()[id.0 as usize];
+            let p = world.brick_frame(*id).p_m;
+            format!(
+                "brick {} ({}, {:.1} kg) from the {} pile: {:?}, at ({:.2}, {:.2}, {:.2}) m",
+                id.0, b.colour, b.mass_kg, b.pile, b.state, p.x, p.y, p.z
+            )
+        }
+        Some(Picked::Slot(id)) => {
+            let s = world.layout().slot(*id);
+            format!(
+                "slot {} of the {}: run {}, layer {}, place {}, {} wanted, empty",
+                id.0,
+                s.wall,
+                s.run,
+                s.layer,
+                s.index + 1,
+                s.colour
+            )
+        }
+    };
+    ui.group(|ui| {
+        ui.strong("Selected in the view");
+        ui.label(text);
+    });
+}
+
 pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
     ui.heading("Fleet");
+    inspected(app, ui);
     let now = app.live.trial.time_secs();
     let mut select = None;
     let mut inject = Vec::new();

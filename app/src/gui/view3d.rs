@@ -64,8 +64,17 @@ impl Orbit {
     }
 }
 
-/// The agent drawn nearest `click` (pixels in the view), within [`PICK_RADIUS_PX`].
-pub fn pick_agent(app: &MasonApp, view: &ViewCamera, click: DVec2) -> Option<AgentId> {
+/// What a click in the 3D view can select.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Picked {
+    Agent(AgentId),
+    Brick(mason_sim::BrickId),
+    Slot(mason_planner::layout::SlotId),
+}
+
+/// What is drawn nearest `click` (pixels in the view), within [`PICK_RADIUS_PX`]: an agent
+/// before a brick before an empty slot when several are that near.
+pub fn pick(app: &MasonApp, view: &ViewCamera, click: DVec2) -> Option<Picked> {
     let world = app.live.trial.world();
     let camera = mason_sim::camera::PinholeCamera {
         name: String::new(),
@@ -77,17 +86,40 @@ pub fn pick_agent(app: &MasonApp, view: &ViewCamera, click: DVec2) -> Option<Age
         cy_px: view.cy_px,
         mount: mason_sim::Frame::IDENTITY,
     };
-    world
+    let near = |p: DVec3| {
+        camera
+            .project(&view.optical, p)
+            .map(|px| px.distance(click))
+            .filter(|d| *d <= PICK_RADIUS_PX)
+    };
+    let nearest = |c: Vec<(Picked, f64)>| c.into_iter().min_by(|a, b| a.1.total_cmp(&b.1)).map(|(p, _)| p);
+    let agents = world
         .vehicles()
         .iter()
         .filter_map(|v| {
             let p = world.vehicle_frame(v.agent()).ok()?.p_m;
-            let px = camera.project(&view.optical, p)?;
-            Some((v.agent().clone(), px.distance(click)))
+            Some((Picked::Agent(v.agent().clone()), near(p)?))
         })
-        .filter(|(_, d)| *d <= PICK_RADIUS_PX)
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(a, _)| a)
+        .collect();
+    let bricks = world
+        .bricks()
+        .iter()
+        .filter_map(|b| Some((Picked::Brick(b.id), near(world.brick_frame(b.id).p_m)?)))
+        .collect();
+    let filled: Vec<_> = mason_planner::colour::WallKind::ALL
+        .into_iter()
+        .flat_map(|w| world.placed(w).into_keys())
+        .collect();
+    let slots = world
+        .layout()
+        .slots
+        .iter()
+        .filter(|s| !filled.contains(&s.id))
+        .filter_map(|s| Some((Picked::Slot(s.id), near(s.pose.p_m)?)))
+        .collect();
+    nearest(agents)
+        .or_else(|| nearest(bricks))
+        .or_else(|| nearest(slots))
 }
 
 pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
@@ -157,9 +189,13 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
         && let Some(pos) = response.interact_pointer_pos()
     {
         let click = pos - response.rect.min;
-        let picked = pick_agent(app, &view, DVec2::new(f64::from(click.x), f64::from(click.y)));
-        if picked.is_some() {
-            app.select(picked);
+        match pick(app, &view, DVec2::new(f64::from(click.x), f64::from(click.y))) {
+            Some(Picked::Agent(a)) => {
+                app.select(Some(a));
+                app.inspected = None;
+            }
+            Some(other) => app.inspected = Some(other),
+            None => app.inspected = None,
         }
     }
 }
@@ -176,6 +212,44 @@ fn focus(app: &mut MasonApp) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn pixel_of(view: &ViewCamera, p: DVec3) -> DVec2 {
+        let camera = mason_sim::camera::PinholeCamera {
+            name: String::new(),
+            width_px: view.width_px,
+            height_px: view.height_px,
+            fx_px: view.fx_px,
+            fy_px: view.fy_px,
+            cx_px: view.cx_px,
+            cy_px: view.cy_px,
+            mount: mason_sim::Frame::IDENTITY,
+        };
+        camera.project(&view.optical, p).unwrap()
+    }
+
+    #[test]
+    fn a_click_picks_the_agent_or_brick_drawn_there() {
+        let app = MasonApp::new(&mason_planner::Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let world = app.live.trial.world();
+        let mut orbit = app.orbit;
+        orbit.distance_m = 20.0;
+        let uav = AgentId::new("uav1");
+        orbit.target = world.vehicle_frame(&uav).unwrap().p_m;
+        let view = orbit.view(800, 600);
+        let at = pixel_of(&view, orbit.target);
+        assert_eq!(
+            pick(&app, &view, at + DVec2::new(3.0, -2.0)),
+            Some(Picked::Agent(uav))
+        );
+        let brick = world.bricks()[0].id;
+        let mut orbit = app.orbit;
+        orbit.target = world.brick_frame(brick).p_m;
+        orbit.distance_m = 3.0;
+        let view = orbit.view(800, 600);
+        let at = pixel_of(&view, orbit.target);
+        assert_eq!(pick(&app, &view, at), Some(Picked::Brick(brick)));
+        assert_eq!(pick(&app, &view, DVec2::new(-500.0, -500.0)), None);
+    }
 
     #[test]
     fn orbit_controls_turn_pan_and_zoom_within_limits() {
