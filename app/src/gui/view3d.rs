@@ -127,6 +127,7 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
         ui.checkbox(&mut app.overlays.corridors, "Corridors");
         ui.checkbox(&mut app.overlays.legs, "Planned legs");
         ui.checkbox(&mut app.overlays.ghost_slots, "Empty slots");
+        ui.checkbox(&mut app.overlays.blocked, "Blocked runs");
         ui.separator();
         ui.checkbox(&mut app.follow, "Follow selected");
         if ui.button("Focus selected").clicked() {

@@ -116,6 +116,8 @@ pub struct Overlays {
     pub corridors: bool,
     pub legs: bool,
     pub ghost_slots: bool,
+    /// Runs blocked by the agent working in them, as red slabs over the run.
+    pub blocked: bool,
 }
 
 impl Overlays {
@@ -123,11 +125,13 @@ impl Overlays {
         corridors: false,
         legs: false,
         ghost_slots: false,
+        blocked: false,
     };
     pub const ALL: Overlays = Overlays {
         corridors: true,
         legs: true,
         ghost_slots: true,
+        blocked: true,
     };
 }
 
@@ -248,6 +252,20 @@ impl DrawList {
                     DQuat::from_rotation_z(slot.pose.yaw_rad),
                     size / 2.0,
                     rgba(palette::brick(slot.colour), 0.3),
+                ));
+            }
+        }
+        if let (true, Some(station)) = (overlays.blocked, station) {
+            for (wall, run) in station.dashboard().blocked.keys() {
+                let Some(r) = world.layout().run(*wall, *run) else {
+                    continue;
+                };
+                let mid = r.point(r.length_m / 2.0, 0.0);
+                self.ghosts.push(instance(
+                    mid + DVec3::Z * 0.6,
+                    DQuat::from_rotation_z(r.dir.y.atan2(r.dir.x)),
+                    DVec3::new(r.length_m / 2.0, r.width_m, 0.6),
+                    [1.0, 0.15, 0.1, 0.25],
                 ));
             }
         }
