@@ -271,7 +271,25 @@ pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
         ui.separator();
         ui.heading("Tasks");
         for t in station.tasks().live_tasks() {
-            ui.label(format!("{} {}: {} ({:?})", t.id, t.agent, t.kind.name(), t.state));
+            let waits = station
+                .agents()
+                .get(&t.agent)
+                .map_or(String::new(), |r| match (&r.link, &r.mode) {
+                    (Link::Lost { .. }, _) => "; waits for the link".into(),
+                    (_, Mode::Yielding { to }) => format!("; waits for {to} to pass"),
+                    (_, Mode::Held { .. }) => "; held".into(),
+                    _ if t.state == mason_planner::tasks::TaskState::Assigned => {
+                        "; waits for the agent to engage".into()
+                    }
+                    _ => String::new(),
+                });
+            ui.label(format!(
+                "{} {}: {} ({:?}{waits})",
+                t.id,
+                t.agent,
+                t.kind.name(),
+                t.state
+            ));
         }
         let score = app.live.trial.score();
         ui.separator();
