@@ -400,7 +400,7 @@ fn shot_writes_a_camera_image_of_the_asked_size() {
             "--at",
             "0.5",
             "--camera",
-            "uav1/down",
+            "ugv1/front",
             "--size",
             "320x240",
             "--out",
@@ -410,7 +410,7 @@ fn shot_writes_a_camera_image_of_the_asked_size() {
     assert_eq!(run.code, Some(0), "{}", run.stderr);
     let img = image::open(dir.path().join("down.png")).unwrap().to_rgba8();
     assert_eq!(img.dimensions(), (320, 240));
-    // Not blank: the ground's grid shows.
+    // Not blank: the horizon shows, sky over ground.
     let first = *img.get_pixel(0, 0);
     assert!(img.pixels().any(|p| *p != first), "a uniform image");
     let overview = mason(
