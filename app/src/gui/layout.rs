@@ -1,10 +1,33 @@
-//! Layout presets: which panels show and how wide, for the operator (the whole trial), for
-//! debugging a controller (camera and plots large) and for watching the fleet (cards, tasks and
-//! the planner). The last one chosen is saved, atomically, and restored on the next start.
+//! Dockable panels (egui_dock: drag a tab to split, stack or move it) and layout presets: for
+//! the operator (the whole trial), for debugging a controller (camera and plots large) and for
+//! watching the fleet (cards, tasks and the planner). The layout as left is saved, atomically,
+//! when the window closes or a preset is chosen, and restored on the next start.
 
 use std::path::{Path, PathBuf};
 
+use egui_dock::{DockState, NodeIndex};
 use serde::{Deserialize, Serialize};
+
+/// A dockable panel.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Tab {
+    View3d,
+    Fleet,
+    Events,
+    Cameras,
+}
+
+impl Tab {
+    pub fn title(self) -> &'static str {
+        match self {
+            Tab::View3d => "3D view",
+            Tab::Fleet => "Fleet and planner",
+            Tab::Events => "Event log",
+            Tab::Cameras => "Cameras and controller",
+        }
+    }
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -18,6 +41,13 @@ pub enum Preset {
 impl Preset {
     pub const ALL: [Preset; 3] = [Preset::Operator, Preset::Controller, Preset::Fleet];
 
+    /// Every panel is in every preset's arrangement.
+    pub fn tabs_complete(dock: &DockState<Tab>) -> bool {
+        [Tab::View3d, Tab::Fleet, Tab::Events, Tab::Cameras]
+            .iter()
+            .all(|t| dock.iter_all_tabs().any(|(_, x)| x == t))
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Preset::Operator => "operator",
@@ -26,20 +56,36 @@ impl Preset {
         }
     }
 
-    /// Widths of the fleet and camera panels and the event log's height; `None` hides one.
-    pub fn sizes(self) -> (Option<f32>, Option<f32>, Option<f32>) {
+    /// The preset's arrangement of the panels.
+    pub fn dock(self) -> DockState<Tab> {
+        let mut dock = DockState::new(vec![Tab::View3d]);
+        let tree = dock.main_surface_mut();
+        let root = NodeIndex::root();
         match self {
-            Preset::Operator => (Some(280.0), Some(360.0), Some(150.0)),
-            Preset::Controller => (None, Some(660.0), Some(110.0)),
-            Preset::Fleet => (Some(460.0), None, Some(260.0)),
+            Preset::Operator => {
+                let [view, _] = tree.split_left(root, 0.22, vec![Tab::Fleet]);
+                let [view, _] = tree.split_right(view, 0.66, vec![Tab::Cameras]);
+                tree.split_below(view, 0.78, vec![Tab::Events]);
+            }
+            Preset::Controller => {
+                let [view, _] = tree.split_right(root, 0.42, vec![Tab::Cameras]);
+                tree.split_below(view, 0.7, vec![Tab::Events, Tab::Fleet]);
+            }
+            Preset::Fleet => {
+                let [view, _] = tree.split_left(root, 0.4, vec![Tab::Fleet]);
+                tree.split_below(view, 0.6, vec![Tab::Events, Tab::Cameras]);
+            }
         }
+        dock
     }
 }
 
-/// What is saved between runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+/// What is saved between runs: the last preset chosen and the panels as they were left.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Saved {
     pub preset: Preset,
+    #[serde(default)]
+    pub dock: Option<DockState<Tab>>,
 }
 
 /// Where the layout is kept: `$MASON_CONFIG_DIR`, else `$XDG_CONFIG_HOME/mason`, else
@@ -49,7 +95,7 @@ pub fn default_file() -> Option<PathBuf> {
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("XDG_CONFIG_HOME").map(|d| PathBuf::from(d).join("mason")))
         .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config/mason")))?;
-    Some(dir.join("layout.json"))
+    Some(dir.join("layout.toml"))
 }
 
 /// The saved layout; a missing file is the default, a damaged one is reported and replaced by
@@ -61,7 +107,7 @@ pub fn load(path: &Path) -> (Saved, Option<String>) {
             Saved::default(),
             Some(format!("{}: cannot read the layout: {e}", path.display())),
         ),
-        Ok(text) => match serde_json::from_str(&text) {
+        Ok(text) => match toml::from_str(&text) {
             Ok(s) => (s, None),
             Err(e) => (
                 Saved::default(),
@@ -75,7 +121,8 @@ pub fn save(path: &Path, saved: &Saved) -> anyhow::Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    let text = serde_json::to_string_pretty(saved)? + "\n";
+    // TOML, not JSON: egui's layout holds infinite rectangles, which JSON cannot carry.
+    let text = toml::to_string(saved)?;
     mason_planner::mission::write_atomic(path, text.as_bytes())?;
     Ok(())
 }
@@ -87,17 +134,33 @@ mod tests {
     #[test]
     fn a_saved_layout_loads_back_and_a_damaged_one_is_reported() {
         let dir = std::env::temp_dir().join(format!("mason-layout-{}", std::process::id()));
-        let path = dir.join("layout.json");
-        assert_eq!(load(&path), (Saved::default(), None));
+        let path = dir.join("layout.toml");
+        let (fresh, warning) = load(&path);
+        assert!(fresh.dock.is_none() && warning.is_none());
+        let mut dock = Preset::Fleet.dock();
+        // Moved by the user: a tab more in the main leaf.
+        dock.push_to_focused_leaf(Tab::Events);
         let s = Saved {
             preset: Preset::Controller,
+            dock: Some(dock.clone()),
         };
         save(&path, &s).unwrap();
-        assert_eq!(load(&path), (s, None));
+        let (back, warning) = load(&path);
+        assert!(warning.is_none(), "{warning:?}");
+        assert_eq!(back.preset, Preset::Controller);
+        let tabs = |d: &DockState<Tab>| d.iter_all_tabs().map(|(_, t)| *t).collect::<Vec<_>>();
+        assert_eq!(tabs(&back.dock.unwrap()), tabs(&dock));
         std::fs::write(&path, "{ nope").unwrap();
         let (loaded, warning) = load(&path);
-        assert_eq!(loaded, Saved::default());
-        assert!(warning.unwrap().contains("layout.json"));
+        assert!(loaded.dock.is_none() && loaded.preset == Preset::Operator);
+        assert!(warning.unwrap().contains("layout.toml"));
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn every_preset_shows_every_panel() {
+        for p in Preset::ALL {
+            assert!(Preset::tabs_complete(&p.dock()), "{p:?}");
+        }
     }
 }

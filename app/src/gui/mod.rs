@@ -49,6 +49,8 @@ pub struct MasonApp {
     /// The rerun recording being written, if one is.
     pub recording: Option<Recording>,
     pub preset: layout::Preset,
+    /// The panels' arrangement (tabs that can be dragged, split and stacked).
+    pub dock: egui_dock::DockState<layout::Tab>,
     /// Show wall-clock figures (frame time, real-time factor) in the status bar; snapshot tests
     /// turn them off so the pixels do not depend on the machine's speed.
     pub show_timing: bool,
@@ -211,19 +213,30 @@ impl MasonApp {
             screenshot: None,
             recording: None,
             preset: layout::Preset::default(),
+            dock: layout::Preset::default().dock(),
             show_timing: true,
             layout_file: None,
         })
     }
 
-    /// Switches to a layout preset and saves the choice.
+    /// Switches to a layout preset's arrangement and saves it.
     pub fn set_preset(&mut self, preset: layout::Preset) {
         if self.preset == preset {
             return;
         }
         self.preset = preset;
+        self.dock = preset.dock();
+        self.save_layout();
+    }
+
+    /// Writes the preset and the panels as they are now to the layout file, if there is one.
+    pub fn save_layout(&mut self) {
+        let saved = layout::Saved {
+            preset: self.preset,
+            dock: Some(self.dock.clone()),
+        };
         if let Some(path) = &self.layout_file
-            && let Err(e) = layout::save(path, &layout::Saved { preset })
+            && let Err(e) = layout::save(path, &saved)
         {
             self.status = Some(format!("cannot save the layout: {e:#}"));
         }
@@ -251,27 +264,13 @@ impl MasonApp {
             ui.ctx().request_repaint();
         }
         egui::Panel::top("controls").show(ui, |ui| panels::controls(self, ui));
-        let (fleet, camera, events) = self.preset.sizes();
-        let salt = self.preset.name();
-        if let Some(w) = fleet {
-            egui::Panel::left(("fleet", salt))
-                .resizable(true)
-                .default_size(w)
-                .show(ui, |ui| panels::fleet(self, ui));
-        }
-        if let Some(h) = events {
-            egui::Panel::bottom(("events", salt))
-                .resizable(true)
-                .default_size(h)
-                .show(ui, |ui| panels::events(self, ui));
-        }
-        if let Some(w) = camera {
-            egui::Panel::right(("camera", salt))
-                .resizable(true)
-                .default_size(w)
-                .show(ui, |ui| panels::camera(self, ui));
-        }
-        egui::CentralPanel::default().show(ui, |ui| view3d::show(self, ui));
+        let mut dock = std::mem::replace(&mut self.dock, egui_dock::DockState::new(Vec::new()));
+        egui_dock::DockArea::new(&mut dock)
+            .style(egui_dock::Style::from_egui(ui.style()))
+            .show_close_buttons(false)
+            .show_leaf_close_all_buttons(false)
+            .show_inside(ui, &mut Tabs { app: self });
+        self.dock = dock;
         self.frame_ms = now.elapsed().as_secs_f64() * 1e3;
         self.frame_stats.add(self.frame_ms);
         self.screenshot_step(ui.ctx());
@@ -311,9 +310,47 @@ impl MasonApp {
     }
 }
 
+/// The dock's view of the app: each tab is one of the panels.
+struct Tabs<'a> {
+    app: &'a mut MasonApp,
+}
+
+impl egui_dock::TabViewer for Tabs<'_> {
+    type Tab = layout::Tab;
+
+    fn id(&mut self, tab: &mut layout::Tab) -> egui::Id {
+        egui::Id::unique(tab.title())
+    }
+
+    fn title(&mut self, tab: &mut layout::Tab) -> egui::WidgetText {
+        tab.title().into()
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, tab: &mut layout::Tab) {
+        match tab {
+            layout::Tab::View3d => view3d::show(self.app, ui),
+            layout::Tab::Fleet => panels::fleet(self.app, ui),
+            layout::Tab::Events => panels::events(self.app, ui),
+            layout::Tab::Cameras => panels::camera(self.app, ui),
+        }
+    }
+
+    fn is_closeable(&self, _tab: &layout::Tab) -> bool {
+        // A closed panel could not be brought back but by a preset; move it instead.
+        false
+    }
+}
+
 impl eframe::App for MasonApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.show(ui);
+    }
+
+    fn on_exit(&mut self) {
+        self.save_layout();
+        if let Err(e) = self.stop_recording() {
+            eprintln!("error: the recording: {e:#}");
+        }
     }
 }
 
@@ -334,6 +371,10 @@ pub fn run(mission: &Mission, title: &str, start: Start) -> anyhow::Result<()> {
     if let Some(path) = &app.layout_file {
         let (saved, warning) = layout::load(path);
         app.preset = saved.preset;
+        app.dock = match saved.dock {
+            Some(d) if layout::Preset::tabs_complete(&d) => d,
+            _ => saved.preset.dock(),
+        };
         app.status = warning;
     }
     app.live.playing = start.play;

@@ -166,7 +166,6 @@ fn inspected(app: &MasonApp, ui: &mut egui::Ui) {
 }
 
 pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
-    ui.heading("Fleet");
     inspected(app, ui);
     let now = app.live.trial.time_secs();
     let mut select = None;
@@ -374,7 +373,6 @@ fn heat_map(ui: &mut egui::Ui, values: &[Vec<f64>]) {
 }
 
 pub fn events(app: &mut MasonApp, ui: &mut egui::Ui) {
-    ui.heading("Events");
     let mut select = None;
     egui::ScrollArea::vertical()
         .auto_shrink([false, false])
