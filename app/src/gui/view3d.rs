@@ -76,16 +76,7 @@ pub enum Picked {
 /// before a brick before an empty slot when several are that near.
 pub fn pick(app: &MasonApp, view: &ViewCamera, click: DVec2) -> Option<Picked> {
     let world = app.live.trial.world();
-    let camera = mason_sim::camera::PinholeCamera {
-        name: String::new(),
-        width_px: view.width_px,
-        height_px: view.height_px,
-        fx_px: view.fx_px,
-        fy_px: view.fy_px,
-        cx_px: view.cx_px,
-        cy_px: view.cy_px,
-        mount: mason_sim::Frame::IDENTITY,
-    };
+    let camera = view.model();
     let near = |p: DVec3| {
         camera
             .project(&view.optical, p)
@@ -215,17 +206,7 @@ mod tests {
     use super::*;
 
     fn pixel_of(view: &ViewCamera, p: DVec3) -> DVec2 {
-        let camera = mason_sim::camera::PinholeCamera {
-            name: String::new(),
-            width_px: view.width_px,
-            height_px: view.height_px,
-            fx_px: view.fx_px,
-            fy_px: view.fy_px,
-            cx_px: view.cx_px,
-            cy_px: view.cy_px,
-            mount: mason_sim::Frame::IDENTITY,
-        };
-        camera.project(&view.optical, p).unwrap()
+        view.model().project(&view.optical, p).unwrap()
     }
 
     #[test]

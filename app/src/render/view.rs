@@ -36,6 +36,20 @@ impl ViewCamera {
         }
     }
 
+    /// The sim's camera model of this view (its mount unused), to project points into it.
+    pub fn model(&self) -> PinholeCamera {
+        PinholeCamera {
+            name: String::new(),
+            width_px: self.width_px,
+            height_px: self.height_px,
+            fx_px: self.fx_px,
+            fy_px: self.fy_px,
+            cx_px: self.cx_px,
+            cy_px: self.cy_px,
+            mount: Frame::IDENTITY,
+        }
+    }
+
     /// The same camera at another image size: the field of view is kept, the centre moves.
     pub fn resized(&self, width_px: u32, height_px: u32) -> Self {
         let s = f64::from(width_px) / f64::from(self.width_px);
