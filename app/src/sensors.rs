@@ -25,7 +25,7 @@ use mason_planner::layout::Run;
 use mason_sim::camera::PinholeCamera;
 use mason_sim::perception::{EdgeKind, PlaceTarget, true_pick, true_place};
 use mason_sim::site::SitePart;
-use mason_sim::vision::edge::{EdgeClass, EdgeEnd, EdgeTarget, detect_edge, detect_line};
+use mason_sim::vision::edge::{EdgeClass, EdgeEnd, EdgeFound, EdgeTarget, detect_edge, detect_line};
 use mason_sim::vision::front::detect_front;
 use mason_sim::vision::pick::detect_pick;
 use mason_sim::{BlobDetection, CameraId, EdgeDetection, Frame, Perception, SimError, World};
@@ -258,74 +258,20 @@ impl RenderedPerception {
         camera: &CameraId,
         target: PlaceTarget,
     ) -> Result<Option<EdgeDetection>, SimError> {
-        let Some(exp) = expected(world, target) else {
-            return Ok(None);
-        };
-        let Some(run) = world.layout().run(target.wall, target.run) else {
-            return Ok(None);
-        };
-        let dir = run.dir.extend(0.0);
-        let (img, cam, optical) = self.image(world, camera)?;
-        let (Some(near), Some(ahead)) = (
-            cam.project(&optical, exp.point),
-            cam.project(&optical, exp.point + dir * 0.1),
+        let (Some(exp), Some(run)) = (
+            expected(world, target),
+            world.layout().run(target.wall, target.run),
         ) else {
             return Ok(None);
         };
-        // The run's corridor in the image: its width at the expected edge, a little wider.
-        let across = DVec3::new(-dir.y, dir.x, 0.0) * run.width_m * CORRIDOR_HALF_WIDTHS;
-        let band = cam
-            .project(&optical, exp.point + across)
-            .map_or(f64::INFINITY, |p| p.distance(near));
-        let query = EdgeTarget {
-            class: exp.class,
-            end: exp.end,
-            run_dir_px: (ahead - near).normalize_or(DVec2::X),
-            near_px: near,
-            band_px: Some(band),
-        };
-        // The plan's edge out of view: whatever blob extreme is found is not it.
-        if !cam.in_image(near) {
-            return Ok(None);
-        }
+        let (img, cam, optical) = self.image(world, camera)?;
         let started = Instant::now();
-        let corner = exp.kind == EdgeKind::Channel && starts_at_corner(world, run);
-        let found = if corner {
-            // Joined to the run before it: there is no end to see, and the neighbour's steel
-            // runs into this run's corridor. The plan's place stands (the behaviour places by
-            // its pose estimate when the camera gives nothing).
-            None
-        } else {
-            // The end from its extreme; across and direction from a line fitted through the
-            // run's centres just inside it (an end slanted in the image shows only a corner
-            // at its extreme).
-            detect_edge(img, query).map(|end| {
-                let inside = match exp.end {
-                    EdgeEnd::End => (-band * 4.0, -2.0),
-                    EdgeEnd::Start => (2.0, band * 4.0),
-                };
-                let at_end = EdgeTarget {
-                    near_px: end.point_px,
-                    ..query
-                };
-                detect_line(img, at_end, inside.0, inside.1).unwrap_or(end)
-            })
-        };
+        let found = find_edge(world, &cam, &optical, img, target);
         self.stats.detect += started.elapsed();
         let Some(found) = found else {
             return Ok(None);
         };
-        // An extreme on the image border is where the view ends, not where the blob does.
-        let (w, h) = (f64::from(cam.width_px), f64::from(cam.height_px));
-        let p = found.point_px;
-        if p.x < BORDER_PX || p.y < BORDER_PX || p.x > w - BORDER_PX || p.y > h - BORDER_PX {
-            return Ok(None);
-        }
-        // On a corner the point is the plan's own, at its own height.
-        let beyond = (optical.p_m - exp.point).truncate().dot(run.dir) > 0.0;
-        let plane_z = if corner {
-            exp.point.z
-        } else if beyond {
+        let plane_z = if (optical.p_m - exp.point).truncate().dot(run.dir) > 0.0 {
             exp.plane_z
         } else {
             exp.unseen_face_z
@@ -340,7 +286,7 @@ impl RenderedPerception {
         };
         let point = DVec3::new(p.x, p.y, exp.point.z);
         let (body, _) = world.mount_frames(&camera.agent)?;
-        let run_dir = body.q.conjugate() * (q - p).normalize_or(dir);
+        let run_dir = body.q.conjugate() * (q - p).normalize_or(run.dir.extend(0.0));
         Ok(Some(EdgeDetection {
             kind: exp.kind,
             point_px: found.point_px,
@@ -349,6 +295,65 @@ impl RenderedPerception {
             yaw_body_rad: run_dir.y.atan2(run_dir.x),
         }))
     }
+}
+
+/// The place camera's edge of `target` in `img`, taken by `cam` with its optical frame at
+/// `optical`, in pixels: the plan says what to look for and where (the run's corridor in the
+/// image), the pixels say where it is. `None` when the plan's edge is out of view, at a zig-zag
+/// corner (no start to see), or cut by the image border.
+pub fn find_edge(
+    world: &World,
+    cam: &PinholeCamera,
+    optical: &Frame,
+    img: &RgbaImage,
+    target: PlaceTarget,
+) -> Option<EdgeFound> {
+    let exp = expected(world, target)?;
+    let run = world.layout().run(target.wall, target.run)?;
+    let dir = run.dir.extend(0.0);
+    let near = cam.project(optical, exp.point)?;
+    let ahead = cam.project(optical, exp.point + dir * 0.1)?;
+    // The plan's edge out of view: whatever blob extreme is found is not it.
+    if !cam.in_image(near) {
+        return None;
+    }
+    // Joined to the run before it: there is no end to see, and the neighbour's steel runs
+    // into this run's corridor. The plan's place stands (the behaviour places by its pose
+    // estimate when the camera gives nothing).
+    if exp.kind == EdgeKind::Channel && starts_at_corner(world, run) {
+        return None;
+    }
+    // The run's corridor in the image: its width at the expected edge, a little wider.
+    let across = DVec3::new(-dir.y, dir.x, 0.0) * run.width_m * CORRIDOR_HALF_WIDTHS;
+    let band = cam
+        .project(optical, exp.point + across)
+        .map_or(f64::INFINITY, |p| p.distance(near));
+    let query = EdgeTarget {
+        class: exp.class,
+        end: exp.end,
+        run_dir_px: (ahead - near).normalize_or(DVec2::X),
+        near_px: near,
+        band_px: Some(band),
+    };
+    // The end from its extreme; across and direction from a line fitted through the run's
+    // centres just inside it (an end slanted in the image shows only a corner at its extreme).
+    let end = detect_edge(img, query)?;
+    let inside = match exp.end {
+        EdgeEnd::End => (-band * 4.0, -2.0),
+        EdgeEnd::Start => (2.0, band * 4.0),
+    };
+    let at_end = EdgeTarget {
+        near_px: end.point_px,
+        ..query
+    };
+    let found = detect_line(img, at_end, inside.0, inside.1).unwrap_or(end);
+    // An extreme on the image border is where the view ends, not where the blob does.
+    let (w, h) = (f64::from(cam.width_px), f64::from(cam.height_px));
+    let p = found.point_px;
+    if p.x < BORDER_PX || p.y < BORDER_PX || p.x > w - BORDER_PX || p.y > h - BORDER_PX {
+        return None;
+    }
+    Some(found)
 }
 
 impl Perception for RenderedPerception {

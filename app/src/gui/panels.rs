@@ -402,6 +402,20 @@ fn cameras_of(app: &MasonApp, agent: &AgentId) -> Vec<String> {
     }
 }
 
+/// The run and layer the agent is about to place in, if its task is a place.
+fn place_target(app: &MasonApp, agent: &AgentId) -> Option<mason_sim::PlaceTarget> {
+    let o = app.live.trial.onboard().iter().find(|o| &o.agent == agent)?;
+    let TaskKind::Place { slot, .. } = &o.task.as_ref()?.1 else {
+        return None;
+    };
+    let s = app.live.trial.world().layout().slot(*slot);
+    Some(mason_sim::PlaceTarget {
+        wall: s.wall,
+        run: s.run,
+        layer: s.layer,
+    })
+}
+
 /// The colour the agent's task is after, for the detector overlay.
 fn task_colour(app: &MasonApp, agent: &AgentId) -> Option<Colour> {
     let o = app.live.trial.onboard().iter().find(|o| &o.agent == agent)?;
@@ -480,9 +494,14 @@ fn camera_image(app: &mut MasonApp, ui: &mut egui::Ui, id: &CameraId) {
     };
     app.record_image(id, &img);
     let colour = task_colour(app, &id.agent);
-    let blob = match (id.camera.as_str(), colour) {
-        ("front", Some(c)) => detect_front(&img, c),
-        ("front", None) => None,
+    // A place camera with a place in hand looks for the channel or the last brick's edge.
+    let edge = place_target(app, &id.agent)
+        .filter(|_| id.camera == "side" || id.camera == "arm")
+        .and_then(|t| crate::sensors::find_edge(app.live.trial.world(), &cam, &optical, &img, t));
+    let blob = match (id.camera.as_str(), colour, &edge) {
+        (_, _, Some(e)) => Some(e.blob.clone()),
+        ("front", Some(c), _) => detect_front(&img, c),
+        ("front", None, _) => None,
         _ => detect_pick(&img, colour),
     };
     let (w, h) = (img.width() as usize, img.height() as usize);
@@ -525,7 +544,20 @@ fn camera_image(app: &mut MasonApp, ui: &mut egui::Ui, id: &CameraId) {
             );
         }
     }
-    if let Some(b) = &blob {
+    if let Some(e) = &edge {
+        let p = to_screen(e.point_px);
+        let d = DVec2::from_angle(e.angle_deg.to_radians()) * 40.0;
+        painter.circle_stroke(p, 5.0, Stroke::new(2.0, Color32::YELLOW));
+        painter.arrow(
+            p,
+            to_screen(e.point_px + d) - p,
+            Stroke::new(2.0, Color32::YELLOW),
+        );
+        ui.monospace(format!(
+            "edge at ({:.1}, {:.1}) px, run heading {:+.1} deg in the image",
+            e.point_px.x, e.point_px.y, e.angle_deg
+        ));
+    } else if let Some(b) = &blob {
         let e = b.centre_px - centre;
         ui.monospace(format!(
             "centre ({:.1}, {:.1}) px  error ({:+.1}, {:+.1}) px  yaw {:+.1} deg  area {:.0} px",
