@@ -5,8 +5,6 @@
 
 struct Colours {
     ground: vec4<f32>,
-    grid: vec4<f32>,
-    outline: vec4<f32>,
 };
 
 @group(0) @binding(1) var<uniform> colours: Colours;

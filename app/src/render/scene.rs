@@ -88,8 +88,6 @@ struct ViewUniform {
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 struct GroundColours {
     ground: [f32; 4],
-    grid: [f32; 4],
-    outline: [f32; 4],
 }
 
 fn rgba(rgb: Rgb8, alpha: f32) -> [f32; 4] {
@@ -121,12 +119,6 @@ pub struct Overlays {
 }
 
 impl Overlays {
-    pub const NONE: Overlays = Overlays {
-        corridors: false,
-        legs: false,
-        ghost_slots: false,
-        blocked: false,
-    };
     pub const ALL: Overlays = Overlays {
         corridors: true,
         legs: true,
@@ -476,8 +468,6 @@ impl SceneRenderer {
         });
         let colours = GroundColours {
             ground: rgba(palette::GROUND, 1.0),
-            grid: rgba(palette::GROUND_GRID, 1.0),
-            outline: rgba(OUTLINE, 1.0),
         };
         let colours_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("ground colours"),
