@@ -3,15 +3,12 @@
 
 use std::process::ExitCode;
 
-use super::{EXIT_INVALID, MissionArgs};
+use super::{EXIT_INVALID, TrialArgs};
 
 #[derive(Debug, Default, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    pub input: MissionArgs,
-    /// The run's seed; default: the mission's.
-    #[arg(long, value_name = "N")]
-    pub seed: Option<u64>,
+    pub trial: TrialArgs,
     /// Pin an onboard camera to the camera panel, AGENT/CAMERA (repeatable).
     #[arg(long, value_name = "AGENT/CAMERA")]
     pub camera: Vec<String>,
@@ -27,12 +24,9 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let Some(mut source) = super::load_valid(&args.input)? else {
+    let Some(source) = args.trial.load_valid()? else {
         return Ok(ExitCode::from(EXIT_INVALID));
     };
-    if let Some(seed) = args.seed {
-        source.mission.seed = seed;
-    }
     if !(args.screenshot_after.is_finite() && args.screenshot_after >= 0.0) {
         anyhow::bail!(
             "--screenshot-after {}: expected seconds, 0 or more",

@@ -89,6 +89,29 @@ impl MissionArgs {
     }
 }
 
+/// `--mission FILE [--pattern FILE] [--seed N]`, shared by the subcommands that run a trial.
+#[derive(Debug, Default, clap::Args)]
+pub struct TrialArgs {
+    #[command(flatten)]
+    pub input: MissionArgs,
+    /// The run's seed (noise, faults drawn at random); default: the mission's.
+    #[arg(long, value_name = "N")]
+    pub seed: Option<u64>,
+}
+
+impl TrialArgs {
+    /// The mission with the run's seed, or `None` after printing its validation errors.
+    pub fn load_valid(&self) -> anyhow::Result<Option<MissionSource>> {
+        let Some(mut source) = load_valid(&self.input)? else {
+            return Ok(None);
+        };
+        if let Some(seed) = self.seed {
+            source.mission.seed = seed;
+        }
+        Ok(Some(source))
+    }
+}
+
 /// A pattern file with the name its messages use and its text.
 #[derive(Debug)]
 pub struct PatternSource {

@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use mason_sim::{Trial, TrialReport};
 use serde::Serialize;
 
-use super::{EXIT_INVALID, MissionArgs, write_output};
+use super::{EXIT_INVALID, TrialArgs, write_output};
 use mason::record::Recorder;
 use mason::sensors::{
     PICK_OFF_PX, PLACE_OFF_M, RenderedPerception, SensorStats, SharedPerception, TruthCheck,
@@ -19,10 +19,7 @@ use mason::sensors::{
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    pub input: MissionArgs,
-    /// The run's seed (noise, faults drawn at random); default: the mission's.
-    #[arg(long, value_name = "N")]
-    pub seed: Option<u64>,
+    pub trial: TrialArgs,
     /// A fault schedule (TOML, `[[fault]]` tables, as `assets/faults/example.toml`).
     #[arg(long, value_name = "FILE")]
     pub faults: Option<PathBuf>,
@@ -110,12 +107,9 @@ pub struct RunReport {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
-    let Some(mut source) = super::load_valid(&args.input)? else {
+    let Some(source) = args.trial.load_valid()? else {
         return Ok(ExitCode::from(EXIT_INVALID));
     };
-    if let Some(seed) = args.seed {
-        source.mission.seed = seed;
-    }
     let faults = super::load_faults(args.faults.as_deref())?;
     let limit = args.time_limit.unwrap_or(source.mission.rules.time_limit_secs);
     if !(limit.is_finite() && limit > 0.0) {

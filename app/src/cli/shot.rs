@@ -10,15 +10,12 @@ use mason::render::capture::{Viewpoint, capture, encode_png, parse_size};
 use mason_planner::mission::write_atomic;
 use mason_sim::Trial;
 
-use super::{EXIT_INVALID, MissionArgs};
+use super::{EXIT_INVALID, TrialArgs};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    pub input: MissionArgs,
-    /// The run's seed; default: the mission's.
-    #[arg(long, value_name = "N")]
-    pub seed: Option<u64>,
+    pub trial: TrialArgs,
     /// Sim time to run to before taking the picture.
     #[arg(long, value_name = "SECS")]
     pub at: f64,
@@ -62,12 +59,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     if !(args.at.is_finite() && args.at >= 0.0) {
         anyhow::bail!("--at {}: expected a sim time in seconds, 0 or more", args.at);
     }
-    let Some(mut source) = super::load_valid(&args.input)? else {
+    let Some(source) = args.trial.load_valid()? else {
         return Ok(ExitCode::from(EXIT_INVALID));
     };
-    if let Some(seed) = args.seed {
-        source.mission.seed = seed;
-    }
     // Find the GPU before the (long) run, so a missing driver is reported at once.
     let mut renderer = Renderer::headless()?;
     let mut trial = Trial::new(&source.mission, Vec::new())?;
