@@ -76,7 +76,7 @@ pub enum Picked {
 /// before a brick before an empty slot when several are that near.
 pub fn pick(app: &MasonApp, view: &ViewCamera, click: DVec2) -> Option<Picked> {
     let world = app.live.trial.world();
-    let camera = view.model();
+    let camera = &view.camera;
     let near = |p: DVec3| {
         camera
             .project(&view.optical, p)
@@ -206,7 +206,7 @@ mod tests {
     use super::*;
 
     fn pixel_of(view: &ViewCamera, p: DVec3) -> DVec2 {
-        view.model().project(&view.optical, p).unwrap()
+        view.camera.project(&view.optical, p).unwrap()
     }
 
     #[test]

@@ -107,7 +107,7 @@ impl Renderer {
 
     /// Draws `list` as `view` sees it and reads the image back, row by row from the top.
     pub fn render(&mut self, list: &DrawList, view: &ViewCamera) -> Result<RgbaImage, RenderError> {
-        let (w, h) = (view.width_px, view.height_px);
+        let (w, h) = (view.width_px(), view.height_px());
         if w == 0 || h == 0 || w > 8192 || h > 8192 {
             return Err(RenderError::Image(format!(
                 "image size {w}x{h} is out of range: expected 1 to 8192 pixels each way"

@@ -12,12 +12,8 @@ pub const FAR_M: f64 = 400.0;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct ViewCamera {
-    pub width_px: u32,
-    pub height_px: u32,
-    pub fx_px: f64,
-    pub fy_px: f64,
-    pub cx_px: f64,
-    pub cy_px: f64,
+    /// The intrinsics (its mount is not used: `optical` places the view).
+    pub camera: PinholeCamera,
     /// The optical frame in the world.
     pub optical: Frame,
 }
@@ -26,40 +22,33 @@ impl ViewCamera {
     /// An onboard camera as the sim models it, its optical frame at `optical`.
     pub fn pinhole(camera: &PinholeCamera, optical: Frame) -> Self {
         Self {
-            width_px: camera.width_px,
-            height_px: camera.height_px,
-            fx_px: camera.fx_px,
-            fy_px: camera.fy_px,
-            cx_px: camera.cx_px,
-            cy_px: camera.cy_px,
+            camera: camera.clone(),
             optical,
         }
     }
 
-    /// The sim's camera model of this view (its mount unused), to project points into it.
-    pub fn model(&self) -> PinholeCamera {
-        PinholeCamera {
-            name: String::new(),
-            width_px: self.width_px,
-            height_px: self.height_px,
-            fx_px: self.fx_px,
-            fy_px: self.fy_px,
-            cx_px: self.cx_px,
-            cy_px: self.cy_px,
-            mount: Frame::IDENTITY,
-        }
+    pub fn width_px(&self) -> u32 {
+        self.camera.width_px
+    }
+
+    pub fn height_px(&self) -> u32 {
+        self.camera.height_px
     }
 
     /// The same camera at another image size: the field of view is kept, the centre moves.
     pub fn resized(&self, width_px: u32, height_px: u32) -> Self {
-        let s = f64::from(width_px) / f64::from(self.width_px);
+        let c = &self.camera;
+        let s = f64::from(width_px) / f64::from(c.width_px);
         Self {
-            width_px,
-            height_px,
-            fx_px: self.fx_px * s,
-            fy_px: self.fy_px * s,
-            cx_px: self.cx_px * s,
-            cy_px: self.cy_px * f64::from(height_px) / f64::from(self.height_px),
+            camera: PinholeCamera {
+                width_px,
+                height_px,
+                fx_px: c.fx_px * s,
+                fy_px: c.fy_px * s,
+                cx_px: c.cx_px * s,
+                cy_px: c.cy_px * f64::from(height_px) / f64::from(c.height_px),
+                ..c.clone()
+            },
             optical: self.optical,
         }
     }
@@ -77,12 +66,16 @@ impl ViewCamera {
         let w = f64::from(width_px);
         let fx = w / 2.0 / (hfov_deg.to_radians() / 2.0).tan();
         Self {
-            width_px,
-            height_px,
-            fx_px: fx,
-            fy_px: fx,
-            cx_px: w / 2.0,
-            cy_px: f64::from(height_px) / 2.0,
+            camera: PinholeCamera {
+                name: String::new(),
+                width_px,
+                height_px,
+                fx_px: fx,
+                fy_px: fx,
+                cx_px: w / 2.0,
+                cy_px: f64::from(height_px) / 2.0,
+                mount: Frame::IDENTITY,
+            },
             optical,
         }
     }
@@ -106,20 +99,21 @@ impl ViewCamera {
     /// pixel (i, j) of the read-back image covers [i, i + 1] x [j, j + 1] in the sim's pixel
     /// coordinates, as the oracle and the detectors assume.
     pub fn view_proj(&self) -> Mat4 {
-        let (w, h) = (f64::from(self.width_px), f64::from(self.height_px));
+        let c = &self.camera;
+        let (w, h) = (f64::from(c.width_px), f64::from(c.height_px));
         let (n, f) = (NEAR_M, FAR_M);
         // Columns of the projection acting on optical (X, Y, Z, 1).
         let proj = DMat4::from_cols_array(&[
-            2.0 * self.fx_px / w,
+            2.0 * c.fx_px / w,
             0.0,
             0.0,
             0.0,
             0.0,
-            -2.0 * self.fy_px / h,
+            -2.0 * c.fy_px / h,
             0.0,
             0.0,
-            2.0 * self.cx_px / w - 1.0,
-            1.0 - 2.0 * self.cy_px / h,
+            2.0 * c.cx_px / w - 1.0,
+            1.0 - 2.0 * c.cy_px / h,
             f / (f - n),
             1.0,
             0.0,
@@ -143,8 +137,8 @@ mod tests {
         let c = v.view_proj() * p.as_vec3().extend(1.0);
         let ndc = c.xy() / c.w;
         DVec2::new(
-            (f64::from(ndc.x) + 1.0) / 2.0 * f64::from(v.width_px),
-            (1.0 - f64::from(ndc.y)) / 2.0 * f64::from(v.height_px),
+            (f64::from(ndc.x) + 1.0) / 2.0 * f64::from(v.width_px()),
+            (1.0 - f64::from(ndc.y)) / 2.0 * f64::from(v.height_px()),
         )
     }
 
