@@ -1,4 +1,5 @@
-//! Altitude corridors: heavier bricks fly lower (the seed's weight rule), unladen flights follow
+//! Altitude corridors: heavier bricks fly lower (the seed's weight rule) unless the mission gives
+//! a colour its own corridor, unladen flights follow
 //! the mission's rule, and two legs that cross in plan never share a corridor when another one is
 //! free, so crossing agents stay at least the corridor spacing apart vertically.
 
@@ -27,6 +28,7 @@ pub fn preferred(corridors: &Corridors, bricks: &BrickTypes, payload: Option<Col
             UnladenRule::Highest => highest,
             UnladenRule::Lowest => alts[0],
         },
+        Some(colour) if corridors.by_colour.contains_key(&colour) => corridors.by_colour[&colour],
         Some(colour) => {
             // Rank of this brick's mass among the distinct masses, heaviest first.
             let mut masses: Vec<f64> = Colour::ALL.iter().map(|c| bricks.get(*c).mass_kg).collect();
@@ -85,6 +87,18 @@ mod tests {
 
     fn setup() -> (Corridors, BrickTypes) {
         (Corridors::default(), BrickTypes::default())
+    }
+
+    #[test]
+    fn a_colour_given_its_own_corridor_flies_there() {
+        let (mut c, b) = setup();
+        c.by_colour.insert(Colour::Red, 3.0);
+        assert_eq!(preferred(&c, &b, Some(Colour::Red)), 3.0);
+        assert_eq!(
+            preferred(&c, &b, Some(Colour::Green)),
+            7.0,
+            "the others keep the weight rule"
+        );
     }
 
     #[test]

@@ -102,6 +102,12 @@ impl Rect {
         })
     }
 
+    /// True when `p_m` lies inside or on the rectangle.
+    pub fn contains(&self, p_m: DVec2) -> bool {
+        let local = DVec2::from_angle(-self.yaw_rad).rotate(p_m - self.centre_m);
+        local.x.abs() <= self.half_extents_m.x + 1e-9 && local.y.abs() <= self.half_extents_m.y + 1e-9
+    }
+
     /// True when every corner lies inside the axis-aligned box `[min, max]`.
     pub fn inside_box(&self, min_m: DVec2, max_m: DVec2) -> bool {
         self.corners().iter().all(|c| {

@@ -8,6 +8,7 @@
 pub mod colour;
 pub mod corridor;
 pub mod dashboard;
+pub mod edit;
 pub mod explore;
 pub mod geometry;
 pub mod kinematics;

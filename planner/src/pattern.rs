@@ -257,6 +257,21 @@ impl Pattern {
     }
 }
 
+impl WallSpec {
+    /// One layer of one run as the organisers' generator draws it: the oranges on the orange
+    /// run, else a uniformly random order of the recipe. The same seed, run and layer always
+    /// give the same layer.
+    pub fn random_layer(&self, seed: u64, run: u32, layer: u32) -> Vec<Colour> {
+        if run == self.orange_run {
+            return vec![Colour::Orange; self.orange_per_layer as usize];
+        }
+        let mut rng = subsystem_rng(seed, &format!("pattern layer {:?} {run} {layer}", self.wall));
+        let mut bricks = self.layer_recipe.clone();
+        bricks.shuffle(&mut rng);
+        bricks
+    }
+}
+
 impl Serialize for Pattern {
     fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         serializer.collect_seq(self.lines.iter().map(|l| l.to_string()))
@@ -491,6 +506,20 @@ mod tests {
             }
         }
         assert_eq!(orders.len(), 105);
+    }
+
+    #[test]
+    fn a_random_layer_is_a_seeded_order_of_the_recipe() {
+        let spec = official_spec();
+        let wall = &spec.walls[0];
+        let a = wall.random_layer(7, 1, 2);
+        assert_eq!(a, wall.random_layer(7, 1, 2));
+        let mut sorted = a.clone();
+        sorted.sort();
+        assert_eq!(sorted, wall.layer_recipe);
+        let orders: std::collections::BTreeSet<_> = (0..50).map(|s| wall.random_layer(s, 1, 2)).collect();
+        assert!(orders.len() > 20, "{} orders from 50 seeds", orders.len());
+        assert_eq!(wall.random_layer(7, 4, 1), vec![Colour::Orange; 2]);
     }
 
     proptest! {

@@ -1,5 +1,7 @@
 //! Corridors, the rules of the trial and the planner's tunables.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::colour::Colour;
@@ -16,6 +18,10 @@ pub struct Corridors {
     pub unladen: UnladenRule,
     /// Two legs closer than this in plan conflict, and must not share a corridor.
     pub crossing_clearance_m: f64,
+    /// The corridor (one of `altitudes_m`) a laden leg carrying this colour prefers; colours not
+    /// listed follow the weight rule.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub by_colour: BTreeMap<Colour, f64>,
 }
 
 impl Default for Corridors {
@@ -25,6 +31,7 @@ impl Default for Corridors {
             min_vertical_separation_m: 2.0,
             unladen: UnladenRule::Highest,
             crossing_clearance_m: 3.0,
+            by_colour: BTreeMap::new(),
         }
     }
 }

@@ -554,6 +554,19 @@ fn check_corridors(m: &Mission, f: &mut Findings) {
             ),
         );
     }
+    for (colour, alt) in &m.corridors.by_colour {
+        if !alts.iter().any(|a| (a - alt).abs() < 1e-9) {
+            f.push(
+                "corridor-unknown",
+                Severity::Error,
+                format!("corridors.by_colour.{colour}"),
+                format!(
+                    "{colour} bricks are given the corridor at {alt} m, which is not one of the corridors ({})",
+                    alts.iter().map(|a| format!("{a} m")).collect::<Vec<_>>().join(", ")
+                ),
+            );
+        }
+    }
     for pair in alts.windows(2) {
         let gap = pair[1] - pair[0];
         if gap < m.corridors.min_vertical_separation_m - 1e-9 {
@@ -570,8 +583,9 @@ fn check_corridors(m: &Mission, f: &mut Findings) {
     }
 }
 
-/// Every footprint on the ground, by the field that places it.
-fn footprints(m: &Mission, layout: &Layout) -> Vec<(String, Vec<Rect>)> {
+/// Every footprint on the ground, by the field that places it: the take-off zone, the two piles
+/// and each wall's runs. The editor drags them; validation checks they fit and do not overlap.
+pub fn footprints(m: &Mission, layout: &Layout) -> Vec<(String, Vec<Rect>)> {
     let zone = &m.arena.takeoff_zone;
     let uav_pile = Rect::new(
         layout.poses.uav_pile.p_m,
