@@ -29,6 +29,9 @@ struct Cli {
 enum Command {
     /// Open the desktop window on a mission: watch, steer and debug a live trial.
     App(cli::app::Args),
+    /// Open the window on the mission editor: patterns, piles, corridors, walls and the roster,
+    /// validated as you edit, then run.
+    Edit(cli::app::EditArgs),
     /// Check a mission (and optionally a replacement pattern) for problems.
     Validate(cli::validate::Args),
     /// Generate or check official pattern files.
@@ -51,6 +54,7 @@ impl Command {
     fn run(self) -> anyhow::Result<ExitCode> {
         match self {
             Command::App(args) => cli::app::run(&args),
+            Command::Edit(args) => cli::app::edit(&args),
             Command::Validate(args) => cli::validate::run(&args),
             Command::Pattern(command) => cli::pattern::run(&command),
             Command::Mission(command) => cli::mission::run(&command),

@@ -46,7 +46,46 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         screenshot: args.screenshot.clone().map(|p| {
             mason::gui::Screenshot::new(p, std::time::Duration::from_secs_f64(args.screenshot_after))
         }),
+        // A replaced pattern is not the file's: saving asks where rather than overwrite it.
+        mission_path: args
+            .trial
+            .input
+            .mission
+            .clone()
+            .filter(|_| args.trial.input.pattern.is_none()),
+        edit: None,
     };
     mason::gui::run(&source.mission, &source.name, start)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+#[derive(Debug, clap::Args)]
+pub struct EditArgs {
+    /// The mission to edit; it may have validation errors, but must parse. A file that does
+    /// not exist yet is started from the MBZIRC defaults and saved there.
+    pub file: Option<std::path::PathBuf>,
+}
+
+/// `mason edit [FILE]`: the window on the planning layout with the mission in the editor. The
+/// live trial runs the edited mission once it is valid, else the embedded default until
+/// "Run this mission".
+pub fn edit(args: &EditArgs) -> anyhow::Result<ExitCode> {
+    use mason_planner::Mission;
+    let edited = match &args.file {
+        Some(p) if p.exists() => mason::gui::editor::files::open_mission(p)?,
+        _ => Mission::embedded_default()?,
+    };
+    let valid = !mason_planner::validate::has_errors(&mason_planner::validate::validate(&edited));
+    let live = if valid { edited.clone() } else { Mission::embedded_default()? };
+    let title = args
+        .file
+        .as_ref()
+        .map_or_else(|| mason_planner::mission::DEFAULT_MISSION_NAME.to_string(), |p| p.display().to_string());
+    let start = mason::gui::Start {
+        mission_path: args.file.clone(),
+        edit: Some(edited),
+        ..Default::default()
+    };
+    mason::gui::run(&live, &title, start)?;
     Ok(ExitCode::SUCCESS)
 }

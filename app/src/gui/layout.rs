@@ -16,6 +16,7 @@ pub enum Tab {
     Fleet,
     Events,
     Cameras,
+    Editor,
 }
 
 impl Tab {
@@ -25,6 +26,7 @@ impl Tab {
             Tab::Fleet => "Fleet and planner",
             Tab::Events => "Event log",
             Tab::Cameras => "Cameras and controller",
+            Tab::Editor => "Mission editor",
         }
     }
 }
@@ -36,14 +38,21 @@ pub enum Preset {
     Operator,
     Controller,
     Fleet,
+    /// The mission editor beside the 3D view.
+    Planning,
 }
 
 impl Preset {
-    pub const ALL: [Preset; 3] = [Preset::Operator, Preset::Controller, Preset::Fleet];
+    pub const ALL: [Preset; 4] = [
+        Preset::Operator,
+        Preset::Controller,
+        Preset::Fleet,
+        Preset::Planning,
+    ];
 
     /// Every panel is in every preset's arrangement.
     pub fn tabs_complete(dock: &DockState<Tab>) -> bool {
-        [Tab::View3d, Tab::Fleet, Tab::Events, Tab::Cameras]
+        [Tab::View3d, Tab::Fleet, Tab::Events, Tab::Cameras, Tab::Editor]
             .iter()
             .all(|t| dock.iter_all_tabs().any(|(_, x)| x == t))
     }
@@ -53,6 +62,7 @@ impl Preset {
             Preset::Operator => "operator",
             Preset::Controller => "controller debugging",
             Preset::Fleet => "fleet",
+            Preset::Planning => "mission planning",
         }
     }
 
@@ -63,17 +73,21 @@ impl Preset {
         let root = NodeIndex::root();
         match self {
             Preset::Operator => {
-                let [view, _] = tree.split_left(root, 0.22, vec![Tab::Fleet]);
+                let [view, _] = tree.split_left(root, 0.22, vec![Tab::Fleet, Tab::Editor]);
                 let [view, _] = tree.split_right(view, 0.66, vec![Tab::Cameras]);
                 tree.split_below(view, 0.78, vec![Tab::Events]);
             }
             Preset::Controller => {
                 let [view, _] = tree.split_right(root, 0.42, vec![Tab::Cameras]);
-                tree.split_below(view, 0.7, vec![Tab::Events, Tab::Fleet]);
+                tree.split_below(view, 0.7, vec![Tab::Events, Tab::Fleet, Tab::Editor]);
             }
             Preset::Fleet => {
-                let [view, _] = tree.split_left(root, 0.4, vec![Tab::Fleet]);
+                let [view, _] = tree.split_left(root, 0.4, vec![Tab::Fleet, Tab::Editor]);
                 tree.split_below(view, 0.6, vec![Tab::Events, Tab::Cameras]);
+            }
+            Preset::Planning => {
+                let [view, _] = tree.split_left(root, 0.45, vec![Tab::Editor]);
+                tree.split_below(view, 0.72, vec![Tab::Events, Tab::Fleet, Tab::Cameras]);
             }
         }
         dock

@@ -4,6 +4,7 @@
 //! panel and event log show the planner. The sim runs on the UI thread in slices bounded by a
 //! wall-time budget per frame, so the window answers at any speed.
 
+pub mod editor;
 pub mod layout;
 pub mod live;
 mod panels;
@@ -56,6 +57,14 @@ pub struct MasonApp {
     pub show_timing: bool,
     /// Where the chosen preset is saved, if anywhere.
     pub layout_file: Option<std::path::PathBuf>,
+    /// The mission editor, on its own copy of the mission until it is run.
+    pub editor: editor::Editor,
+    /// The 3D view shows the edited mission (at time zero) rather than the live trial.
+    pub view_edited: bool,
+    /// The edited mission's world, for the 3D view, and the document revision it was built from.
+    preview: Option<(u64, mason_sim::World)>,
+    /// The window title last sent.
+    title: String,
 }
 
 /// Camera images go into a recording at most this often, in sim time.
@@ -191,6 +200,17 @@ impl std::fmt::Debug for MasonApp {
 impl MasonApp {
     /// The app on `mission`, paused at time zero; fails when there is no GPU adapter.
     pub fn new(mission: &Mission) -> anyhow::Result<MasonApp> {
+        Self::editing(mission, mission.clone(), None)
+    }
+
+    /// The app with the live trial on `live_mission` and the editor on `edited`, saved at
+    /// `path` (the edited mission may have errors; the live one may not).
+    pub fn editing(
+        live_mission: &Mission,
+        edited: Mission,
+        path: Option<std::path::PathBuf>,
+    ) -> anyhow::Result<MasonApp> {
+        let mission = live_mission;
         let live = Live::new(mission)?;
         let a = mission.arena.size_m;
         Ok(MasonApp {
@@ -216,7 +236,52 @@ impl MasonApp {
             dock: layout::Preset::default().dock(),
             show_timing: true,
             layout_file: None,
+            editor: editor::Editor::new(edited, path),
+            view_edited: false,
+            preview: None,
+            title: String::new(),
         })
+    }
+
+    /// Starts the live trial on the edited mission and plays it; reset and restart go back to
+    /// it. Refused while the mission has errors.
+    pub fn run_edited(&mut self) {
+        if self.editor.doc.has_errors() {
+            self.status = Some("the edited mission has errors; fix them to run it".into());
+            return;
+        }
+        match Live::new(self.editor.doc.mission()) {
+            Ok(live) => {
+                let speed = self.live.speed;
+                self.live = live;
+                self.live.speed = speed;
+                self.live.playing = true;
+                self.seed_input = self.live.seed();
+                self.inspected = None;
+                self.select(None);
+                self.pinned.clear();
+                self.camera_textures.clear();
+                self.view_edited = false;
+                let a = self.live.mission.arena.size_m;
+                self.orbit = Orbit::overview(a.x, a.y);
+                self.status = Some(format!("running {}", self.editor.name()));
+            }
+            Err(e) => self.status = Some(format!("cannot run the edited mission: {e:#}")),
+        }
+    }
+
+    /// Rebuilds the edited mission's world at time zero after edits. While the mission has
+    /// errors the last world that could be built stands in; true when there is one.
+    fn refresh_preview(&mut self) -> bool {
+        let revision = self.editor.doc.revision();
+        let stale = self.preview.as_ref().is_none_or(|(r, _)| *r != revision);
+        if stale
+            && !self.editor.doc.has_errors()
+            && let Ok(world) = mason_sim::World::new(self.editor.doc.mission())
+        {
+            self.preview = Some((revision, world));
+        }
+        self.preview.is_some()
     }
 
     /// Switches to a layout preset's arrangement and saves it.
@@ -263,6 +328,7 @@ impl MasonApp {
         if self.live.playing {
             ui.ctx().request_repaint();
         }
+        self.guard_close(ui.ctx());
         egui::Panel::top("controls").show(ui, |ui| panels::controls(self, ui));
         let mut dock = std::mem::replace(&mut self.dock, egui_dock::DockState::new(Vec::new()));
         egui_dock::DockArea::new(&mut dock)
@@ -271,9 +337,27 @@ impl MasonApp {
             .show_leaf_close_all_buttons(false)
             .show_inside(ui, &mut Tabs { app: self });
         self.dock = dock;
+        editor::modals(self, ui.ctx());
         self.frame_ms = now.elapsed().as_secs_f64() * 1e3;
         self.frame_stats.add(self.frame_ms);
         self.screenshot_step(ui.ctx());
+    }
+
+    /// Keeps the window open while the editor has unsaved edits, and asks what to do with them.
+    fn guard_close(&mut self, ctx: &egui::Context) {
+        if ctx.input(|i| i.viewport().close_requested())
+            && self.editor.doc.dirty()
+            && !self.editor.close_confirmed
+            && self.screenshot.is_none()
+        {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.editor.guard = Some(editor::Pending::Close);
+        }
+        let title = format!("Mason - {} - {}", self.live.mission.name, self.editor.title());
+        if title != self.title {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Title(title.clone()));
+            self.title = title;
+        }
     }
 
     fn screenshot_step(&mut self, ctx: &egui::Context) {
@@ -332,6 +416,7 @@ impl egui_dock::TabViewer for Tabs<'_> {
             layout::Tab::Fleet => panels::fleet(self.app, ui),
             layout::Tab::Events => panels::events(self.app, ui),
             layout::Tab::Cameras => panels::camera(self.app, ui),
+            layout::Tab::Editor => editor::show(self.app, ui),
         }
     }
 
@@ -362,11 +447,18 @@ pub struct Start {
     /// Cameras pinned to the camera panel from the start.
     pub cameras: Vec<mason_sim::CameraId>,
     pub screenshot: Option<Screenshot>,
+    /// The mission's file, for the editor to save to (`None`: the embedded default).
+    pub mission_path: Option<std::path::PathBuf>,
+    /// Open on the planning layout, with this mission in the editor. It may have errors; the
+    /// live trial then starts on the embedded default until the edited mission is run.
+    pub edit: Option<Mission>,
 }
 
 /// Opens the window on `mission` and runs until it is closed.
-pub fn run(mission: &Mission, title: &str, start: Start) -> anyhow::Result<()> {
-    let mut app = MasonApp::new(mission)?;
+pub fn run(mission: &Mission, title: &str, mut start: Start) -> anyhow::Result<()> {
+    let planning = start.edit.is_some();
+    let edited = start.edit.take().unwrap_or_else(|| mission.clone());
+    let mut app = MasonApp::editing(mission, edited, start.mission_path.clone())?;
     app.layout_file = layout::default_file();
     if let Some(path) = &app.layout_file {
         let (saved, warning) = layout::load(path);
@@ -375,7 +467,16 @@ pub fn run(mission: &Mission, title: &str, start: Start) -> anyhow::Result<()> {
             Some(d) if layout::Preset::tabs_complete(&d) => d,
             _ => saved.preset.dock(),
         };
-        app.status = warning;
+        let recent_file = editor::files::recent_file(path);
+        let (recent, recent_warning) = editor::files::Recent::load(&recent_file);
+        app.editor.recent = recent;
+        app.editor.recent_file = Some(recent_file);
+        app.status = warning.or(recent_warning);
+    }
+    if planning {
+        app.preset = layout::Preset::Planning;
+        app.dock = layout::Preset::Planning.dock();
+        app.view_edited = true;
     }
     app.live.playing = start.play;
     for id in &start.cameras {

@@ -3,9 +3,16 @@
 //! selected agent in the middle.
 
 use glam::{DVec2, DVec3};
-use mason_planner::mission::AgentId;
+use mason_planner::Mission;
+use mason_planner::edit::Edit;
+use mason_planner::geometry::Rect;
+use mason_planner::layout::Layout;
+use mason_planner::mission::{AgentId, UavPile, UavWall, UgvPile, UgvWall, Zone};
+use mason_planner::validate::{self, Severity};
 
 use super::MasonApp;
+use super::editor::{Editor, Grab};
+use crate::render::scene::LineVertex;
 use crate::render::{DrawList, ViewCamera};
 
 /// Where the operator looks from: about a target, at a distance, turned and raised.
@@ -115,6 +122,10 @@ pub fn pick(app: &MasonApp, view: &ViewCamera, click: DVec2) -> Option<Picked> {
 
 pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
     ui.horizontal(|ui| {
+        ui.selectable_value(&mut app.view_edited, false, "Live trial");
+        ui.selectable_value(&mut app.view_edited, true, "Edited mission")
+            .on_hover_text("the mission in the editor at time zero: drag a pile, a wall or the take-off zone to move it, ctrl+scroll over it to turn it");
+        ui.separator();
         ui.checkbox(&mut app.overlays.corridors, "Corridors");
         ui.checkbox(&mut app.overlays.legs, "Planned legs");
         ui.checkbox(&mut app.overlays.ghost_slots, "Empty slots");
@@ -135,9 +146,24 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
     let size = ui.available_size();
     let (w, h) = ((size.x.max(16.0)) as u32, (size.y.max(16.0)) as u32);
     let view = app.orbit.view(w, h);
-    let world = app.live.trial.world();
-    let list =
-        DrawList::world(world, None).with_overlays(world, Some(app.live.trial.station()), app.overlays);
+    let edited = app.view_edited && app.refresh_preview();
+    let list = match (&app.preview, edited) {
+        (Some((_, world)), true) => {
+            let mut list = DrawList::world(world, None).with_overlays(world, None, app.overlays);
+            outline_footprints(app, &mut list);
+            list
+        }
+        _ => {
+            let world = app.live.trial.world();
+            DrawList::world(world, None).with_overlays(world, Some(app.live.trial.station()), app.overlays)
+        }
+    };
+    if app.view_edited && !edited {
+        ui.colored_label(
+            egui::Color32::LIGHT_RED,
+            "the edited mission has errors and no world yet: showing the live trial",
+        );
+    }
     let image = match app.renderer.render(&list, &view) {
         Ok(img) => img,
         Err(e) => {
@@ -165,19 +191,50 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
     let delta = response.drag_delta();
     let d = DVec2::new(f64::from(delta.x), f64::from(delta.y));
     let shift = ui.input(|i| i.modifiers.shift);
-    if response.dragged_by(egui::PointerButton::Secondary) || (shift && response.dragged()) {
+    let ground = |pos: Option<egui::Pos2>| {
+        pos.and_then(|p| {
+            let p = p - response.rect.min;
+            ground_point(&view, DVec2::new(f64::from(p.x), f64::from(p.y)))
+        })
+    };
+    let pointer_ground = ground(response.interact_pointer_pos().or(response.hover_pos()));
+    if edited && response.drag_started_by(egui::PointerButton::Primary) && !shift {
+        app.editor.grab = pointer_ground.and_then(|g| grab_at(app.editor.doc.mission(), g));
+    }
+    if edited && response.hovered() && ui.input(|i| i.modifiers.command) {
+        // egui turns ctrl+scroll into a zoom gesture.
+        let zoom = ui.input(|i| i.zoom_delta());
+        if zoom != 1.0
+            && let Some(g) = pointer_ground
+            && let Some(grab) = grab_at(app.editor.doc.mission(), g)
+        {
+            turn(&mut app.editor, &grab.field, f64::from((zoom - 1.0).signum()) * 5.0);
+        }
+    }
+    if response.drag_stopped() {
+        app.editor.grab = None;
+        app.editor.doc.end_gesture();
+    }
+    if let Some(grab) = app.editor.grab.clone() {
+        if response.dragged()
+            && let Some(g) = pointer_ground
+        {
+            move_to(&mut app.editor, &grab.field, g - grab.offset_m);
+        }
+    } else if response.dragged_by(egui::PointerButton::Secondary) || (shift && response.dragged()) {
         app.follow = false;
         app.orbit.pan(d);
     } else if response.dragged_by(egui::PointerButton::Primary) {
         app.orbit.rotate(d);
     }
-    if response.hovered() {
+    if response.hovered() && !(edited && ui.input(|i| i.modifiers.command)) {
         let scroll = ui.input(|i| i.smooth_scroll_delta.y);
         if scroll != 0.0 {
             app.orbit.zoom(f64::from(scroll) / 50.0);
         }
     }
     if response.clicked()
+        && !edited
         && let Some(pos) = response.interact_pointer_pos()
     {
         let click = pos - response.rect.min;
@@ -188,6 +245,135 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
             }
             Some(other) => app.inspected = Some(other),
             None => app.inspected = None,
+        }
+    }
+}
+
+/// Where the ray through a view pixel meets the ground.
+pub fn ground_point(view: &ViewCamera, px: DVec2) -> Option<DVec2> {
+    let d = view.optical.q * view.camera.ray(px);
+    let o = view.optical.p_m;
+    if d.z.abs() < 1e-9 {
+        return None;
+    }
+    let t = -o.z / d.z;
+    (t > 0.0).then(|| (o + d * t).truncate())
+}
+
+/// The footprints the editor can drag: the validator's, when the mission can be laid out.
+fn footprints(m: &Mission) -> Vec<(String, Vec<Rect>)> {
+    if !validate::layout_ready(m) {
+        return Vec::new();
+    }
+    validate::footprints(m, &Layout::new(m))
+}
+
+/// The reference point a drag moves, for a footprint's field.
+fn anchor(m: &Mission, field: &str) -> Option<DVec2> {
+    Some(match field {
+        "uav_pile" => m.uav_pile.centre_m,
+        "ugv_pile" => m.ugv_pile.centre_m,
+        "uav_wall" => m.uav_wall.base_centre_m,
+        "ugv_wall" => m.ugv_wall.corner_m,
+        "arena.takeoff_zone" => m.arena.takeoff_zone.centre_m,
+        _ => return None,
+    })
+}
+
+/// What lies under a ground point, grabbed there.
+pub fn grab_at(m: &Mission, g: DVec2) -> Option<Grab> {
+    footprints(m)
+        .into_iter()
+        .find(|(_, rects)| rects.iter().any(|r| r.contains(g)))
+        .and_then(|(field, _)| {
+            Some(Grab {
+                offset_m: g - anchor(m, &field)?,
+                field,
+            })
+        })
+}
+
+/// Moves a footprint's reference point to `to`; the moves of one drag are one undo step.
+pub fn move_to(ed: &mut Editor, field: &str, to: DVec2) {
+    let m = ed.doc.mission();
+    let edit = match field {
+        "uav_pile" => Edit::UavPile(UavPile {
+            centre_m: to,
+            ..m.uav_pile.clone()
+        }),
+        "ugv_pile" => Edit::UgvPile(UgvPile {
+            centre_m: to,
+            ..m.ugv_pile.clone()
+        }),
+        "uav_wall" => Edit::UavWall(UavWall {
+            base_centre_m: to,
+            ..m.uav_wall.clone()
+        }),
+        "ugv_wall" => Edit::UgvWall(UgvWall {
+            corner_m: to,
+            ..m.ugv_wall.clone()
+        }),
+        "arena.takeoff_zone" => Edit::TakeoffZone(Zone {
+            centre_m: to,
+            ..m.arena.takeoff_zone.clone()
+        }),
+        _ => return,
+    };
+    ed.apply(edit, true);
+}
+
+/// Turns a footprint by `deg`, as one undo step.
+fn turn(ed: &mut Editor, field: &str, deg: f64) {
+    let m = ed.doc.mission();
+    let edit = match field {
+        "uav_pile" => Edit::UavPile(UavPile {
+            yaw_deg: m.uav_pile.yaw_deg + deg,
+            ..m.uav_pile.clone()
+        }),
+        "ugv_pile" => Edit::UgvPile(UgvPile {
+            yaw_deg: m.ugv_pile.yaw_deg + deg,
+            ..m.ugv_pile.clone()
+        }),
+        "uav_wall" => Edit::UavWall(UavWall {
+            yaw_deg: m.uav_wall.yaw_deg + deg,
+            ..m.uav_wall.clone()
+        }),
+        "ugv_wall" => Edit::UgvWall(UgvWall {
+            yaw_deg: m.ugv_wall.yaw_deg + deg,
+            ..m.ugv_wall.clone()
+        }),
+        "arena.takeoff_zone" => Edit::TakeoffZone(Zone {
+            yaw_deg: m.arena.takeoff_zone.yaw_deg + deg,
+            ..m.arena.takeoff_zone.clone()
+        }),
+        _ => return,
+    };
+    ed.apply(edit, false);
+}
+
+/// Outlines each footprint of the edited mission on the ground: red where it has an error,
+/// yellow for a warning, white while held, grey otherwise.
+fn outline_footprints(app: &MasonApp, list: &mut DrawList) {
+    let doc = &app.editor.doc;
+    let held = app.editor.grab.as_ref().map(|g| g.field.as_str());
+    for (field, rects) in footprints(doc.mission()) {
+        let worst = doc.diagnostics_at(&field).map(|d| d.severity).max();
+        let colour = match worst {
+            Some(Severity::Error) => [1.0, 0.2, 0.15, 1.0],
+            Some(Severity::Warning) => [1.0, 0.8, 0.2, 1.0],
+            None if held == Some(field.as_str()) => [1.0, 1.0, 1.0, 1.0],
+            None => [0.75, 0.75, 0.8, 1.0],
+        };
+        for r in rects {
+            let c = r.corners();
+            for k in 0..4 {
+                for p in [c[k], c[(k + 1) % 4]] {
+                    list.lines.push(LineVertex {
+                        position: [p.x as f32, p.y as f32, 0.06],
+                        colour,
+                    });
+                }
+            }
         }
     }
 }

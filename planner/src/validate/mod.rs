@@ -96,6 +96,15 @@ pub fn validate(mission: &Mission) -> Vec<Diagnostic> {
     f.0
 }
 
+/// True when the mission's shapes and rates are sound enough to lay out (what the checks after
+/// them, and [`Layout::new`], divide by), whatever else is wrong with it.
+pub fn layout_ready(mission: &Mission) -> bool {
+    let mut f = Findings(Vec::new());
+    check_shapes(mission, &mut f);
+    check_simulation(mission, &mut f);
+    !has_errors(&f.0)
+}
+
 fn check_shapes(m: &Mission, f: &mut Findings) {
     let positive = [
         ("arena.size_m", m.arena.size_m.min_element()),
