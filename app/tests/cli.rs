@@ -513,3 +513,100 @@ fn no_gpu_adapter_is_a_clear_error_not_a_blank_image() {
     assert!(stderr.contains("mesa-vulkan-drivers"), "{stderr}");
     assert_eq!(dir.entries(), Vec::<String>::new());
 }
+
+/// A mission as the editor saves it: the UAV pile dragged, red bricks given the low corridor,
+/// and channel 1's bottom layer reordered.
+fn edited_by_the_editor(dir: &TempDir, name: &str, break_it: bool) -> mason::gui::editor::Editor {
+    use mason_planner::edit::{Edit, LayerRef};
+    let mut ed = mason::gui::editor::Editor::new(Mission::default(), None);
+    let mut pile = ed.doc.mission().uav_pile.clone();
+    pile.centre_m.y -= 2.0;
+    ed.apply(Edit::UavPile(pile), true);
+    ed.doc.end_gesture();
+    let mut corridors = ed.doc.mission().corridors.clone();
+    corridors.by_colour.insert(mason_planner::Colour::Red, 3.0);
+    ed.apply(Edit::Corridors(corridors), false);
+    let at = LayerRef {
+        wall: mason_planner::WallKind::Uav,
+        run: 1,
+        layer: 1,
+    };
+    ed.apply(Edit::MoveBrick { at, from: 0, to: 6 }, false);
+    if break_it {
+        ed.apply(
+            Edit::SetBrick {
+                at,
+                index: 0,
+                colour: mason_planner::Colour::Orange,
+            },
+            false,
+        );
+    }
+    assert!(ed.save_as(&dir.path().join(name)), "{:?}", ed.message);
+    ed
+}
+
+#[test]
+fn files_the_editor_writes_validate_as_the_editor_did() {
+    let dir = TempDir::new("editor-validate");
+    for (name, broken) in [("good.toml", false), ("bad.toml", true)] {
+        let ed = edited_by_the_editor(&dir, name, broken);
+        let r = mason(&dir, &["validate", "--mission", name, "--format", "json"]);
+        assert_eq!(
+            r.code,
+            Some(if broken { 1 } else { 0 }),
+            "{}{}",
+            r.stdout,
+            r.stderr
+        );
+        let found: Vec<serde_json::Value> = serde_json::from_str(&r.stdout).unwrap();
+        let key = |v: &serde_json::Value| {
+            (
+                v["code"].as_str().unwrap().to_string(),
+                v["field"].as_str().unwrap().to_string(),
+                v["message"].as_str().unwrap().to_string(),
+            )
+        };
+        let cli: Vec<_> = found.iter().map(key).collect();
+        let editor: Vec<_> = ed
+            .doc
+            .diagnostics()
+            .iter()
+            .map(|d| key(&serde_json::to_value(d).unwrap()))
+            .collect();
+        assert_eq!(cli, editor, "{name}");
+        assert_eq!(editor.is_empty(), !broken);
+    }
+}
+
+#[test]
+fn a_file_the_editor_writes_runs_as_the_editor_would_run_it() {
+    let dir = TempDir::new("editor-run");
+    let ed = edited_by_the_editor(&dir, "edited.toml", false);
+    let r = mason(
+        &dir,
+        &[
+            "run",
+            "--mission",
+            "edited.toml",
+            "--time-limit",
+            "90",
+            "--report",
+            "r.json",
+        ],
+    );
+    assert_eq!(r.code, Some(0), "{}{}", r.stdout, r.stderr);
+    let mut cli: serde_json::Value = serde_json::from_str(&dir.read("r.json")).unwrap();
+    // What the editor's "Run this mission" starts: a trial on the document's mission.
+    let mut trial = mason_sim::Trial::new(ed.doc.mission(), Vec::new()).unwrap();
+    let report = trial.run(90.0, |_| {}).unwrap();
+    // Through the same JSON text, so that both floats take the same round trip.
+    let own: serde_json::Value =
+        serde_json::from_str(&serde_json::to_string_pretty(&report).unwrap()).unwrap();
+    let cli = cli.as_object_mut().unwrap();
+    for key in ["mission", "seed", "wall_time_secs", "perception", "camera_frames"] {
+        cli.remove(key);
+    }
+    assert_eq!(serde_json::Value::Object(cli.clone()), own);
+    assert!(report.placed_uav_wall > 0, "the trial laid bricks in 90 s");
+}

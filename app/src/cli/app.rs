@@ -76,11 +76,15 @@ pub fn edit(args: &EditArgs) -> anyhow::Result<ExitCode> {
         _ => Mission::embedded_default()?,
     };
     let valid = !mason_planner::validate::has_errors(&mason_planner::validate::validate(&edited));
-    let live = if valid { edited.clone() } else { Mission::embedded_default()? };
-    let title = args
-        .file
-        .as_ref()
-        .map_or_else(|| mason_planner::mission::DEFAULT_MISSION_NAME.to_string(), |p| p.display().to_string());
+    let live = if valid {
+        edited.clone()
+    } else {
+        Mission::embedded_default()?
+    };
+    let title = args.file.as_ref().map_or_else(
+        || mason_planner::mission::DEFAULT_MISSION_NAME.to_string(),
+        |p| p.display().to_string(),
+    );
     let start = mason::gui::Start {
         mission_path: args.file.clone(),
         edit: Some(edited),

@@ -208,7 +208,11 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
             && let Some(g) = pointer_ground
             && let Some(grab) = grab_at(app.editor.doc.mission(), g)
         {
-            turn(&mut app.editor, &grab.field, f64::from((zoom - 1.0).signum()) * 5.0);
+            turn(
+                &mut app.editor,
+                &grab.field,
+                f64::from((zoom - 1.0).signum()) * 5.0,
+            );
         }
     }
     if response.drag_stopped() {

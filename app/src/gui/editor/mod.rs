@@ -318,7 +318,10 @@ impl Editor {
     /// Goes to what a diagnostic concerns.
     pub fn go_to(&mut self, d: &Diagnostic) {
         self.section = Section::of_field(&d.field);
-        if let Some(line) = d.pattern_line.and_then(|i| self.doc.mission().pattern.lines.get(i)) {
+        if let Some(line) = d
+            .pattern_line
+            .and_then(|i| self.doc.mission().pattern.lines.get(i))
+        {
             self.selected = Some(Selection {
                 at: LayerRef {
                     wall: line.wall,
@@ -400,7 +403,11 @@ fn toolbar(app: &mut MasonApp, ui: &mut egui::Ui) {
     });
     let mut run = false;
     ui.horizontal_wrapped(|ui| {
-        if ui.button("New").on_hover_text("A new mission with the MBZIRC defaults").clicked() {
+        if ui
+            .button("New")
+            .on_hover_text("A new mission with the MBZIRC defaults")
+            .clicked()
+        {
             ed.new_mission();
         }
         if ui.button("Open...").clicked() {
@@ -468,15 +475,18 @@ fn shortcuts(ed: &mut Editor, ui: &mut egui::Ui) {
     if ui.ctx().egui_wants_keyboard_input() {
         return;
     }
-    let (undo, redo, redo_y, save) = ui.input_mut(|i| {
+    let (redo, undo, redo_y, save) = ui.input_mut(|i| {
+        // Ctrl+Shift+Z first: egui's logical match would take it for Ctrl+Z otherwise.
         (
+            i.consume_shortcut(&KeyboardShortcut::new(
+                Modifiers::COMMAND | Modifiers::SHIFT,
+                Key::Z,
+            )),
             i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z)),
-            i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z)),
             i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)),
             i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::S)),
         )
     });
-    // The shift variant is checked first by egui's matching rules only if asked first.
     if redo || redo_y {
         ed.redo();
     } else if undo {

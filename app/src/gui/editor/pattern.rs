@@ -35,7 +35,10 @@ pub fn show(ed: &mut Editor, ui: &mut egui::Ui) {
         });
         let (runs, layers) = m.wall_shape(wall);
         for run in 1..=runs {
-            let length = run_lengths(&m, wall).get(run as usize - 1).copied().unwrap_or(0.0);
+            let length = run_lengths(&m, wall)
+                .get(run as usize - 1)
+                .copied()
+                .unwrap_or(0.0);
             let orange = if run == m.orange_run(wall) {
                 ", reserved for orange"
             } else {
@@ -90,9 +93,7 @@ fn row(ed: &mut Editor, ui: &mut egui::Ui, m: &Mission, at: LayerRef, run_m: f64
     let bricks = m.pattern.layer(at.wall, at.run, at.layer).map(<[Colour]>::to_vec);
     let width = ui.available_width().max(LABEL_PX + 40.0);
     let (rect, response) = ui.allocate_exact_size(Vec2::new(width, ROW_PX), Sense::click());
-    response.widget_info(|| {
-        egui::WidgetInfo::labeled(egui::Role::Button, true, format!("{at}"))
-    });
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, format!("{at}")));
     let selected_layer = ed.selected.is_some_and(|s| s.at == at);
     if response.clicked() {
         ed.selected = Some(Selection { at, brick: None });
@@ -212,7 +213,11 @@ fn tools(ed: &mut Editor, ui: &mut egui::Ui) {
                 .clicked()
             {
                 ed.brush = c;
-                if let Some(Selection { at, brick: Some(index) }) = sel {
+                if let Some(Selection {
+                    at,
+                    brick: Some(index),
+                }) = sel
+                {
                     ed.apply(Edit::SetBrick { at, index, colour: c }, false);
                 }
             }
@@ -240,15 +245,41 @@ fn tools(ed: &mut Editor, ui: &mut egui::Ui) {
         if let (Some(s), Some(b)) = (sel, brick) {
             if ui.button("Delete").clicked() {
                 ed.apply(Edit::DeleteBrick { at: s.at, index: b }, false);
-                ed.selected = Some(Selection { at: s.at, brick: None });
+                ed.selected = Some(Selection {
+                    at: s.at,
+                    brick: None,
+                });
             }
             if ui.add_enabled(b > 0, egui::Button::new("Move left")).clicked() {
-                ed.apply(Edit::MoveBrick { at: s.at, from: b, to: b - 1 }, false);
-                ed.selected = Some(Selection { at: s.at, brick: Some(b - 1) });
+                ed.apply(
+                    Edit::MoveBrick {
+                        at: s.at,
+                        from: b,
+                        to: b - 1,
+                    },
+                    false,
+                );
+                ed.selected = Some(Selection {
+                    at: s.at,
+                    brick: Some(b - 1),
+                });
             }
-            if ui.add_enabled(b + 1 < len, egui::Button::new("Move right")).clicked() {
-                ed.apply(Edit::MoveBrick { at: s.at, from: b, to: b + 1 }, false);
-                ed.selected = Some(Selection { at: s.at, brick: Some(b + 1) });
+            if ui
+                .add_enabled(b + 1 < len, egui::Button::new("Move right"))
+                .clicked()
+            {
+                ed.apply(
+                    Edit::MoveBrick {
+                        at: s.at,
+                        from: b,
+                        to: b + 1,
+                    },
+                    false,
+                );
+                ed.selected = Some(Selection {
+                    at: s.at,
+                    brick: Some(b + 1),
+                });
             }
         }
     });
@@ -260,7 +291,13 @@ fn tools(ed: &mut Editor, ui: &mut egui::Ui) {
                 .on_hover_text("draw the selected layer with the organisers' generator")
                 .clicked()
         {
-            ed.apply(Edit::RandomLayer { at: s.at, seed: ed.seed }, false);
+            ed.apply(
+                Edit::RandomLayer {
+                    at: s.at,
+                    seed: ed.seed,
+                },
+                false,
+            );
         }
         if ui
             .button("Generate pattern")
@@ -293,7 +330,10 @@ fn insert(ed: &mut Editor, at: LayerRef, index: usize) {
         },
         false,
     );
-    ed.selected = Some(Selection { at, brick: Some(index) });
+    ed.selected = Some(Selection {
+        at,
+        brick: Some(index),
+    });
 }
 
 fn copy_layer(ed: &mut Editor, ui: &mut egui::Ui, from: LayerRef) {

@@ -38,13 +38,28 @@ fn metres(ui: &mut egui::Ui, label: &str, v: &mut f64, range: std::ops::RangeInc
 
 fn degrees(ui: &mut egui::Ui, label: &str, v: &mut f64) {
     ui.label(label);
-    ui.add(egui::DragValue::new(v).speed(0.5).range(-360.0..=360.0).suffix(" deg"));
+    ui.add(
+        egui::DragValue::new(v)
+            .speed(0.5)
+            .range(-360.0..=360.0)
+            .suffix(" deg"),
+    );
 }
 
 fn point(ui: &mut egui::Ui, label: &str, p: &mut DVec2) {
     ui.label(label);
-    ui.add(egui::DragValue::new(&mut p.x).speed(0.05).prefix("x ").suffix(" m"));
-    ui.add(egui::DragValue::new(&mut p.y).speed(0.05).prefix("y ").suffix(" m"));
+    ui.add(
+        egui::DragValue::new(&mut p.x)
+            .speed(0.05)
+            .prefix("x ")
+            .suffix(" m"),
+    );
+    ui.add(
+        egui::DragValue::new(&mut p.y)
+            .speed(0.05)
+            .prefix("y ")
+            .suffix(" m"),
+    );
 }
 
 fn count(ui: &mut egui::Ui, label: &str, v: &mut u32, range: std::ops::RangeInclusive<u32>) {
@@ -66,82 +81,106 @@ pub fn piles(ed: &mut Editor, ui: &mut egui::Ui) {
     counts_table(ed.doc.mission(), ui);
     ui.separator();
     ui.heading("UAV pile");
-    section(ed, ui, |m| &m.uav_pile, Edit::UavPile, |ui, p| {
-        egui::Grid::new("uav-pile").num_columns(3).show(ui, |ui| {
-            point(ui, "centre", &mut p.centre_m);
-            ui.end_row();
-            degrees(ui, "yaw", &mut p.yaw_deg);
-            ui.end_row();
-            metres(ui, "base length", &mut p.base_length_m, 0.5..=50.0);
-            ui.end_row();
-            metres(ui, "channel spacing", &mut p.channel_spacing_m, 0.05..=5.0);
-            ui.end_row();
-            count(ui, "partitions", &mut p.partitions, 1..=10);
-            ui.end_row();
-        });
-        ui.label("Rows, from the back:");
-        let mut remove = None;
-        egui::Grid::new("uav-pile-rows").show(ui, |ui| {
-            for (i, row) in p.rows.iter_mut().enumerate() {
-                ui.label(format!("row {}", i + 1));
-                colour_box(ui, ("uav-row", i), &mut row.colour);
-                ui.add(egui::DragValue::new(&mut row.count).range(0..=100).suffix(" bricks"));
-                if ui.small_button("remove").clicked() {
-                    remove = Some(i);
-                }
+    section(
+        ed,
+        ui,
+        |m| &m.uav_pile,
+        Edit::UavPile,
+        |ui, p| {
+            egui::Grid::new("uav-pile").num_columns(3).show(ui, |ui| {
+                point(ui, "centre", &mut p.centre_m);
                 ui.end_row();
-            }
-        });
-        if let Some(i) = remove {
-            p.rows.remove(i);
-        }
-        if ui.button("Add row").clicked() {
-            p.rows.push(PileRow {
-                colour: Colour::Red,
-                count: 6,
+                degrees(ui, "yaw", &mut p.yaw_deg);
+                ui.end_row();
+                metres(ui, "base length", &mut p.base_length_m, 0.5..=50.0);
+                ui.end_row();
+                metres(ui, "channel spacing", &mut p.channel_spacing_m, 0.05..=5.0);
+                ui.end_row();
+                count(ui, "partitions", &mut p.partitions, 1..=10);
+                ui.end_row();
             });
-        }
-    });
+            ui.label("Rows, from the back:");
+            let mut remove = None;
+            egui::Grid::new("uav-pile-rows").show(ui, |ui| {
+                for (i, row) in p.rows.iter_mut().enumerate() {
+                    ui.label(format!("row {}", i + 1));
+                    colour_box(ui, ("uav-row", i), &mut row.colour);
+                    ui.add(
+                        egui::DragValue::new(&mut row.count)
+                            .range(0..=100)
+                            .suffix(" bricks"),
+                    );
+                    if ui.small_button("remove").clicked() {
+                        remove = Some(i);
+                    }
+                    ui.end_row();
+                }
+            });
+            if let Some(i) = remove {
+                p.rows.remove(i);
+            }
+            if ui.button("Add row").clicked() {
+                p.rows.push(PileRow {
+                    colour: Colour::Red,
+                    count: 6,
+                });
+            }
+        },
+    );
     inline_diagnostics(ui, ed.doc.diagnostics_at("uav_pile"));
     uav_pile_sketch(ed.doc.mission(), ui);
     ui.separator();
     ui.heading("UGV pile");
-    section(ed, ui, |m| &m.ugv_pile, Edit::UgvPile, |ui, p| {
-        egui::Grid::new("ugv-pile").num_columns(3).show(ui, |ui| {
-            point(ui, "centre", &mut p.centre_m);
-            ui.end_row();
-            degrees(ui, "yaw", &mut p.yaw_deg);
-            ui.end_row();
-            metres(ui, "gap between blocks", &mut p.block_gap_m, 0.0..=5.0);
-            ui.end_row();
-            metres(ui, "gap between bricks", &mut p.brick_gap_m, 0.0..=1.0);
-            ui.end_row();
-        });
-        ui.label("Blocks, left to right:");
-        let mut remove = None;
-        egui::Grid::new("ugv-pile-blocks").show(ui, |ui| {
-            for (i, block) in p.blocks.iter_mut().enumerate() {
-                ui.label(format!("block {}", i + 1));
-                colour_box(ui, ("ugv-block", i), &mut block.colour);
-                ui.add(egui::DragValue::new(&mut block.count).range(0..=100).suffix(" bricks"));
-                ui.add(egui::DragValue::new(&mut block.per_level).range(1..=20).suffix(" per level"));
-                if ui.small_button("remove").clicked() {
-                    remove = Some(i);
-                }
+    section(
+        ed,
+        ui,
+        |m| &m.ugv_pile,
+        Edit::UgvPile,
+        |ui, p| {
+            egui::Grid::new("ugv-pile").num_columns(3).show(ui, |ui| {
+                point(ui, "centre", &mut p.centre_m);
                 ui.end_row();
-            }
-        });
-        if let Some(i) = remove {
-            p.blocks.remove(i);
-        }
-        if ui.button("Add block").clicked() {
-            p.blocks.push(PileBlock {
-                colour: Colour::Red,
-                count: 5,
-                per_level: 5,
+                degrees(ui, "yaw", &mut p.yaw_deg);
+                ui.end_row();
+                metres(ui, "gap between blocks", &mut p.block_gap_m, 0.0..=5.0);
+                ui.end_row();
+                metres(ui, "gap between bricks", &mut p.brick_gap_m, 0.0..=1.0);
+                ui.end_row();
             });
-        }
-    });
+            ui.label("Blocks, left to right:");
+            let mut remove = None;
+            egui::Grid::new("ugv-pile-blocks").show(ui, |ui| {
+                for (i, block) in p.blocks.iter_mut().enumerate() {
+                    ui.label(format!("block {}", i + 1));
+                    colour_box(ui, ("ugv-block", i), &mut block.colour);
+                    ui.add(
+                        egui::DragValue::new(&mut block.count)
+                            .range(0..=100)
+                            .suffix(" bricks"),
+                    );
+                    ui.add(
+                        egui::DragValue::new(&mut block.per_level)
+                            .range(1..=20)
+                            .suffix(" per level"),
+                    );
+                    if ui.small_button("remove").clicked() {
+                        remove = Some(i);
+                    }
+                    ui.end_row();
+                }
+            });
+            if let Some(i) = remove {
+                p.blocks.remove(i);
+            }
+            if ui.button("Add block").clicked() {
+                p.blocks.push(PileBlock {
+                    colour: Colour::Red,
+                    count: 5,
+                    per_level: 5,
+                });
+            }
+        },
+    );
     inline_diagnostics(ui, ed.doc.diagnostics_at("ugv_pile"));
 }
 
@@ -160,7 +199,11 @@ fn counts_table(m: &Mission, ui: &mut egui::Ui) {
             ] {
                 ui.label(have.to_string());
                 let text = RichText::new(need.to_string());
-                ui.label(if have < need { text.color(Color32::RED) } else { text });
+                ui.label(if have < need {
+                    text.color(Color32::RED)
+                } else {
+                    text
+                });
             }
             ui.end_row();
         }
@@ -187,7 +230,10 @@ fn uav_pile_sketch(m: &Mission, ui: &mut egui::Ui) {
             let x0 = gap + f64::from(k) * (brick.length_m + gap);
             let r = Rect::from_min_max(
                 Pos2::new(rect.left() + x0 as f32 * scale, y - row_h * 0.3),
-                Pos2::new(rect.left() + (x0 + brick.length_m) as f32 * scale, y + row_h * 0.3),
+                Pos2::new(
+                    rect.left() + (x0 + brick.length_m) as f32 * scale,
+                    y + row_h * 0.3,
+                ),
             );
             painter.rect_filled(r, 1.0, colour32(row.colour));
         }
@@ -216,143 +262,192 @@ fn uav_pile_sketch(m: &Mission, ui: &mut egui::Ui) {
 pub fn corridors(ed: &mut Editor, ui: &mut egui::Ui) {
     ui.label("UAV transit legs fly in these corridors; the 3D view shows them as planes.");
     let bricks = ed.doc.mission().bricks.clone();
-    section(ed, ui, |m| &m.corridors, Edit::Corridors, |ui, c| {
-        let mut remove = None;
-        egui::Grid::new("corridors").num_columns(3).show(ui, |ui| {
-            for (i, alt) in c.altitudes_m.iter_mut().enumerate() {
-                ui.label(format!("corridor {}", i + 1));
-                ui.add(egui::DragValue::new(alt).speed(0.05).range(0.0..=100.0).suffix(" m"));
-                if ui.small_button("remove").clicked() {
-                    remove = Some(i);
+    section(
+        ed,
+        ui,
+        |m| &m.corridors,
+        Edit::Corridors,
+        |ui, c| {
+            let mut remove = None;
+            egui::Grid::new("corridors").num_columns(3).show(ui, |ui| {
+                for (i, alt) in c.altitudes_m.iter_mut().enumerate() {
+                    ui.label(format!("corridor {}", i + 1));
+                    ui.add(
+                        egui::DragValue::new(alt)
+                            .speed(0.05)
+                            .range(0.0..=100.0)
+                            .suffix(" m"),
+                    );
+                    if ui.small_button("remove").clicked() {
+                        remove = Some(i);
+                    }
+                    ui.end_row();
                 }
-                ui.end_row();
+            });
+            if let Some(i) = remove {
+                let gone = c.altitudes_m.remove(i);
+                c.by_colour.retain(|_, a| (*a - gone).abs() > 1e-9);
             }
-        });
-        if let Some(i) = remove {
-            let gone = c.altitudes_m.remove(i);
-            c.by_colour.retain(|_, a| (*a - gone).abs() > 1e-9);
-        }
-        if ui.button("Add corridor").clicked() {
-            let top = c.altitudes_m.iter().copied().fold(0.0, f64::max);
-            c.altitudes_m.push(top + c.min_vertical_separation_m.max(1.0));
-        }
-        egui::Grid::new("corridor-rules").num_columns(2).show(ui, |ui| {
-            metres(ui, "vertical separation", &mut c.min_vertical_separation_m, 0.0..=20.0);
-            ui.end_row();
-            metres(ui, "crossing clearance", &mut c.crossing_clearance_m, 0.0..=50.0);
-            ui.end_row();
-            ui.label("unladen flights");
-            egui::ComboBox::from_id_salt("unladen")
-                .selected_text(match c.unladen {
-                    UnladenRule::Highest => "highest corridor",
-                    UnladenRule::Lowest => "lowest corridor",
-                })
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut c.unladen, UnladenRule::Highest, "highest corridor");
-                    ui.selectable_value(&mut c.unladen, UnladenRule::Lowest, "lowest corridor");
-                });
-            ui.end_row();
-        });
-        ui.label("Which corridor each brick type flies in:");
-        egui::Grid::new("corridor-by-colour").num_columns(2).show(ui, |ui| {
-            let alts = c.altitudes_m.clone();
-            for colour in Colour::ALL {
-                ui.label(RichText::new(colour.pattern_word()).color(colour32(colour)));
-                let mut chosen = c.by_colour.get(&colour).copied();
-                let weight = {
-                    let mut plain = c.clone();
-                    plain.by_colour.remove(&colour);
-                    mason_planner::corridor::preferred(&plain, &bricks, Some(colour))
-                };
-                let text = |a: Option<f64>| match a {
-                    None => format!("by weight ({weight} m)"),
-                    Some(a) => format!("{a} m"),
-                };
-                egui::ComboBox::from_id_salt(("by-colour", colour))
-                    .selected_text(text(chosen))
+            if ui.button("Add corridor").clicked() {
+                let top = c.altitudes_m.iter().copied().fold(0.0, f64::max);
+                c.altitudes_m.push(top + c.min_vertical_separation_m.max(1.0));
+            }
+            egui::Grid::new("corridor-rules").num_columns(2).show(ui, |ui| {
+                metres(
+                    ui,
+                    "vertical separation",
+                    &mut c.min_vertical_separation_m,
+                    0.0..=20.0,
+                );
+                ui.end_row();
+                metres(ui, "crossing clearance", &mut c.crossing_clearance_m, 0.0..=50.0);
+                ui.end_row();
+                ui.label("unladen flights");
+                egui::ComboBox::from_id_salt("unladen")
+                    .selected_text(match c.unladen {
+                        UnladenRule::Highest => "highest corridor",
+                        UnladenRule::Lowest => "lowest corridor",
+                    })
                     .show_ui(ui, |ui| {
-                        ui.selectable_value(&mut chosen, None, text(None));
-                        for a in &alts {
-                            ui.selectable_value(&mut chosen, Some(*a), text(Some(*a)));
-                        }
+                        ui.selectable_value(&mut c.unladen, UnladenRule::Highest, "highest corridor");
+                        ui.selectable_value(&mut c.unladen, UnladenRule::Lowest, "lowest corridor");
                     });
-                match chosen {
-                    Some(a) => c.by_colour.insert(colour, a),
-                    None => c.by_colour.remove(&colour),
-                };
                 ui.end_row();
-            }
-        });
-    });
+            });
+            ui.label("Which corridor each brick type flies in:");
+            egui::Grid::new("corridor-by-colour")
+                .num_columns(2)
+                .show(ui, |ui| {
+                    let alts = c.altitudes_m.clone();
+                    for colour in Colour::ALL {
+                        ui.label(RichText::new(colour.pattern_word()).color(colour32(colour)));
+                        let mut chosen = c.by_colour.get(&colour).copied();
+                        let weight = {
+                            let mut plain = c.clone();
+                            plain.by_colour.remove(&colour);
+                            mason_planner::corridor::preferred(&plain, &bricks, Some(colour))
+                        };
+                        let text = |a: Option<f64>| match a {
+                            None => format!("by weight ({weight} m)"),
+                            Some(a) => format!("{a} m"),
+                        };
+                        egui::ComboBox::from_id_salt(("by-colour", colour))
+                            .selected_text(text(chosen))
+                            .show_ui(ui, |ui| {
+                                ui.selectable_value(&mut chosen, None, text(None));
+                                for a in &alts {
+                                    ui.selectable_value(&mut chosen, Some(*a), text(Some(*a)));
+                                }
+                            });
+                        match chosen {
+                            Some(a) => c.by_colour.insert(colour, a),
+                            None => c.by_colour.remove(&colour),
+                        };
+                        ui.end_row();
+                    }
+                });
+        },
+    );
     inline_diagnostics(ui, ed.doc.diagnostics_at("corridors"));
 }
 
 pub fn walls(ed: &mut Editor, ui: &mut egui::Ui) {
     ui.heading("UAV wall");
-    section(ed, ui, |m| &m.uav_wall, Edit::UavWall, |ui, w| {
-        egui::Grid::new("uav-wall").num_columns(3).show(ui, |ui| {
-            point(ui, "base centre", &mut w.base_centre_m);
-            ui.end_row();
-            degrees(ui, "yaw", &mut w.yaw_deg);
-            ui.end_row();
-            metres(ui, "facade height", &mut w.facade_height_m, 0.1..=10.0);
-            ui.end_row();
-            degrees(ui, "zig-zag", &mut w.zigzag_deg);
-            ui.end_row();
-            let mut n = w.channels.len() as u32;
-            count(ui, "channels", &mut n, 1..=8);
-            resize(&mut w.channels, n as usize, UavWall::default().channels[0].clone());
-            ui.end_row();
-            if let Some(first) = w.channels.first().map(|c| c.length_m) {
-                let mut length = first;
-                metres(ui, "channel length", &mut length, 0.5..=20.0);
-                if length != first {
-                    w.channels.iter_mut().for_each(|c| c.length_m = length);
-                }
+    section(
+        ed,
+        ui,
+        |m| &m.uav_wall,
+        Edit::UavWall,
+        |ui, w| {
+            egui::Grid::new("uav-wall").num_columns(3).show(ui, |ui| {
+                point(ui, "base centre", &mut w.base_centre_m);
                 ui.end_row();
-            }
-            count(ui, "layers", &mut w.layers, 1..=10);
-            ui.end_row();
-            count(ui, "orange channel", &mut w.orange_channel, 1..=8);
-            ui.end_row();
-        });
-    });
+                degrees(ui, "yaw", &mut w.yaw_deg);
+                ui.end_row();
+                metres(ui, "facade height", &mut w.facade_height_m, 0.1..=10.0);
+                ui.end_row();
+                degrees(ui, "zig-zag", &mut w.zigzag_deg);
+                ui.end_row();
+                let mut n = w.channels.len() as u32;
+                count(ui, "channels", &mut n, 1..=8);
+                resize(
+                    &mut w.channels,
+                    n as usize,
+                    UavWall::default().channels[0].clone(),
+                );
+                ui.end_row();
+                if let Some(first) = w.channels.first().map(|c| c.length_m) {
+                    let mut length = first;
+                    metres(ui, "channel length", &mut length, 0.5..=20.0);
+                    if length != first {
+                        w.channels.iter_mut().for_each(|c| c.length_m = length);
+                    }
+                    ui.end_row();
+                }
+                count(ui, "layers", &mut w.layers, 1..=10);
+                ui.end_row();
+                count(ui, "orange channel", &mut w.orange_channel, 1..=8);
+                ui.end_row();
+            });
+        },
+    );
     inline_diagnostics(ui, ed.doc.diagnostics_at("uav_wall"));
     ui.separator();
     ui.heading("UGV wall (the L)");
-    section(ed, ui, |m| &m.ugv_wall, Edit::UgvWall, |ui, w| {
-        egui::Grid::new("ugv-wall").num_columns(3).show(ui, |ui| {
-            point(ui, "corner", &mut w.corner_m);
-            ui.end_row();
-            degrees(ui, "yaw", &mut w.yaw_deg);
-            ui.end_row();
-            let mut n = w.segments.len() as u32;
-            count(ui, "segments", &mut n, 1..=2);
-            resize(&mut w.segments, n as usize, UgvWall::default().segments[0].clone());
-            ui.end_row();
-            for (i, s) in w.segments.iter_mut().enumerate() {
-                metres(ui, &format!("segment {} length", i + 1), &mut s.length_m, 0.5..=20.0);
+    section(
+        ed,
+        ui,
+        |m| &m.ugv_wall,
+        Edit::UgvWall,
+        |ui, w| {
+            egui::Grid::new("ugv-wall").num_columns(3).show(ui, |ui| {
+                point(ui, "corner", &mut w.corner_m);
                 ui.end_row();
-            }
-            count(ui, "layers", &mut w.layers, 1..=10);
-            ui.end_row();
-            count(ui, "orange segment", &mut w.orange_segment, 1..=2);
-            ui.end_row();
-        });
-    });
+                degrees(ui, "yaw", &mut w.yaw_deg);
+                ui.end_row();
+                let mut n = w.segments.len() as u32;
+                count(ui, "segments", &mut n, 1..=2);
+                resize(
+                    &mut w.segments,
+                    n as usize,
+                    UgvWall::default().segments[0].clone(),
+                );
+                ui.end_row();
+                for (i, s) in w.segments.iter_mut().enumerate() {
+                    metres(
+                        ui,
+                        &format!("segment {} length", i + 1),
+                        &mut s.length_m,
+                        0.5..=20.0,
+                    );
+                    ui.end_row();
+                }
+                count(ui, "layers", &mut w.layers, 1..=10);
+                ui.end_row();
+                count(ui, "orange segment", &mut w.orange_segment, 1..=2);
+                ui.end_row();
+            });
+        },
+    );
     inline_diagnostics(ui, ed.doc.diagnostics_at("ugv_wall"));
     ui.separator();
     ui.heading("Take-off zone");
-    section(ed, ui, |m| &m.arena.takeoff_zone, Edit::TakeoffZone, |ui, z| {
-        egui::Grid::new("takeoff").num_columns(3).show(ui, |ui| {
-            point(ui, "centre", &mut z.centre_m);
-            ui.end_row();
-            point(ui, "size", &mut z.size_m);
-            ui.end_row();
-            degrees(ui, "yaw", &mut z.yaw_deg);
-            ui.end_row();
-        });
-    });
+    section(
+        ed,
+        ui,
+        |m| &m.arena.takeoff_zone,
+        Edit::TakeoffZone,
+        |ui, z| {
+            egui::Grid::new("takeoff").num_columns(3).show(ui, |ui| {
+                point(ui, "centre", &mut z.centre_m);
+                ui.end_row();
+                point(ui, "size", &mut z.size_m);
+                ui.end_row();
+                degrees(ui, "yaw", &mut z.yaw_deg);
+                ui.end_row();
+            });
+        },
+    );
     inline_diagnostics(ui, ed.doc.diagnostics_at("arena"));
     let missing = ed
         .doc
@@ -403,49 +498,63 @@ pub fn fit_pattern(m: &Mission, seed: u64) -> Pattern {
 pub fn vehicles(ed: &mut Editor, ui: &mut egui::Ui) {
     ui.heading("Roster");
     let presets: Vec<String> = ed.doc.mission().presets.keys().cloned().collect();
-    section(ed, ui, |m| &m.vehicles, Edit::Vehicles, |ui, roster| {
-        let mut remove = None;
-        egui::Grid::new("roster").striped(true).show(ui, |ui| {
-            for (agent, v) in roster.iter_mut() {
-                ui.strong(agent.to_string());
-                egui::ComboBox::from_id_salt(("preset", agent.to_string()))
-                    .selected_text(v.preset.clone())
-                    .show_ui(ui, |ui| {
-                        for p in &presets {
-                            ui.selectable_value(&mut v.preset, p.clone(), p);
-                        }
-                    });
-                point(ui, "start", &mut v.start_m);
-                ui.add(egui::DragValue::new(&mut v.start_yaw_deg).speed(0.5).suffix(" deg"));
-                if ui.small_button("remove").clicked() {
-                    remove = Some(agent.clone());
-                }
-                ui.end_row();
-            }
-        });
-        if let Some(a) = remove {
-            roster.remove(&a);
-        }
-        ui.horizontal(|ui| {
-            for p in &presets {
-                if ui.button(format!("Add {p}")).clicked() {
-                    let stem = if p.contains("ur5") || p.contains("husky") { "ugv" } else { "uav" };
-                    let id = (1..)
-                        .map(|k| AgentId::new(&format!("{stem}{k}")))
-                        .find(|id| !roster.contains_key(id))
-                        .unwrap_or_else(|| AgentId::new(stem));
-                    roster.insert(
-                        id,
-                        Vehicle {
-                            preset: p.clone(),
-                            start_m: DVec2::new(25.0, 3.0),
-                            start_yaw_deg: 90.0,
-                        },
+    section(
+        ed,
+        ui,
+        |m| &m.vehicles,
+        Edit::Vehicles,
+        |ui, roster| {
+            let mut remove = None;
+            egui::Grid::new("roster").striped(true).show(ui, |ui| {
+                for (agent, v) in roster.iter_mut() {
+                    ui.strong(agent.to_string());
+                    egui::ComboBox::from_id_salt(("preset", agent.to_string()))
+                        .selected_text(v.preset.clone())
+                        .show_ui(ui, |ui| {
+                            for p in &presets {
+                                ui.selectable_value(&mut v.preset, p.clone(), p);
+                            }
+                        });
+                    point(ui, "start", &mut v.start_m);
+                    ui.add(
+                        egui::DragValue::new(&mut v.start_yaw_deg)
+                            .speed(0.5)
+                            .suffix(" deg"),
                     );
+                    if ui.small_button("remove").clicked() {
+                        remove = Some(agent.clone());
+                    }
+                    ui.end_row();
                 }
+            });
+            if let Some(a) = remove {
+                roster.remove(&a);
             }
-        });
-    });
+            ui.horizontal(|ui| {
+                for p in &presets {
+                    if ui.button(format!("Add {p}")).clicked() {
+                        let stem = if p.contains("ur5") || p.contains("husky") {
+                            "ugv"
+                        } else {
+                            "uav"
+                        };
+                        let id = (1..)
+                            .map(|k| AgentId::new(&format!("{stem}{k}")))
+                            .find(|id| !roster.contains_key(id))
+                            .unwrap_or_else(|| AgentId::new(stem));
+                        roster.insert(
+                            id,
+                            Vehicle {
+                                preset: p.clone(),
+                                start_m: DVec2::new(25.0, 3.0),
+                                start_yaw_deg: 90.0,
+                            },
+                        );
+                    }
+                }
+            });
+        },
+    );
     inline_diagnostics(ui, ed.doc.diagnostics_at("vehicles"));
     inline_diagnostics(ui, ed.doc.diagnostics_at("bricks"));
     ui.separator();
@@ -487,18 +596,30 @@ pub fn vehicles(ed: &mut Editor, ui: &mut egui::Ui) {
 }
 
 pub fn general(ed: &mut Editor, ui: &mut egui::Ui) {
-    section(ed, ui, |m| &m.name, Edit::Name, |ui, name| {
-        ui.horizontal(|ui| {
-            ui.label("name");
-            ui.text_edit_singleline(name);
-        });
-    });
-    section(ed, ui, |m| &m.seed, Edit::Seed, |ui, seed| {
-        ui.horizontal(|ui| {
-            ui.label("run seed");
-            ui.add(egui::DragValue::new(seed));
-        });
-    });
+    section(
+        ed,
+        ui,
+        |m| &m.name,
+        Edit::Name,
+        |ui, name| {
+            ui.horizontal(|ui| {
+                ui.label("name");
+                ui.text_edit_singleline(name);
+            });
+        },
+    );
+    section(
+        ed,
+        ui,
+        |m| &m.seed,
+        Edit::Seed,
+        |ui, seed| {
+            ui.horizontal(|ui| {
+                ui.label("run seed");
+                ui.add(egui::DragValue::new(seed));
+            });
+        },
+    );
     let other = ed
         .doc
         .diagnostics()
