@@ -115,30 +115,41 @@ pub fn default_file() -> Option<PathBuf> {
 /// The saved layout; a missing file is the default, a damaged one is reported and replaced by
 /// the default (the layout is a convenience, not the user's work).
 pub fn load(path: &Path) -> (Saved, Option<String>) {
+    load_toml(path, "the layout")
+}
+
+/// A convenience file of the window (layout, recent files) in TOML: the default when it is
+/// missing, and the default with a warning naming the file when it cannot be read.
+pub fn load_toml<T: Default + serde::de::DeserializeOwned>(path: &Path, what: &str) -> (T, Option<String>) {
     match std::fs::read_to_string(path) {
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => (Saved::default(), None),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => (T::default(), None),
         Err(e) => (
-            Saved::default(),
-            Some(format!("{}: cannot read the layout: {e}", path.display())),
+            T::default(),
+            Some(format!("{}: cannot read {what}: {e}", path.display())),
         ),
         Ok(text) => match toml::from_str(&text) {
             Ok(s) => (s, None),
             Err(e) => (
-                Saved::default(),
-                Some(format!("{}: {e}; using the default layout", path.display())),
+                T::default(),
+                Some(format!("{}: {e}; using the default {what}", path.display())),
             ),
         },
     }
 }
 
-pub fn save(path: &Path, saved: &Saved) -> anyhow::Result<()> {
+/// Writes a convenience file atomically, making its directory first.
+pub fn save_toml<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
     if let Some(dir) = path.parent() {
         std::fs::create_dir_all(dir)?;
     }
-    // TOML, not JSON: egui's layout holds infinite rectangles, which JSON cannot carry.
-    let text = toml::to_string(saved)?;
+    let text = toml::to_string(value)?;
     mason_planner::mission::write_atomic(path, text.as_bytes())?;
     Ok(())
+}
+
+pub fn save(path: &Path, saved: &Saved) -> anyhow::Result<()> {
+    // TOML, not JSON: egui's layout holds infinite rectangles, which JSON cannot carry.
+    save_toml(path, saved)
 }
 
 #[cfg(test)]

@@ -7,7 +7,7 @@ use mason_planner::Mission;
 use mason_planner::edit::Edit;
 use mason_planner::geometry::Rect;
 use mason_planner::layout::Layout;
-use mason_planner::mission::{AgentId, UavPile, UavWall, UgvPile, UgvWall, Zone};
+use mason_planner::mission::AgentId;
 use mason_planner::validate::{self, Severity};
 
 use super::MasonApp;
@@ -299,60 +299,42 @@ pub fn grab_at(m: &Mission, g: DVec2) -> Option<Grab> {
 
 /// Moves a footprint's reference point to `to`; the moves of one drag are one undo step.
 pub fn move_to(ed: &mut Editor, field: &str, to: DVec2) {
-    let m = ed.doc.mission();
-    let edit = match field {
-        "uav_pile" => Edit::UavPile(UavPile {
-            centre_m: to,
-            ..m.uav_pile.clone()
-        }),
-        "ugv_pile" => Edit::UgvPile(UgvPile {
-            centre_m: to,
-            ..m.ugv_pile.clone()
-        }),
-        "uav_wall" => Edit::UavWall(UavWall {
-            base_centre_m: to,
-            ..m.uav_wall.clone()
-        }),
-        "ugv_wall" => Edit::UgvWall(UgvWall {
-            corner_m: to,
-            ..m.ugv_wall.clone()
-        }),
-        "arena.takeoff_zone" => Edit::TakeoffZone(Zone {
-            centre_m: to,
-            ..m.arena.takeoff_zone.clone()
-        }),
-        _ => return,
-    };
-    ed.apply(edit, true);
+    edit_pose(ed, field, true, |p, _| *p = to);
 }
 
 /// Turns a footprint by `deg`, as one undo step.
 fn turn(ed: &mut Editor, field: &str, deg: f64) {
-    let m = ed.doc.mission();
+    edit_pose(ed, field, false, |_, yaw| *yaw += deg);
+}
+
+/// Changes the position and yaw (degrees) of the footprint of `field` as one edit of its section.
+fn edit_pose(ed: &mut Editor, field: &str, gesture: bool, change: impl FnOnce(&mut DVec2, &mut f64)) {
+    let mut m = ed.doc.mission().clone();
     let edit = match field {
-        "uav_pile" => Edit::UavPile(UavPile {
-            yaw_deg: m.uav_pile.yaw_deg + deg,
-            ..m.uav_pile.clone()
-        }),
-        "ugv_pile" => Edit::UgvPile(UgvPile {
-            yaw_deg: m.ugv_pile.yaw_deg + deg,
-            ..m.ugv_pile.clone()
-        }),
-        "uav_wall" => Edit::UavWall(UavWall {
-            yaw_deg: m.uav_wall.yaw_deg + deg,
-            ..m.uav_wall.clone()
-        }),
-        "ugv_wall" => Edit::UgvWall(UgvWall {
-            yaw_deg: m.ugv_wall.yaw_deg + deg,
-            ..m.ugv_wall.clone()
-        }),
-        "arena.takeoff_zone" => Edit::TakeoffZone(Zone {
-            yaw_deg: m.arena.takeoff_zone.yaw_deg + deg,
-            ..m.arena.takeoff_zone.clone()
-        }),
+        "uav_pile" => {
+            change(&mut m.uav_pile.centre_m, &mut m.uav_pile.yaw_deg);
+            Edit::UavPile(m.uav_pile)
+        }
+        "ugv_pile" => {
+            change(&mut m.ugv_pile.centre_m, &mut m.ugv_pile.yaw_deg);
+            Edit::UgvPile(m.ugv_pile)
+        }
+        "uav_wall" => {
+            change(&mut m.uav_wall.base_centre_m, &mut m.uav_wall.yaw_deg);
+            Edit::UavWall(m.uav_wall)
+        }
+        "ugv_wall" => {
+            change(&mut m.ugv_wall.corner_m, &mut m.ugv_wall.yaw_deg);
+            Edit::UgvWall(m.ugv_wall)
+        }
+        "arena.takeoff_zone" => {
+            let z = &mut m.arena.takeoff_zone;
+            change(&mut z.centre_m, &mut z.yaw_deg);
+            Edit::TakeoffZone(m.arena.takeoff_zone)
+        }
         _ => return,
     };
-    ed.apply(edit, false);
+    ed.apply(edit, gesture);
 }
 
 /// Outlines each footprint of the edited mission on the ground: red where it has an error,

@@ -21,20 +21,7 @@ impl Recent {
     /// The list in `path`; a missing file is an empty list, a damaged one is reported (the list
     /// is a convenience, not the user's work).
     pub fn load(path: &Path) -> (Recent, Option<String>) {
-        match std::fs::read_to_string(path) {
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => (Recent::default(), None),
-            Err(e) => (
-                Recent::default(),
-                Some(format!("{}: cannot read the recent files: {e}", path.display())),
-            ),
-            Ok(text) => match toml::from_str(&text) {
-                Ok(r) => (r, None),
-                Err(e) => (
-                    Recent::default(),
-                    Some(format!("{}: {e}; the recent files are forgotten", path.display())),
-                ),
-            },
-        }
+        crate::gui::layout::load_toml(path, "recent files")
     }
 
     /// Puts `file` first, once.
@@ -46,10 +33,7 @@ impl Recent {
     }
 
     pub fn save(&self, path: &Path) -> anyhow::Result<()> {
-        if let Some(dir) = path.parent() {
-            std::fs::create_dir_all(dir)?;
-        }
-        write_atomic(path, toml::to_string(self)?.as_bytes())
+        crate::gui::layout::save_toml(path, self)
             .with_context(|| format!("{}: cannot save the recent files", path.display()))
     }
 }
