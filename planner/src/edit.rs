@@ -290,7 +290,8 @@ struct Step {
 #[derive(Debug, Clone)]
 pub struct Document {
     mission: Mission,
-    saved: Mission,
+    /// What was last saved or opened; `None` for a mission not saved anywhere yet.
+    saved: Option<Mission>,
     undo: Vec<Step>,
     redo: Vec<Step>,
     /// The last step may still take edits of the same key (a drag in progress).
@@ -305,12 +306,20 @@ impl Document {
     pub fn new(mission: Mission) -> Document {
         Document {
             diagnostics: validate::validate(&mission),
-            saved: mission.clone(),
+            saved: Some(mission.clone()),
             mission,
             undo: Vec::new(),
             redo: Vec::new(),
             open: false,
             revision: 0,
+        }
+    }
+
+    /// A document on a mission that has no file yet: unsaved until it is saved.
+    pub fn unsaved(mission: Mission) -> Document {
+        Document {
+            saved: None,
+            ..Document::new(mission)
         }
     }
 
@@ -349,7 +358,7 @@ impl Document {
 
     /// Differs from what was last saved (or opened).
     pub fn dirty(&self) -> bool {
-        self.mission != self.saved
+        self.saved.as_ref() != Some(&self.mission)
     }
 
     /// Counts changes, so views know when to rebuild.
@@ -359,7 +368,7 @@ impl Document {
 
     /// Takes the mission as it is now as saved.
     pub fn mark_saved(&mut self) {
-        self.saved = self.mission.clone();
+        self.saved = Some(self.mission.clone());
     }
 
     /// Applies an edit as one undo step. With `gesture`, it merges into the previous step when
@@ -666,6 +675,14 @@ mod tests {
         d.apply(Edit::Corridors(corridors), false).unwrap();
         let at_blue: Vec<_> = d.diagnostics_at("corridors").map(|x| x.field.as_str()).collect();
         assert_eq!(at_blue, ["corridors.by_colour.blue"]);
+    }
+
+    #[test]
+    fn a_mission_without_a_file_is_unsaved_until_saved() {
+        let mut d = Document::unsaved(Mission::default());
+        assert!(d.dirty());
+        d.mark_saved();
+        assert!(!d.dirty());
     }
 
     #[test]

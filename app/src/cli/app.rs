@@ -54,6 +54,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             .clone()
             .filter(|_| args.trial.input.pattern.is_none()),
         edit: None,
+        edit_new_file: false,
     };
     mason::gui::run(&source.mission, &source.name, start)?;
     Ok(ExitCode::SUCCESS)
@@ -71,8 +72,9 @@ pub struct EditArgs {
 /// "Run this mission".
 pub fn edit(args: &EditArgs) -> anyhow::Result<ExitCode> {
     use mason_planner::Mission;
+    let new_file = args.file.as_ref().is_some_and(|p| !p.exists());
     let edited = match &args.file {
-        Some(p) if p.exists() => mason::gui::editor::files::open_mission(p)?,
+        Some(p) if !new_file => mason::gui::editor::files::open_mission(p)?,
         _ => Mission::embedded_default()?,
     };
     let valid = !mason_planner::validate::has_errors(&mason_planner::validate::validate(&edited));
@@ -88,6 +90,7 @@ pub fn edit(args: &EditArgs) -> anyhow::Result<ExitCode> {
     let start = mason::gui::Start {
         mission_path: args.file.clone(),
         edit: Some(edited),
+        edit_new_file: new_file,
         ..Default::default()
     };
     mason::gui::run(&live, &title, start)?;

@@ -452,6 +452,8 @@ pub struct Start {
     /// Open on the planning layout, with this mission in the editor. It may have errors; the
     /// live trial then starts on the embedded default until the edited mission is run.
     pub edit: Option<Mission>,
+    /// `mission_path` does not exist yet: the edited mission starts unsaved.
+    pub edit_new_file: bool,
 }
 
 /// Opens the window on `mission` and runs until it is closed.
@@ -472,6 +474,9 @@ pub fn run(mission: &Mission, title: &str, mut start: Start) -> anyhow::Result<(
         app.editor.recent = recent;
         app.editor.recent_file = Some(recent_file);
         app.status = warning.or(recent_warning);
+    }
+    if start.edit_new_file {
+        app.editor.doc = mason_planner::edit::Document::unsaved(app.editor.doc.mission().clone());
     }
     if planning {
         app.preset = layout::Preset::Planning;
