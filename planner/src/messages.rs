@@ -198,8 +198,13 @@ pub enum HoldReason {
 pub enum Command {
     /// Stop and hover (or stand) where you are, keeping the task.
     Hold { reason: HoldReason },
-    /// Stop where you are until told to resume: `to` has the right of way.
-    Yield { to: AgentId },
+    /// Stop until told to resume: `to` has the right of way. With `hold_at_m`, stop there
+    /// instead of where you are: a point out of the way of the agents passing.
+    Yield {
+        to: AgentId,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        hold_at_m: Option<DVec3>,
+    },
     /// Carry on with the current task.
     Resume,
     /// Abandon the task, go back to the start pose (the trial's reset); carried bricks are removed.

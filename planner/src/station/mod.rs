@@ -105,6 +105,8 @@ pub struct GroundStation {
     manual_mode: bool,
     finished: bool,
     min_separation_m: f64,
+    /// Where each yielding UAV waits, out of the way of the agents passing it.
+    escapes: BTreeMap<AgentId, DVec3>,
 }
 
 impl GroundStation {
@@ -196,6 +198,7 @@ impl GroundStation {
             manual_mode: false,
             finished: false,
             min_separation_m: f64::INFINITY,
+            escapes: BTreeMap::new(),
         })
     }
 

@@ -1,16 +1,20 @@
 //! What the station watches between decisions: telemetry (reconciled against what it believes
 //! each vehicle carries), slots left without bricks, and separation between agents.
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
 use super::{AgentRecord, GroundStation, Link, Mode, YieldTo};
 
 /// Below this speed an agent counts as at work in one place.
 pub const WORKING_SPEED_MPS: f64 = 0.3;
+/// What a waiting point keeps beyond the separation box.
+pub const ESCAPE_SPARE_M: f64 = 0.5;
+/// A UAV never waits lower than this (the walls and piles stand below it).
+pub const ESCAPE_MIN_Z_M: f64 = 3.0;
 use crate::colour::{Colour, WallKind};
 use crate::dashboard::{BrickState, SlotStatus};
 use crate::messages::{Command, Envelope, HoldReason, TaskKind, Telemetry, ToVehicle};
-use crate::mission::AgentId;
+use crate::mission::{AgentId, SeparationParams};
 use crate::separation::{self, Track};
 use crate::station::EventKind;
 use crate::tasks::TaskState;
@@ -97,7 +101,24 @@ impl GroundStation {
             (Mode::Active, false) if self.paused => Command::Hold {
                 reason: HoldReason::OperatorPause,
             },
-            (Mode::Yielding { to }, false) => Command::Yield { to: to.clone() },
+            (Mode::Yielding { to }, false) => Command::Yield {
+                to: to.clone(),
+                hold_at_m: self.escapes.get(agent).copied(),
+            },
+            // Stopped, but not where it was told to wait: that Yield may have been lost.
+            (Mode::Yielding { to }, true)
+                if self.escapes.get(agent).is_some_and(|p| {
+                    record
+                        .telemetry
+                        .as_ref()
+                        .is_some_and(|t| t.position_m.distance(*p) > 1.0)
+                }) =>
+            {
+                Command::Yield {
+                    to: to.clone(),
+                    hold_at_m: self.escapes.get(agent).copied(),
+                }
+            }
             (Mode::Held { .. }, false) => Command::Hold {
                 reason: HoldReason::Collision,
             },
@@ -225,16 +246,30 @@ impl GroundStation {
             }
             decisions.push((track.agent.clone(), conflict));
         }
-        for (agent, conflict) in decisions {
-            let Some(record) = self.agents.get_mut(&agent) else {
+        let movers: Vec<Track> = tracks
+            .iter()
+            .zip(&decisions)
+            .filter(|(_, (_, c))| c.is_none())
+            .map(|((t, _), _)| t.clone())
+            .collect();
+        for ((track, _), (agent, conflict)) in tracks.iter().zip(decisions) {
+            let Some(record) = self.agents.get(&agent) else {
                 continue;
             };
-            match (conflict, &record.mode) {
+            let is_uav = record.is_uav;
+            match (conflict, record.mode.clone()) {
                 (Some((to, in_secs, horizontal_m, vertical_m)), Mode::Active) => {
-                    record.mode = Mode::Yielding { to: to.clone() };
+                    let hold_at_m = is_uav.then(|| self.escape(track, &movers, &params)).flatten();
+                    self.set_escape(&agent, hold_at_m);
+                    if let Some(record) = self.agents.get_mut(&agent) {
+                        record.mode = Mode::Yielding { to: to.clone() };
+                    }
                     out.push(Envelope {
                         to: agent.clone(),
-                        message: ToVehicle::Command(Command::Yield { to: to.clone() }),
+                        message: ToVehicle::Command(Command::Yield {
+                            to: to.clone(),
+                            hold_at_m,
+                        }),
                     });
                     let kind = EventKind::Yield {
                         to,
@@ -244,8 +279,31 @@ impl GroundStation {
                     };
                     self.log(now, Some(&agent), kind);
                 }
+                (Some(_), Mode::Yielding { to }) if is_uav => {
+                    // Keep the waiting point while it stays out of the way; find another when
+                    // the traffic has moved onto it.
+                    let held = self.escapes.get(&agent).copied();
+                    let safe = held.is_some_and(|p| Self::clear_of(p, &movers, &agent, &params));
+                    if !safe {
+                        let from = Track {
+                            position_m: held.unwrap_or(track.position_m),
+                            ..track.clone()
+                        };
+                        let hold_at_m = self.escape(&from, &movers, &params);
+                        if hold_at_m != held {
+                            self.set_escape(&agent, hold_at_m);
+                            out.push(Envelope {
+                                to: agent.clone(),
+                                message: ToVehicle::Command(Command::Yield { to, hold_at_m }),
+                            });
+                        }
+                    }
+                }
                 (None, Mode::Yielding { .. }) => {
-                    record.mode = Mode::Active;
+                    self.escapes.remove(&agent);
+                    if let Some(record) = self.agents.get_mut(&agent) {
+                        record.mode = Mode::Active;
+                    }
                     out.push(Envelope {
                         to: agent.clone(),
                         message: ToVehicle::Command(Command::Resume),
@@ -255,6 +313,72 @@ impl GroundStation {
                 _ => {}
             }
         }
+    }
+
+    fn set_escape(&mut self, agent: &AgentId, at: Option<DVec3>) {
+        match at {
+            Some(p) => self.escapes.insert(agent.clone(), p),
+            None => self.escapes.remove(agent),
+        };
+    }
+
+    /// True when waiting at `p` keeps clear of every mover's predicted path (the agent itself
+    /// aside), with half a metre to spare.
+    fn clear_of(p: DVec3, movers: &[Track], agent: &AgentId, params: &SeparationParams) -> bool {
+        let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
+        movers.iter().filter(|m| &m.agent != agent).all(|m| {
+            (0..=steps).all(|k| {
+                let q = m.predict(k as f64 * params.step_secs);
+                q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
+                    || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
+            })
+        })
+    }
+
+    /// Where a UAV that must give way should wait: where it is if that is clear of the movers'
+    /// paths, else the nearest point that is, found by stepping away from the closest mover
+    /// (sideways first, then up or down), inside the arena and above the ground. `None`: stay.
+    fn escape(&self, track: &Track, movers: &[Track], params: &SeparationParams) -> Option<DVec3> {
+        let p = track.position_m;
+        if Self::clear_of(p, movers, &track.agent, params) {
+            return None;
+        }
+        let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
+        // The nearest predicted point of any mover: step away from it.
+        let nearest = movers
+            .iter()
+            .filter(|m| m.agent != track.agent)
+            .flat_map(|m| (0..=steps).map(move |k| m.predict(k as f64 * params.step_secs)))
+            .min_by(|a, b| a.distance(p).total_cmp(&b.distance(p)))?;
+        let away = (p - nearest).truncate();
+        let away = if away.length() > 1e-3 {
+            away.normalize()
+        } else {
+            DVec2::X
+        };
+        let arena = self.mission.arena.size_m;
+        let inside = |q: DVec3| {
+            q.x > 1.0
+                && q.y > 1.0
+                && q.x < arena.x - 1.0
+                && q.y < arena.y - 1.0
+                && q.z >= ESCAPE_MIN_Z_M
+                && q.z < arena.z - 1.0
+        };
+        let reach = params.min_horizontal_m + ESCAPE_SPARE_M + 0.5;
+        let mut candidates = Vec::new();
+        for deg in [0.0_f64, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0] {
+            let dir = DVec2::from_angle(deg.to_radians()).rotate(away);
+            let base = nearest.truncate() + dir * reach;
+            candidates.push(base.extend(p.z));
+        }
+        let lift = params.min_vertical_m + ESCAPE_SPARE_M + 0.5;
+        candidates.push(p + DVec3::Z * (nearest.z.max(p.z) - p.z + lift));
+        candidates.push(p - DVec3::Z * (p.z - nearest.z.min(p.z) + lift));
+        candidates
+            .into_iter()
+            .filter(|q| inside(*q) && Self::clear_of(*q, movers, &track.agent, params))
+            .min_by(|a, b| a.distance(p).total_cmp(&b.distance(p)))
     }
 
     /// The agent's track as it would move if it were not stopped: along its leg at cruise speed.

@@ -317,7 +317,7 @@ fn a_lost_resume_or_yield_is_sent_again_when_telemetry_disagrees() {
     s.agents.get_mut(&a).unwrap().mode = Mode::Yielding { to: other.clone() };
     let out = s.handle(2.0, report(false));
     assert!(
-        matches!(out.as_slice(), [Envelope { message: ToVehicle::Command(Command::Yield { to }), .. }] if *to == other),
+        matches!(out.as_slice(), [Envelope { message: ToVehicle::Command(Command::Yield { to, .. }), .. }] if *to == other),
         "{out:?}"
     );
     assert!(s.handle(2.5, report(true)).is_empty());
@@ -346,4 +346,40 @@ fn a_completion_whose_engaged_was_lost_still_counts() {
             .iter()
             .any(|e| matches!(e.kind, EventKind::Rejected { .. }))
     );
+}
+
+#[test]
+fn a_uav_that_gives_way_waits_out_of_the_path_of_the_one_passing() {
+    let mut s = station();
+    let report = |name: &str, p: DVec3, v: DVec3| ToStation::Telemetry {
+        agent: AgentId::new(name),
+        telemetry: Telemetry {
+            position_m: p,
+            velocity_mps: v,
+            yaw_rad: 0.0,
+            carrying: Vec::new(),
+            stopped: false,
+        },
+    };
+    // uav1 flies east at 3 m/s straight at uav2, hovering 4 m ahead at the same height.
+    s.handle(1.0, report("uav1", DVec3::new(20.0, 20.0, 5.0), DVec3::new(3.0, 0.0, 0.0)));
+    s.handle(1.0, report("uav2", DVec3::new(24.0, 20.0, 5.0), DVec3::ZERO));
+    let out = s.tick(1.0);
+    let hold = out.iter().find_map(|e| match &e.message {
+        ToVehicle::Command(Command::Yield { to, hold_at_m }) if e.to == AgentId::new("uav2") => {
+            assert_eq!(to, &AgentId::new("uav1"));
+            Some(*hold_at_m)
+        }
+        _ => None,
+    });
+    let Some(Some(at)) = hold else {
+        panic!("uav2 should give way at a point out of the path: {out:?}")
+    };
+    let p = s.mission.planner.separation.clone();
+    // Clear of the line uav1 flies along (y = 20, z = 5) over the horizon.
+    assert!(
+        (at.y - 20.0).abs() >= p.min_horizontal_m || (at.z - 5.0).abs() >= p.min_vertical_m,
+        "{at:?}"
+    );
+    assert!(at.distance(DVec3::new(24.0, 20.0, 5.0)) < 4.0, "a short step away: {at:?}");
 }

@@ -156,7 +156,13 @@ impl Onboard {
                 }
             }
             ToVehicle::Command(command) => match command {
-                Command::Hold { .. } | Command::Yield { .. } => self.frozen = true,
+                Command::Hold { .. } => self.frozen = true,
+                Command::Yield { hold_at_m, .. } => {
+                    self.frozen = true;
+                    if let (Machine::Uav(m), Some(at)) = (&mut self.machine, hold_at_m) {
+                        m.hold_at(world, &self.agent, at)?;
+                    }
+                }
                 Command::Resume => self.frozen = false,
                 Command::Cancel { task } => {
                     if self.task.as_ref().is_some_and(|(t, _)| *t == task) {

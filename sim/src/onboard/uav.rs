@@ -150,6 +150,13 @@ impl UavMachine {
         world.command_uav(agent, UavSetpoint::Position { p_m: p, yaw_rad: yaw })
     }
 
+    /// Hover at `at` from now on while held or yielding (a point out of the others' way).
+    pub fn hold_at(&mut self, world: &mut World, agent: &AgentId, at: DVec3) -> Result<(), SimError> {
+        let est = Self::estimate(world, agent)?;
+        self.hold = Some((at, crate::bricks::brick_yaw(&est)));
+        Ok(())
+    }
+
     pub fn crash(&mut self, world: &mut World, agent: &AgentId) -> Result<(), SimError> {
         self.stages.clear();
         self.carrying = None;

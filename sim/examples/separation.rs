@@ -1,0 +1,94 @@
+//! Runs a headless trial and lists every episode in which two flying UAVs came closer than the
+//! rules' separation: a development aid. `cargo run -p mason-sim --example separation -- [LIMIT]`
+//! (MASON_SEED=N picks the seed).
+
+use mason_planner::mission::Mission;
+use mason_sim::Trial;
+use mason_sim::world::Vehicle;
+
+fn main() {
+    let limit: f64 = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(1800.0);
+    let mut mission = Mission::default();
+    // MASON_SEP="H V HORIZON" overrides the supervisor's separation box and horizon.
+    if let Ok(sep) = std::env::var("MASON_SEP") {
+        let v: Vec<f64> = sep.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        if let [h, vert, horizon] = v[..] {
+            let p = &mut mission.planner.separation;
+            (p.min_horizontal_m, p.min_vertical_m, p.horizon_secs) = (h, vert, horizon);
+        }
+    }
+    if let Some(seed) = std::env::var("MASON_SEED").ok().and_then(|s| s.parse().ok()) {
+        mission.seed = seed;
+    }
+    let rule = mission.rules.min_uav_separation_m;
+    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    // (pair) -> (start, min distance, description at the minimum)
+    let mut open: std::collections::BTreeMap<(String, String), (f64, f64, String)> = Default::default();
+    let report = trial
+        .run(limit, |t| {
+            let w = t.world();
+            let uavs: Vec<_> = w
+                .vehicles()
+                .iter()
+                .filter_map(|v| match v {
+                    Vehicle::Uav(u) => Some((u.agent.clone(), u.frame(w.bodies()).p_m)),
+                    Vehicle::Ugv(_) => None,
+                })
+                .filter(|(_, p)| p.z > 0.3)
+                .collect();
+            let describe = |a: &mason_planner::mission::AgentId| {
+                let o = t.onboard().iter().find(|o| &o.agent == a);
+                let rec = t.station().agents().get(a);
+                format!(
+                    "{a} task {:?} frozen {:?} mode {:?} leg {:?}",
+                    o.and_then(|o| o.task.as_ref().map(|(_, k)| k.name())),
+                    o.map(|o| o.frozen),
+                    rec.map(|r| &r.mode),
+                    rec.and_then(|r| r.leg.map(|l| l.altitude_m)),
+                )
+            };
+            let mut seen = Vec::new();
+            for (i, (a, pa)) in uavs.iter().enumerate() {
+                for (b, pb) in &uavs[i + 1..] {
+                    let d = pa.distance(*pb);
+                    let key = (a.0.clone(), b.0.clone());
+                    if d < rule {
+                        seen.push(key.clone());
+                        let e = open
+                            .entry(key)
+                            .or_insert((w.time_secs(), f64::INFINITY, String::new()));
+                        if d < e.1 {
+                            e.1 = d;
+                            e.2 = format!(
+                                "at {:.1} s: {} {:.1?} | {} {:.1?}",
+                                w.time_secs(),
+                                describe(a),
+                                pa,
+                                describe(b),
+                                pb
+                            );
+                        }
+                    }
+                }
+            }
+            let closed: Vec<_> = open.keys().filter(|k| !seen.contains(k)).cloned().collect();
+            for k in closed {
+                if let Some((start, d, what)) = open.remove(&k) {
+                    println!("{:7.1}-{:7.1} s {:.2} m {what}", start, w.time_secs(), d);
+                }
+            }
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    println!(
+        "points {} UAV wall {}/{} UGV wall {}/{} min separation {:.2} m",
+        report.points,
+        report.placed_uav_wall,
+        report.expected_uav_wall,
+        report.placed_ugv_wall,
+        report.expected_ugv_wall,
+        report.min_uav_separation_m
+    );
+}
