@@ -53,6 +53,10 @@ pub enum SlotStatus {
     Completed {
         at_secs: f64,
         by: AgentId,
+        /// The vehicle saw the brick land this far from where it dropped it, more than the
+        /// scoring tolerance: laid, but not where it belongs (it earns nothing, and the layer
+        /// goes on without it).
+        missed_by_m: Option<f64>,
     },
     /// No brick of its colour is left for it (or for a slot it rests on).
     Unfillable,

@@ -163,6 +163,12 @@ pub enum ToStation {
         object: SiteObject,
         pose: Pose2,
     },
+    /// Just after letting go of a brick it is placing, the vehicle saw it `offset_m` (in
+    /// plan) from where it dropped it.
+    PlaceSeen {
+        agent: AgentId,
+        offset_m: f64,
+    },
     /// The vehicle touched another vehicle (or something) at `position_m`.
     Collision {
         agent: AgentId,
@@ -179,6 +185,7 @@ impl ToStation {
             | ToStation::TaskQuery { agent }
             | ToStation::TaskStatus { agent, .. }
             | ToStation::Discovery { agent, .. }
+            | ToStation::PlaceSeen { agent, .. }
             | ToStation::Collision { agent, .. } => agent,
         }
     }

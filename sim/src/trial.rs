@@ -71,6 +71,9 @@ pub struct TrialReport {
     pub expected_uav_wall: usize,
     pub placed_ugv_wall: usize,
     pub expected_ugv_wall: usize,
+    /// Places the UAVs' down cameras saw land out of their slots: the station counts them as
+    /// laid without points (the UGV does not check).
+    pub places_seen_missed: usize,
     pub sim_time_secs: f64,
     /// When the station saw each wall's last brick laid.
     pub uav_wall_done_secs: Option<f64>,
@@ -439,6 +442,19 @@ impl Trial {
             per_agent,
             faults,
             placement_errors: score.errors,
+            places_seen_missed: d
+                .slots
+                .iter()
+                .filter(|s| {
+                    matches!(
+                        s.status,
+                        SlotStatus::Completed {
+                            missed_by_m: Some(_),
+                            ..
+                        }
+                    )
+                })
+                .count(),
             min_uav_separation_m: self.min_separation,
             closest_approach: self.closest.clone(),
             ledger: self.world.balance(),

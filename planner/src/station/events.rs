@@ -56,6 +56,12 @@ pub enum EventKind {
         slot: SlotId,
         points: f64,
     },
+    /// Laid, but seen to land `offset_m` from its drop, beyond the scoring tolerance.
+    PlaceMissed {
+        task: TaskId,
+        slot: SlotId,
+        offset_m: f64,
+    },
     Explored {
         task: TaskId,
     },

@@ -107,6 +107,8 @@ pub struct GroundStation {
     min_separation_m: f64,
     /// Where each yielding UAV waits, out of the way of the agents passing it.
     escapes: BTreeMap<AgentId, DVec3>,
+    /// How far from its drop each place task's brick was seen to land.
+    place_seen: BTreeMap<TaskId, f64>,
 }
 
 impl GroundStation {
@@ -199,6 +201,7 @@ impl GroundStation {
             finished: false,
             min_separation_m: f64::INFINITY,
             escapes: BTreeMap::new(),
+            place_seen: BTreeMap::new(),
         })
     }
 
@@ -273,6 +276,13 @@ impl GroundStation {
         let mut out = Vec::new();
         match msg {
             ToStation::Heartbeat { .. } => {}
+            ToStation::PlaceSeen { offset_m, .. } => {
+                if let Some(t) = self.tasks.live(&agent)
+                    && matches!(t.kind, TaskKind::Place { .. })
+                {
+                    self.place_seen.insert(t.id, offset_m);
+                }
+            }
             ToStation::Telemetry { telemetry, .. } => {
                 let stopped = telemetry.stopped;
                 self.on_telemetry(now, &agent, telemetry);
@@ -792,17 +802,27 @@ impl GroundStation {
                     let s = self.dashboard.slot(slot);
                     (s.wall, s.run)
                 };
+                let tolerance = self.mission.rules.scoring.position_tolerance_m;
+                let missed_by_m = self.place_seen.remove(&task).filter(|d| *d > tolerance);
                 self.dashboard.slot_mut(slot).status = SlotStatus::Completed {
                     at_secs: now,
                     by: agent.clone(),
+                    missed_by_m,
                 };
                 self.unblock(wall, run, agent);
                 if let Some(brick) = self.take_carried(agent, colour) {
                     self.dashboard.set_brick(brick, BrickState::Placed { slot });
                 }
-                let points = self.mission.bricks.get(colour).points(wall);
-                self.dashboard.points += points;
-                self.log(now, Some(agent), EventKind::Placed { task, slot, points });
+                match missed_by_m {
+                    None => {
+                        let points = self.mission.bricks.get(colour).points(wall);
+                        self.dashboard.points += points;
+                        self.log(now, Some(agent), EventKind::Placed { task, slot, points });
+                    }
+                    Some(offset_m) => {
+                        self.log(now, Some(agent), EventKind::PlaceMissed { task, slot, offset_m });
+                    }
+                }
             }
             TaskKind::Explore { .. } => self.log(now, Some(agent), EventKind::Explored { task }),
             TaskKind::ReturnHome { discard, .. } => {

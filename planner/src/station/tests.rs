@@ -362,7 +362,10 @@ fn a_uav_that_gives_way_waits_out_of_the_path_of_the_one_passing() {
         },
     };
     // uav1 flies east at 3 m/s straight at uav2, hovering 4 m ahead at the same height.
-    s.handle(1.0, report("uav1", DVec3::new(20.0, 20.0, 5.0), DVec3::new(3.0, 0.0, 0.0)));
+    s.handle(
+        1.0,
+        report("uav1", DVec3::new(20.0, 20.0, 5.0), DVec3::new(3.0, 0.0, 0.0)),
+    );
     s.handle(1.0, report("uav2", DVec3::new(24.0, 20.0, 5.0), DVec3::ZERO));
     let out = s.tick(1.0);
     let hold = out.iter().find_map(|e| match &e.message {
@@ -381,5 +384,88 @@ fn a_uav_that_gives_way_waits_out_of_the_path_of_the_one_passing() {
         (at.y - 20.0).abs() >= p.min_horizontal_m || (at.z - 5.0).abs() >= p.min_vertical_m,
         "{at:?}"
     );
-    assert!(at.distance(DVec3::new(24.0, 20.0, 5.0)) < 4.0, "a short step away: {at:?}");
+    assert!(
+        at.distance(DVec3::new(24.0, 20.0, 5.0)) < 4.0,
+        "a short step away: {at:?}"
+    );
+}
+
+/// Query, engage and complete whatever `agent` is given; returns the task's kind.
+fn do_next_task(
+    s: &mut GroundStation,
+    now: f64,
+    agent: &AgentId,
+    before_completion: Option<f64>,
+) -> TaskKind {
+    let out = s.handle(now, ToStation::TaskQuery { agent: agent.clone() });
+    let Some(ToVehicle::Assign { task, kind }) = out.first().map(|e| e.message.clone()) else {
+        panic!("{out:?}")
+    };
+    s.handle(
+        now,
+        ToStation::TaskStatus {
+            agent: agent.clone(),
+            task,
+            status: ReportedStatus::Engaged,
+        },
+    );
+    if let Some(offset_m) = before_completion {
+        s.handle(
+            now + 1.0,
+            ToStation::PlaceSeen {
+                agent: agent.clone(),
+                offset_m,
+            },
+        );
+    }
+    s.handle(
+        now + 2.0,
+        ToStation::TaskStatus {
+            agent: agent.clone(),
+            task,
+            status: ReportedStatus::Completed,
+        },
+    );
+    kind
+}
+
+#[test]
+fn a_brick_seen_to_miss_its_slot_is_laid_without_points() {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    assert!(matches!(
+        do_next_task(&mut s, 1.0, &a, None),
+        TaskKind::Pick { .. }
+    ));
+    // Seen 0.05 m off: within the tolerance, laid with points.
+    let TaskKind::Place { slot, .. } = do_next_task(&mut s, 5.0, &a, Some(0.05)) else {
+        panic!("a place follows a pick")
+    };
+    assert!(matches!(
+        s.dashboard().slot(slot).status,
+        SlotStatus::Completed {
+            missed_by_m: None,
+            ..
+        }
+    ));
+    let points = s.dashboard().points;
+    assert!(points > 0.0);
+    assert!(matches!(
+        do_next_task(&mut s, 10.0, &a, None),
+        TaskKind::Pick { .. }
+    ));
+    // Seen 0.4 m off: laid (the layer goes on), but no points, and the log says so.
+    let TaskKind::Place { slot, .. } = do_next_task(&mut s, 15.0, &a, Some(0.4)) else {
+        panic!("a place follows a pick")
+    };
+    assert!(matches!(
+        s.dashboard().slot(slot).status,
+        SlotStatus::Completed { missed_by_m: Some(m), .. } if (m - 0.4).abs() < 1e-9
+    ));
+    assert_eq!(s.dashboard().points, points);
+    assert!(
+        s.events()
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::PlaceMissed { slot: x, .. } if x == slot))
+    );
 }

@@ -29,6 +29,10 @@ pub const TOUCH_DOWN_MPS: f64 = 0.35;
 pub const OBSERVE_HEIGHT_M: f64 = 1.0;
 /// How far above its resting place a brick is let go.
 pub const RELEASE_GAP_M: f64 = 0.04;
+/// After letting go, the UAV rises this far over the drop and looks down at the brick.
+pub const CHECK_RISE_M: f64 = 0.6;
+/// ... for at most this long.
+pub const CHECK_SECS: f64 = 2.0;
 /// How close and how long the vehicle holds over a drop pose before it lets go.
 pub const SETTLE_TOLERANCE_M: f64 = 0.03;
 pub const SETTLE_SECS: f64 = 0.4;
@@ -67,6 +71,15 @@ enum Stage {
     TouchDown {
         colour: Colour,
         start_z: f64,
+        elapsed: f64,
+    },
+    /// Just after letting go, up a little and a look down: where did the brick land? The
+    /// distance of its plate from where it was dropped goes to the station.
+    Check {
+        drop: DVec3,
+        colour: Colour,
+        /// The brick's top face.
+        top_z: f64,
         elapsed: f64,
     },
     /// The place camera's detections of the reference, averaged.
@@ -552,6 +565,43 @@ impl UavMachine {
                 )?;
                 StageResult::Running
             }
+            Stage::Check {
+                drop,
+                colour,
+                top_z,
+                elapsed,
+            } => {
+                *elapsed += dt;
+                let look_from = *drop + DVec3::Z * CHECK_RISE_M;
+                ctx.world.command_uav(
+                    agent,
+                    UavSetpoint::Position {
+                        p_m: look_from,
+                        yaw_rad: crate::bricks::brick_yaw(&est),
+                    },
+                )?;
+                let there = reached(est.p_m, look_from, 0.15);
+                if there || *elapsed > CHECK_SECS {
+                    let cam = CameraId::new(agent, "down");
+                    if let Some(d) = ctx.perception.pick(ctx.world, &cam, Some(*colour))? {
+                        let (camera, _) = ctx.world.camera(&cam)?;
+                        // The plate's ray from where the vehicle thinks its camera is, met with
+                        // the brick's top face.
+                        let optical = est.compose(&camera.mount);
+                        let ray = optical.q * camera.ray(d.centre_px);
+                        if ray.z < -1e-6 {
+                            let t = (*top_z - optical.p_m.z) / ray.z;
+                            let seen = optical.p_m + ray * t;
+                            ctx.out.push(ToStation::PlaceSeen {
+                                agent: agent.clone(),
+                                offset_m: seen.truncate().distance(drop.truncate()),
+                            });
+                        }
+                    }
+                    return self.advance();
+                }
+                StageResult::Running
+            }
             Stage::Release { elapsed } => {
                 if *elapsed == 0.0 {
                     ctx.world.set_magnet(agent, false)?;
@@ -660,6 +710,15 @@ impl UavMachine {
         self.stages.insert(4, Stage::Release { elapsed: 0.0 });
         self.stages.insert(
             5,
+            Stage::Check {
+                drop,
+                colour,
+                top_z: s.pose.p_m.z + h / 2.0,
+                elapsed: 0.0,
+            },
+        );
+        self.stages.insert(
+            6,
             Stage::Fly {
                 path: VecDeque::from(vec![drop.truncate().extend(corridor)]),
                 yaw,

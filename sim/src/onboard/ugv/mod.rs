@@ -8,7 +8,7 @@ use glam::{DVec2, DVec3};
 use mason_planner::colour::Colour;
 use mason_planner::geometry::wrap_angle;
 use mason_planner::layout::SlotId;
-use mason_planner::messages::{FailReason, PlaceReference, TaskKind};
+use mason_planner::messages::{FailReason, PlaceReference, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, UgvModel};
 
 mod geometry;
@@ -112,6 +112,10 @@ enum Stage {
     },
     Home {
         started: bool,
+    },
+    /// The arm, risen over the brick it let go, looks down: how far from the drop did it land?
+    CheckPlace {
+        colour: Colour,
     },
 }
 
@@ -342,7 +346,8 @@ impl UgvMachine {
                     Stage::arm(Target::Drop, 0.2),
                     Stage::arm(Target::Drop, 0.015),
                     Stage::magnet(false),
-                    Stage::arm(Target::Drop, 0.25),
+                    Stage::arm(Target::Drop, LOOK_HEIGHT_M),
+                    Stage::CheckPlace { colour: *colour },
                     Stage::Home { started: false },
                 ]);
             }
@@ -642,6 +647,28 @@ impl UgvMachine {
                         StageResult::Running
                     }
                 }
+            }
+            Stage::CheckPlace { colour } => {
+                let cam = CameraId::new(agent, "arm");
+                if let (Some((top, _)), Some(d)) =
+                    (self.drop, ctx.perception.pick(ctx.world, &cam, Some(*colour))?)
+                {
+                    // The arm's pose on the chassis is known exactly from its joints; the
+                    // chassis is where the vehicle estimates it is.
+                    let (camera, optical_true) = ctx.world.camera(&cam)?;
+                    let chassis_true = ctx.world.vehicle_frame(agent)?;
+                    let optical = est.compose(&chassis_true.inverse().compose(&optical_true));
+                    let ray = optical.q * camera.ray(d.centre_px);
+                    let drop = est.transform_point(top);
+                    if ray.z < -1e-6 {
+                        let seen = optical.p_m + ray * ((drop.z - optical.p_m.z) / ray.z);
+                        ctx.out.push(ToStation::PlaceSeen {
+                            agent: agent.clone(),
+                            offset_m: seen.truncate().distance(drop.truncate()),
+                        });
+                    }
+                }
+                StageResult::Done
             }
             Stage::Magnet { on, elapsed } => {
                 if *elapsed == 0.0 {
