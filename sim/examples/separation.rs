@@ -27,6 +27,8 @@ fn main() {
     let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
     // (pair) -> (start, min distance, description at the minimum)
     let mut open: std::collections::BTreeMap<(String, String), (f64, f64, String)> = Default::default();
+    // UAVs tipped past 45 degrees: a fall.
+    let mut tipped: std::collections::BTreeSet<String> = Default::default();
     let report = trial
         .run(limit, |t| {
             let w = t.world();
@@ -39,6 +41,26 @@ fn main() {
                 })
                 .filter(|(_, p)| p.z > 0.3)
                 .collect();
+            for v in w.vehicles() {
+                if let Vehicle::Uav(u) = v {
+                    let f = u.frame(w.bodies());
+                    let up = f.q * glam::DVec3::Z;
+                    let name = u.agent.0.clone();
+                    if up.z < 0.34 && f.p_m.z > 0.2 && !tipped.contains(&name) {
+                        let o = t.onboard().iter().find(|o| o.agent == u.agent);
+                        println!(
+                            "{:7.1} s FALL {name} at {:.1?} tilt {:.0} deg task {:?}",
+                            w.time_secs(),
+                            f.p_m,
+                            up.z.acos().to_degrees(),
+                            o.and_then(|o| o.task.as_ref().map(|(_, k)| k.clone())),
+                        );
+                        tipped.insert(name);
+                    } else if up.z > 0.95 {
+                        tipped.remove(&name);
+                    }
+                }
+            }
             let describe = |a: &mason_planner::mission::AgentId| {
                 let o = t.onboard().iter().find(|o| &o.agent == a);
                 let rec = t.station().agents().get(a);
