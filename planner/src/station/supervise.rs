@@ -9,8 +9,11 @@ use super::{AgentRecord, GroundStation, Link, Mode, YieldTo};
 pub const WORKING_SPEED_MPS: f64 = 0.3;
 /// What a waiting point keeps beyond the separation box.
 pub const ESCAPE_SPARE_M: f64 = 0.5;
-/// A UAV never waits lower than this (the walls and piles stand below it).
+/// A UAV with a brick never moves aside lower than this (the walls and piles stand below it,
+/// and the brick hangs under it) ...
 pub const ESCAPE_MIN_Z_M: f64 = 3.0;
+/// ... nor one without lower than this.
+pub const ESCAPE_MIN_Z_EMPTY_M: f64 = 2.4;
 use crate::colour::{Colour, WallKind};
 use crate::dashboard::{BrickState, SlotStatus};
 use crate::messages::{Command, Envelope, HoldReason, TaskKind, Telemetry, ToVehicle};
@@ -357,24 +360,45 @@ impl GroundStation {
             DVec2::X
         };
         let arena = self.mission.arena.size_m;
+        // Sideways at its own height, never over the arena's edge or lower than walls and piles
+        // with a brick hanging under it.
+        let floor = if track.priority >= 4 {
+            ESCAPE_MIN_Z_M
+        } else {
+            ESCAPE_MIN_Z_EMPTY_M
+        };
         let inside = |q: DVec3| {
-            q.x > 1.0
-                && q.y > 1.0
-                && q.x < arena.x - 1.0
-                && q.y < arena.y - 1.0
-                && q.z >= ESCAPE_MIN_Z_M
-                && q.z < arena.z - 1.0
+            q.x > 1.0 && q.y > 1.0 && q.x < arena.x - 1.0 && q.y < arena.y - 1.0 && q.z < arena.z - 1.0
         };
         let reach = params.min_horizontal_m + ESCAPE_SPARE_M + 0.5;
         let mut candidates = Vec::new();
-        for deg in [0.0_f64, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0] {
-            let dir = DVec2::from_angle(deg.to_radians()).rotate(away);
-            let base = nearest.truncate() + dir * reach;
-            candidates.push(base.extend(p.z));
+        if p.z >= floor {
+            for deg in [0.0_f64, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0] {
+                let dir = DVec2::from_angle(deg.to_radians()).rotate(away);
+                let base = nearest.truncate() + dir * reach;
+                candidates.push(base.extend(p.z));
+            }
         }
-        let lift = params.min_vertical_m + ESCAPE_SPARE_M + 0.5;
-        candidates.push(p + DVec3::Z * (nearest.z.max(p.z) - p.z + lift));
-        candidates.push(p - DVec3::Z * (p.z - nearest.z.min(p.z) + lift));
+        // Straight up or down, but never through the height of a mover nearby.
+        let near_z: Vec<f64> = movers
+            .iter()
+            .filter(|m| m.agent != track.agent)
+            .flat_map(|m| (0..=steps).map(move |k| m.predict(k as f64 * params.step_secs)))
+            .filter(|q| q.truncate().distance(p.truncate()) < reach)
+            .map(|q| q.z)
+            .collect();
+        let lift = params.min_vertical_m + ESCAPE_SPARE_M;
+        if near_z.iter().all(|z| *z < p.z) {
+            let top = near_z.iter().copied().fold(p.z, f64::max);
+            candidates.push(p.truncate().extend(top.max(p.z) + lift));
+        }
+        if near_z.iter().all(|z| *z > p.z) {
+            let bottom = near_z.iter().copied().fold(p.z, f64::min);
+            let down = bottom - lift;
+            if down >= floor {
+                candidates.push(p.truncate().extend(down.min(p.z)));
+            }
+        }
         candidates
             .into_iter()
             .filter(|q| inside(*q) && Self::clear_of(*q, movers, &track.agent, params))
