@@ -517,16 +517,6 @@ impl GroundStation {
             capacity: record.capacity,
             can_carry: &record.can_carry,
         };
-        // Where the others' live picks and places take them, and where UAVs are now when they
-        // are low, at a pile or a wall (still leaving the work they just finished).
-        let low_m = self
-            .mission
-            .corridors
-            .altitudes_m
-            .iter()
-            .copied()
-            .fold(f64::INFINITY, f64::min)
-            + 1.0;
         let others_targets: Vec<DVec3> = self
             .tasks
             .live_tasks()
@@ -535,13 +525,6 @@ impl GroundStation {
                 TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } => Some(pose.p_m),
                 _ => None,
             })
-            .chain(
-                self.agents
-                    .values()
-                    .filter(|a| &a.id != agent_id && a.is_uav)
-                    .filter_map(|a| a.telemetry.as_ref().map(|t| t.position_m))
-                    .filter(|p| p.z > 0.3 && p.z < low_m),
-            )
             .collect();
         let ctx = Context {
             dashboard: &self.dashboard,
