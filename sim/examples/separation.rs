@@ -23,6 +23,10 @@ fn main() {
     if let Some(seed) = std::env::var("MASON_SEED").ok().and_then(|s| s.parse().ok()) {
         mission.seed = seed;
     }
+    // MASON_CORRIDORS="3 5.5 8" overrides the corridor altitudes.
+    if let Ok(c) = std::env::var("MASON_CORRIDORS") {
+        mission.corridors.altitudes_m = c.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+    }
     let rule = mission.rules.min_uav_separation_m;
     let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
     // (pair) -> (start, min distance, description at the minimum)
