@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use crate::colour::{Colour, WallKind};
 use crate::mission::{
-    AgentId, Corridors, Mission, UavPile, UavWall, UgvPile, UgvWall, Vehicle, VehicleModel, Zone,
+    AgentId, BrickTypes, Corridors, Mission, UavPile, UavWall, UgvPile, UgvWall, Vehicle, VehicleModel, Zone,
 };
 use crate::pattern::{Pattern, PatternLine};
 use crate::validate::{self, Diagnostic};
@@ -82,6 +82,7 @@ pub enum Edit {
     TakeoffZone(Zone),
     Vehicles(BTreeMap<AgentId, Vehicle>),
     Presets(BTreeMap<String, VehicleModel>),
+    Bricks(BrickTypes),
     Name(String),
     Seed(u64),
 }
@@ -122,6 +123,7 @@ impl Edit {
             Edit::TakeoffZone(_) => "edit the take-off zone".into(),
             Edit::Vehicles(_) => "edit the roster".into(),
             Edit::Presets(_) => "edit the vehicle presets".into(),
+            Edit::Bricks(_) => "edit the brick types".into(),
             Edit::Name(_) => "rename the mission".into(),
             Edit::Seed(_) => "change the seed".into(),
         }
@@ -138,6 +140,7 @@ impl Edit {
             Edit::TakeoffZone(_) => "takeoff_zone",
             Edit::Vehicles(_) => "vehicles",
             Edit::Presets(_) => "presets",
+            Edit::Bricks(_) => "bricks",
             Edit::Name(_) => "name",
             Edit::Seed(_) => "seed",
             _ => return None,
@@ -228,6 +231,7 @@ impl Edit {
             Edit::TakeoffZone(z) => m.arena.takeoff_zone = z.clone(),
             Edit::Vehicles(v) => m.vehicles = v.clone(),
             Edit::Presets(p) => m.presets = p.clone(),
+            Edit::Bricks(b) => m.bricks = b.clone(),
             Edit::Name(n) => m.name = n.clone(),
             Edit::Seed(s) => m.seed = *s,
         }
@@ -675,6 +679,25 @@ mod tests {
         d.apply(Edit::Corridors(corridors), false).unwrap();
         let at_blue: Vec<_> = d.diagnostics_at("corridors").map(|x| x.field.as_str()).collect();
         assert_eq!(at_blue, ["corridors.by_colour.blue"]);
+    }
+
+    #[test]
+    fn a_brick_made_too_heavy_is_diagnosed_at_its_mass() {
+        let mut d = Document::new(Mission::default());
+        let mut bricks = d.mission().bricks.clone();
+        bricks.orange.mass_kg = 12.0;
+        d.apply(Edit::Bricks(bricks), false).unwrap();
+        let at: Vec<_> = d
+            .diagnostics_at("bricks")
+            .map(|x| (x.code, x.field.as_str()))
+            .collect();
+        assert!(
+            at.contains(&("brick-too-heavy", "bricks.orange.mass_kg")),
+            "{at:?}"
+        );
+        assert!(d.has_errors());
+        d.undo();
+        assert!(!d.has_errors());
     }
 
     #[test]

@@ -182,6 +182,53 @@ pub fn piles(ed: &mut Editor, ui: &mut egui::Ui) {
         },
     );
     inline_diagnostics(ui, ed.doc.diagnostics_at("ugv_pile"));
+    ugv_pile_sketch(ed.doc.mission(), ui);
+}
+
+/// The UGV pile from above, to scale: its blocks side by side, each with its bricks per level
+/// and the number of levels they stack to.
+fn ugv_pile_sketch(m: &Mission, ui: &mut egui::Ui) {
+    let p = &m.ugv_pile;
+    let widths: Vec<f64> = p
+        .blocks
+        .iter()
+        .map(|b| b.width_m(m.bricks.get(b.colour).width_m, p.brick_gap_m))
+        .collect();
+    let total = widths.iter().sum::<f64>() + p.block_gap_m * widths.len().saturating_sub(1) as f64;
+    let depth = p
+        .blocks
+        .iter()
+        .map(|b| m.bricks.get(b.colour).length_m)
+        .fold(0.1, f64::max);
+    let width = ui.available_width().clamp(120.0, 520.0);
+    let scale = width / (total.max(0.1) * 1.02) as f32;
+    let height = (depth as f32 * scale).clamp(20.0, 200.0) + 16.0;
+    let (rect, _) = ui.allocate_exact_size(Vec2::new(width, height), egui::Sense::hover());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 0.0, Color32::from_gray(40));
+    let mut left = 0.0;
+    for (b, w) in p.blocks.iter().zip(&widths) {
+        let t = m.bricks.get(b.colour);
+        let per = b.per_level.max(1);
+        for k in 0..per {
+            let x0 = left + f64::from(k) * (t.width_m + p.brick_gap_m);
+            let r = Rect::from_min_size(
+                Pos2::new(rect.left() + x0 as f32 * scale, rect.top() + 2.0),
+                Vec2::new(t.width_m as f32 * scale, t.length_m as f32 * scale),
+            );
+            painter.rect_filled(r, 1.0, colour32(b.colour));
+        }
+        let levels = b.count.div_ceil(per);
+        painter.text(
+            Pos2::new(rect.left() + (left + w / 2.0) as f32 * scale, rect.bottom() - 2.0),
+            egui::Align2::CENTER_BOTTOM,
+            format!("{} bricks, {levels} levels", b.count),
+            egui::FontId::proportional(11.0),
+            Color32::WHITE,
+        );
+        left += w + p.block_gap_m;
+    }
+    painter.rect_stroke(rect, 0.0, Stroke::new(1.0, Color32::GRAY), StrokeKind::Inside);
 }
 
 /// Bricks in each pile against what each wall's pattern needs.
@@ -556,6 +603,53 @@ pub fn vehicles(ed: &mut Editor, ui: &mut egui::Ui) {
         },
     );
     inline_diagnostics(ui, ed.doc.diagnostics_at("vehicles"));
+    ui.separator();
+    ui.heading("Brick types");
+    section(
+        ed,
+        ui,
+        |m| &m.bricks,
+        Edit::Bricks,
+        |ui, b| {
+            egui::Grid::new("bricks").striped(true).show(ui, |ui| {
+                for h in ["", "length", "mass", "points, UAV wall", "points, UGV wall"] {
+                    ui.strong(h);
+                }
+                ui.end_row();
+                for (c, t) in [
+                    (Colour::Red, &mut b.red),
+                    (Colour::Green, &mut b.green),
+                    (Colour::Blue, &mut b.blue),
+                    (Colour::Orange, &mut b.orange),
+                ] {
+                    ui.label(RichText::new(c.pattern_word()).color(colour32(c)));
+                    ui.add(
+                        egui::DragValue::new(&mut t.length_m)
+                            .speed(0.01)
+                            .range(0.05..=5.0)
+                            .suffix(" m"),
+                    );
+                    ui.add(
+                        egui::DragValue::new(&mut t.mass_kg)
+                            .speed(0.05)
+                            .range(0.0..=50.0)
+                            .suffix(" kg"),
+                    );
+                    ui.add(
+                        egui::DragValue::new(&mut t.points_uav_wall)
+                            .speed(0.1)
+                            .range(0.0..=100.0),
+                    );
+                    ui.add(
+                        egui::DragValue::new(&mut t.points_ugv_wall)
+                            .speed(0.1)
+                            .range(0.0..=100.0),
+                    );
+                    ui.end_row();
+                }
+            });
+        },
+    );
     inline_diagnostics(ui, ed.doc.diagnostics_at("bricks"));
     ui.separator();
     ui.heading("Presets");
