@@ -340,7 +340,7 @@ impl GroundStation {
 
     /// Where a UAV that must give way should wait: where it is if that is clear of the movers'
     /// paths, else the nearest point that is, found by stepping away from the closest mover
-    /// (sideways first, then up or down), inside the arena and above the ground. `None`: stay.
+    /// (sideways at a safe height, or straight up or down), inside the arena. `None`: stay.
     fn escape(&self, track: &Track, movers: &[Track], params: &SeparationParams) -> Option<DVec3> {
         let p = track.position_m;
         if Self::clear_of(p, movers, &track.agent, params) {
@@ -362,7 +362,11 @@ impl GroundStation {
         let arena = self.mission.arena.size_m;
         // Sideways at its own height, never over the arena's edge or lower than walls and piles
         // with a brick hanging under it.
-        let floor = if track.priority >= 4 {
+        let laden = self
+            .agents
+            .get(&track.agent)
+            .is_some_and(|a| !a.carrying.is_empty());
+        let floor = if laden {
             ESCAPE_MIN_Z_M
         } else {
             ESCAPE_MIN_Z_EMPTY_M
