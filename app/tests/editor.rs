@@ -292,3 +292,43 @@ fn keyboard_undo_and_redo() {
     h.run();
     assert!(h.state().editor.doc.dirty(), "ctrl+shift+z redid it");
 }
+
+#[test]
+fn dragging_a_brick_along_its_layer_reorders_it() {
+    let mut h = harness();
+    h.run();
+    let before = Mission::default()
+        .pattern
+        .layer(mason_planner::WallKind::Uav, 1, 1)
+        .unwrap()
+        .to_vec();
+    let first = h.get_by_label_contains("Channel 1, Layer 1, brick 1:").rect();
+    let last = h.get_by_label_contains("Channel 1, Layer 1, brick 7:").rect();
+    let (from, to) = (first.center(), last.right_center() + egui::vec2(4.0, 0.0));
+    h.hover_at(from);
+    h.run();
+    h.drag_at(from);
+    h.run();
+    for k in 1..=10 {
+        h.hover_at(from + (to - from) * (k as f32 / 10.0));
+        h.run();
+    }
+    h.drop_at(to);
+    h.run();
+    let after = h
+        .state()
+        .editor
+        .doc
+        .mission()
+        .pattern
+        .layer(mason_planner::WallKind::Uav, 1, 1)
+        .unwrap()
+        .to_vec();
+    // The first brick is now the last; the others moved up one.
+    assert_eq!(after[6], before[0]);
+    assert_eq!(&after[..6], &before[1..]);
+    assert_eq!(
+        h.state().editor.doc.undo_label().map(str::to_owned),
+        Some("move Channel 1, Layer 1, brick 1 to position 7".into())
+    );
+}
