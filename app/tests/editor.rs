@@ -332,3 +332,44 @@ fn dragging_a_brick_along_its_layer_reorders_it() {
         Some("move Channel 1, Layer 1, brick 1 to position 7".into())
     );
 }
+
+#[test]
+fn dragging_the_uav_pile_in_the_3d_view_moves_it_in_one_undo_step() {
+    let mut h = harness();
+    h.state_mut().view_edited = true;
+    h.run();
+    let view_rect = h
+        .get_by_role_and_label(egui::accesskit::Role::Image, "3D view")
+        .rect();
+    let start = h.state().editor.doc.mission().uav_pile.centre_m;
+    let view = h
+        .state()
+        .orbit
+        .view(view_rect.width() as u32, view_rect.height() as u32);
+    let px = view.camera.project(&view.optical, start.extend(0.3)).unwrap();
+    let from = view_rect.min + egui::vec2(px.x as f32, px.y as f32);
+    let to = from + egui::vec2(60.0, 0.0);
+    h.hover_at(from);
+    h.run();
+    h.drag_at(from);
+    h.run();
+    for k in 1..=6 {
+        h.hover_at(from + (to - from) * (k as f32 / 6.0));
+        h.run();
+    }
+    h.drop_at(to);
+    h.run();
+    let moved = h.state().editor.doc.mission().uav_pile.centre_m;
+    assert!(
+        moved.distance(start) > 1.0,
+        "the pile followed the pointer: {start} -> {moved}"
+    );
+    assert_eq!(h.state().editor.doc.undo_label(), Some("edit the UAV pile"));
+    h.get_by_label("Undo").click();
+    h.run();
+    assert_eq!(
+        h.state().editor.doc.mission().uav_pile.centre_m,
+        start,
+        "one step undoes the drag"
+    );
+}

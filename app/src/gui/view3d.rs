@@ -188,6 +188,7 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
     let response = ui.add(
         egui::Image::new((texture.id(), egui::vec2(w as f32, h as f32))).sense(egui::Sense::click_and_drag()),
     );
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Image, true, "3D view"));
     let delta = response.drag_delta();
     let d = DVec2::new(f64::from(delta.x), f64::from(delta.y));
     let shift = ui.input(|i| i.modifiers.shift);
