@@ -161,3 +161,44 @@ fn scoring_follows_the_rule_and_measures_each_brick() {
         bricks.get(slots[0].colour).points(slots[0].wall) + bricks.get(wrong).points(slots[1].wall);
     assert_eq!(s.points, expected, "{:?}", &s.slots[..7]);
 }
+
+#[test]
+fn a_brick_seen_to_miss_its_slot_is_not_counted_as_laid() {
+    let mission = Mission::embedded_default().unwrap();
+    let (trial, report) = run(&mission, Vec::new(), 300.0);
+    // Some places miss in the first five minutes of the default seed, and the vehicles see it.
+    assert!(report.places_seen_missed >= 1, "{report:#?}");
+    let laid_with_points: usize = report
+        .per_agent
+        .iter()
+        .filter(|(a, _)| a.0.starts_with("uav"))
+        .map(|(_, c)| c.placed as usize)
+        .sum();
+    // The station's count of UAV bricks laid does not run ahead of the wall as it stands.
+    assert!(
+        laid_with_points <= report.placed_uav_wall,
+        "the station counts {laid_with_points} laid, {} stand",
+        report.placed_uav_wall
+    );
+    // The station's points are those of the bricks laid and not seen to miss.
+    let d = trial.station().dashboard();
+    let counted: f64 = d
+        .slots
+        .iter()
+        .filter(|s| {
+            matches!(
+                s.status,
+                mason_planner::dashboard::SlotStatus::Completed {
+                    missed_by_m: None,
+                    ..
+                }
+            )
+        })
+        .map(|s| mission.bricks.get(s.colour).points(s.wall))
+        .sum();
+    assert!(
+        (d.points - counted).abs() < 1e-9,
+        "{} against {counted}",
+        d.points
+    );
+}
