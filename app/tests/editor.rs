@@ -181,6 +181,20 @@ fn a_saved_mission_loads_back_the_same() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Presses at `from`, moves to `to` in `steps` frames, and lets go there.
+fn pointer_drag(h: &mut Harness<'_, MasonApp>, from: egui::Pos2, to: egui::Pos2, steps: u32) {
+    h.hover_at(from);
+    h.run();
+    h.drag_at(from);
+    h.run();
+    for k in 1..=steps {
+        h.hover_at(from + (to - from) * (k as f32 / steps as f32));
+        h.run();
+    }
+    h.drop_at(to);
+    h.run();
+}
+
 fn request_close(h: &mut Harness<'_, MasonApp>) {
     h.input_mut()
         .viewports
@@ -305,16 +319,7 @@ fn dragging_a_brick_along_its_layer_reorders_it() {
     let first = h.get_by_label_contains("Channel 1, Layer 1, brick 1:").rect();
     let last = h.get_by_label_contains("Channel 1, Layer 1, brick 7:").rect();
     let (from, to) = (first.center(), last.right_center() + egui::vec2(4.0, 0.0));
-    h.hover_at(from);
-    h.run();
-    h.drag_at(from);
-    h.run();
-    for k in 1..=10 {
-        h.hover_at(from + (to - from) * (k as f32 / 10.0));
-        h.run();
-    }
-    h.drop_at(to);
-    h.run();
+    pointer_drag(&mut h, from, to, 10);
     let after = h
         .state()
         .editor
@@ -349,16 +354,7 @@ fn dragging_the_uav_pile_in_the_3d_view_moves_it_in_one_undo_step() {
     let px = view.camera.project(&view.optical, start.extend(0.3)).unwrap();
     let from = view_rect.min + egui::vec2(px.x as f32, px.y as f32);
     let to = from + egui::vec2(60.0, 0.0);
-    h.hover_at(from);
-    h.run();
-    h.drag_at(from);
-    h.run();
-    for k in 1..=6 {
-        h.hover_at(from + (to - from) * (k as f32 / 6.0));
-        h.run();
-    }
-    h.drop_at(to);
-    h.run();
+    pointer_drag(&mut h, from, to, 6);
     let moved = h.state().editor.doc.mission().uav_pile.centre_m;
     assert!(
         moved.distance(start) > 1.0,
