@@ -61,7 +61,8 @@ pub fn first_conflict(a: &Track, b: &Track, params: &SeparationParams) -> Option
         let (pa, pb) = (a.predict(t), b.predict(t));
         let h = pa.truncate().distance(pb.truncate());
         let v = (pa.z - pb.z).abs();
-        (h < params.min_horizontal_m && v < params.min_vertical_m).then_some((t, h, v))
+        let close = (h < params.min_horizontal_m && v < params.min_vertical_m) || pa.distance(pb) < params.min_distance_m;
+        close.then_some((t, h, v))
     })
 }
 
@@ -110,10 +111,16 @@ mod tests {
     }
 
     #[test]
-    fn corridors_two_metres_apart_do_not_conflict() {
+    fn corridors_two_metres_apart_conflict_only_right_over_one_another() {
+        // Passing 1.5 m apart in plan: 2.5 m in 3D, clear.
         let a = track("uav1", DVec3::new(0.0, 0.0, 5.0), DVec3::new(4.0, 0.0, 0.0), 0);
-        let b = track("uav2", DVec3::new(20.0, 0.0, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
-        assert!(conflicts(&[a, b], &SeparationParams::default()).is_empty());
+        let b = track("uav2", DVec3::new(20.0, 1.5, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
+        assert!(conflicts(&[a.clone(), b], &SeparationParams::default()).is_empty());
+        // Right over it: exactly the rules' 2 m, with no room for a tracking error.
+        let over = track("uav2", DVec3::new(20.0, 0.0, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
+        let c = conflicts(&[a, over], &SeparationParams::default());
+        assert_eq!(c.len(), 1);
+        assert!(c[0].vertical_m >= 2.0 && c[0].horizontal_m < 1.2, "{:?}", c[0]);
     }
 
     #[test]

@@ -28,6 +28,11 @@ fn main() {
         mission.corridors.altitudes_m = c.split_whitespace().filter_map(|x| x.parse().ok()).collect();
     }
     let rule = mission.rules.min_uav_separation_m;
+    // MASON_TRACE="FROM TO" prints every UAV and the station's columns each 0.5 s in that window.
+    let trace: Option<(f64, f64)> = std::env::var("MASON_TRACE").ok().and_then(|s| {
+        let v: Vec<f64> = s.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        (v.len() == 2).then(|| (v[0], v[1]))
+    });
     let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
     // (pair) -> (start, min distance, description at the minimum)
     let mut open: std::collections::BTreeMap<(String, String), (f64, f64, String)> = Default::default();
@@ -76,6 +81,22 @@ fn main() {
                     rec.and_then(|r| r.leg.map(|l| l.altitude_m)),
                 )
             };
+            let now = w.time_secs();
+            if let Some((from, to)) = trace
+                && now >= from
+                && now <= to
+                && (now * 2.0 - (now * 2.0).round()).abs() < 1e-6
+            {
+                for (a, p) in &uavs {
+                    println!("  {now:6.1} {} {p:.2?}", describe(a));
+                }
+                for c in t.station().columns() {
+                    println!(
+                        "  {now:6.1}   column {} at {:.2?} top {:.1} entered {}",
+                        c.agent, c.centre_m, c.top_m, c.entered
+                    );
+                }
+            }
             let mut seen = Vec::new();
             for (i, (a, pa)) in uavs.iter().enumerate() {
                 for (b, pb) in &uavs[i + 1..] {

@@ -182,6 +182,9 @@ pub struct SeparationParams {
     /// Two agents conflict when closer than this horizontally and `min_vertical_m` vertically.
     pub min_horizontal_m: f64,
     pub min_vertical_m: f64,
+    /// ... or closer than this in 3D: the rules' distance with room for tracking error, so two
+    /// UAVs crossing in corridors exactly 2 m apart do not cross right over one another.
+    pub min_distance_m: f64,
 }
 
 impl Default for SeparationParams {
@@ -191,6 +194,7 @@ impl Default for SeparationParams {
             step_secs: 0.25,
             min_horizontal_m: 2.5,
             min_vertical_m: 2.0,
+            min_distance_m: 2.3,
         }
     }
 }

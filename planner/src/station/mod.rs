@@ -3,6 +3,7 @@
 //! and answers with [`Envelope`]s. Faults (link loss, failed picks and places, collisions, pause,
 //! reset) are handled in [`faults`]; separation supervision runs on every tick.
 
+mod airspace;
 mod events;
 mod faults;
 mod supervise;
@@ -11,6 +12,7 @@ use std::collections::BTreeMap;
 
 use glam::{DVec2, DVec3};
 
+pub use airspace::Column;
 pub use events::{Event, EventKind};
 
 use crate::colour::{Colour, WallKind};
@@ -107,6 +109,8 @@ pub struct GroundStation {
     min_separation_m: f64,
     /// Where each yielding UAV waits, out of the way of the agents passing it.
     escapes: BTreeMap<AgentId, DVec3>,
+    /// The air over UAV work points, reserved.
+    columns: Vec<Column>,
     /// How far from its drop each place task's brick was seen to land.
     place_seen: BTreeMap<TaskId, f64>,
 }
@@ -201,6 +205,7 @@ impl GroundStation {
             finished: false,
             min_separation_m: f64::INFINITY,
             escapes: BTreeMap::new(),
+            columns: Vec::new(),
             place_seen: BTreeMap::new(),
         })
     }

@@ -207,12 +207,14 @@ impl GroundStation {
         }
     }
 
-    /// Decides afresh every tick who gives way: agents are taken in order of right of way, and
-    /// one yields when its path (resumed, if it is stopped) would lose separation with an agent
-    /// ahead of it in that order that keeps moving. The order is total, so no two agents ever
-    /// wait for each other.
+    /// Decides afresh every tick who gives way. First the reserved columns over UAV work points
+    /// ([`super::airspace`]): a UAV whose column is not free waits before it. Then agents are
+    /// taken in order of right of way, and one yields when its path (resumed, if it is stopped)
+    /// would lose separation with an agent ahead of it in that order that keeps moving, or come
+    /// into another UAV's column. The order is total, so no two agents ever wait for each other.
     pub(super) fn supervise_separation(&mut self, now: f64, out: &mut Vec<Envelope>) {
         let params = self.mission.planner.separation.clone();
+        let gates = self.update_columns(now);
         let mut tracks: Vec<(Track, bool)> = self
             .agents
             .values()
@@ -230,9 +232,20 @@ impl GroundStation {
             .filter(|(t, yielding)| !*yielding && t.velocity_mps.length() < WORKING_SPEED_MPS && busy(t))
             .map(|(t, _)| t)
             .collect();
+        let is_uav = |agent: &AgentId| self.agents.get(agent).is_some_and(|a| a.is_uav);
         let mut moving: Vec<&Track> = Vec::new();
         let mut decisions: Vec<(AgentId, Option<YieldTo>)> = Vec::new();
         for (track, yielding) in &tracks {
+            if let Some((_, gate)) = gates.iter().find(|(a, _)| *a == track.agent) {
+                let there = self
+                    .agents
+                    .get(&gate.blocker)
+                    .map_or(track.position_m, |b| b.position_m());
+                let h = there.truncate().distance(track.position_m.truncate());
+                let v = (there.z - track.position_m.z).abs();
+                decisions.push((track.agent.clone(), Some((gate.blocker.clone(), 0.0, h, v))));
+                continue;
+            }
             let mut margin = params.clone();
             if *yielding {
                 // Hysteresis: a stopped agent waits for a clearly free way.
@@ -243,6 +256,15 @@ impl GroundStation {
             let conflict = moving.iter().chain(obstacles).find_map(|other| {
                 separation::first_conflict(track, other, &margin)
                     .map(|(t, h, v)| (other.agent.clone(), t, h, v))
+            });
+            let conflict = conflict.or_else(|| {
+                if !is_uav(&track.agent) {
+                    return None;
+                }
+                self.columns
+                    .iter()
+                    .filter(|c| c.agent != track.agent)
+                    .find_map(|c| c.first_conflict(track, &margin).map(|(t, h, v)| (c.agent.clone(), t, h, v)))
             });
             if conflict.is_none() {
                 moving.push(track);
@@ -286,14 +308,14 @@ impl GroundStation {
                     // Keep the waiting point while it stays out of the way; find another when
                     // the traffic has moved onto it.
                     let held = self.escapes.get(&agent).copied();
-                    let safe = held.is_some_and(|p| Self::clear_of(p, &movers, &agent, &params));
-                    if !safe {
+                    let at = held.unwrap_or(track.position_m);
+                    if !self.clear_of(at, &movers, &agent, &params) {
                         let from = Track {
-                            position_m: held.unwrap_or(track.position_m),
+                            position_m: at,
                             ..track.clone()
                         };
                         let hold_at_m = self.escape(&from, &movers, &params);
-                        if hold_at_m != held {
+                        if hold_at_m.is_some() && hold_at_m != held {
                             self.set_escape(&agent, hold_at_m);
                             out.push(Envelope {
                                 to: agent.clone(),
@@ -325,40 +347,47 @@ impl GroundStation {
         };
     }
 
-    /// True when waiting at `p` keeps clear of every mover's predicted path (the agent itself
-    /// aside), with half a metre to spare.
-    fn clear_of(p: DVec3, movers: &[Track], agent: &AgentId, params: &SeparationParams) -> bool {
+    /// True when waiting at `p` keeps clear of every mover's predicted path and of the other
+    /// UAVs' columns (the agent itself aside), with half a metre to spare.
+    fn clear_of(&self, p: DVec3, movers: &[Track], agent: &AgentId, params: &SeparationParams) -> bool {
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
-        movers.iter().filter(|m| &m.agent != agent).all(|m| {
+        let paths = movers.iter().filter(|m| &m.agent != agent).all(|m| {
             (0..=steps).all(|k| {
                 let q = m.predict(k as f64 * params.step_secs);
                 q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
                     || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
             })
-        })
+        });
+        // Nor near where another UAV stopped to give way waits.
+        let waiting = self
+            .agents
+            .values()
+            .filter(|a| a.is_uav && &a.id != agent && matches!(a.mode, Mode::Yielding { .. }))
+            .filter_map(|a| self.escapes.get(&a.id).copied().or(a.telemetry.as_ref().map(|t| t.position_m)))
+            .all(|q| {
+                q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
+                    || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
+            });
+        paths
+            && waiting
+            && self
+                .columns
+                .iter()
+                .filter(|c| &c.agent != agent)
+                .all(|c| c.clear_of(p, params, ESCAPE_SPARE_M))
     }
 
     /// Where a UAV that must give way should wait: where it is if that is clear of the movers'
-    /// paths, else the nearest point that is, found by stepping away from the closest mover
-    /// (sideways at a safe height, or straight up or down), inside the arena. `None`: stay.
+    /// paths and the others' columns, else the nearest point that is, stepping sideways at a
+    /// safe height or a corridor's (in eight directions, up to 10 m) or straight up or down,
+    /// inside the arena.
+    /// `None`: stay.
     fn escape(&self, track: &Track, movers: &[Track], params: &SeparationParams) -> Option<DVec3> {
         let p = track.position_m;
-        if Self::clear_of(p, movers, &track.agent, params) {
+        if self.clear_of(p, movers, &track.agent, params) {
             return None;
         }
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
-        // The nearest predicted point of any mover: step away from it.
-        let nearest = movers
-            .iter()
-            .filter(|m| m.agent != track.agent)
-            .flat_map(|m| (0..=steps).map(move |k| m.predict(k as f64 * params.step_secs)))
-            .min_by(|a, b| a.distance(p).total_cmp(&b.distance(p)))?;
-        let away = (p - nearest).truncate();
-        let away = if away.length() > 1e-3 {
-            away.normalize()
-        } else {
-            DVec2::X
-        };
         let arena = self.mission.arena.size_m;
         // Sideways at its own height, never over the arena's edge or lower than walls and piles
         // with a brick hanging under it.
@@ -374,16 +403,30 @@ impl GroundStation {
         let inside = |q: DVec3| {
             q.x > 1.0 && q.y > 1.0 && q.x < arena.x - 1.0 && q.y < arena.y - 1.0 && q.z < arena.z - 1.0
         };
-        let reach = params.min_horizontal_m + ESCAPE_SPARE_M + 0.5;
+        // Sideways at its own height (or up to the floor first), or at a corridor's.
+        let mut heights = vec![p.z.max(floor)];
+        heights.extend(
+            self.mission
+                .corridors
+                .altitudes_m
+                .iter()
+                .copied()
+                .filter(|z| *z >= floor && (z - p.z).abs() > 0.5),
+        );
         let mut candidates = Vec::new();
-        if p.z >= floor {
-            for deg in [0.0_f64, 30.0, -30.0, 60.0, -60.0, 90.0, -90.0] {
-                let dir = DVec2::from_angle(deg.to_radians()).rotate(away);
-                let base = nearest.truncate() + dir * reach;
-                candidates.push(base.extend(p.z));
+        for z in heights {
+            if (z - p.z).abs() > 1e-6 {
+                candidates.push(p.truncate().extend(z));
+            }
+            for k in 0..8 {
+                let dir = DVec2::from_angle(f64::from(k) * std::f64::consts::FRAC_PI_4);
+                for d in [1.0, 2.0, 3.0, 4.5, 6.0, 8.0, 10.0] {
+                    candidates.push((p.truncate() + dir * d).extend(z));
+                }
             }
         }
         // Straight up or down, but never through the height of a mover nearby.
+        let reach = params.min_horizontal_m + ESCAPE_SPARE_M + 0.5;
         let near_z: Vec<f64> = movers
             .iter()
             .filter(|m| m.agent != track.agent)
@@ -395,6 +438,8 @@ impl GroundStation {
         if near_z.iter().all(|z| *z < p.z) {
             let top = near_z.iter().copied().fold(p.z, f64::max);
             candidates.push(p.truncate().extend(top.max(p.z) + lift));
+            candidates.push(p.truncate().extend(p.z + 1.0));
+            candidates.push(p.truncate().extend(p.z + 2.0));
         }
         if near_z.iter().all(|z| *z > p.z) {
             let bottom = near_z.iter().copied().fold(p.z, f64::min);
@@ -405,7 +450,7 @@ impl GroundStation {
         }
         candidates
             .into_iter()
-            .filter(|q| inside(*q) && Self::clear_of(*q, movers, &track.agent, params))
+            .filter(|q| inside(*q) && self.clear_of(*q, movers, &track.agent, params))
             .min_by(|a, b| a.distance(p).total_cmp(&b.distance(p)))
     }
 

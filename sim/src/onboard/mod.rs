@@ -158,12 +158,22 @@ impl Onboard {
             ToVehicle::Command(command) => match command {
                 Command::Hold { .. } => self.frozen = true,
                 Command::Yield { hold_at_m, .. } => {
-                    self.frozen = true;
-                    if let (Machine::Uav(m), Some(at)) = (&mut self.machine, hold_at_m) {
-                        m.hold_at(world, &self.agent, at)?;
+                    if let Machine::Uav(m) = &mut self.machine {
+                        match hold_at_m {
+                            Some(at) => m.hold_at(world, &self.agent, at)?,
+                            // Stop where it is now, not where an earlier hold was.
+                            None if !self.frozen => m.forget_hold(),
+                            None => {}
+                        }
                     }
+                    self.frozen = true;
                 }
-                Command::Resume => self.frozen = false,
+                Command::Resume => {
+                    if let Machine::Uav(m) = &mut self.machine {
+                        m.forget_hold();
+                    }
+                    self.frozen = false;
+                }
                 Command::Cancel { task } => {
                     if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
                         self.task = None;

@@ -163,6 +163,11 @@ impl UavMachine {
         world.command_uav(agent, UavSetpoint::Position { p_m: p, yaw_rad: yaw })
     }
 
+    /// The next hold is where it is then, not where the last one was.
+    pub fn forget_hold(&mut self) {
+        self.hold = None;
+    }
+
     /// Hover at `at` from now on while held or yielding (a point out of the others' way).
     pub fn hold_at(&mut self, world: &mut World, agent: &AgentId, at: DVec3) -> Result<(), SimError> {
         let est = Self::estimate(world, agent)?;

@@ -1,0 +1,272 @@
+//! Airspace reservations: the column of air over each UAV work point (a pick spot, a wall slot,
+//! home). Reactive giving-way cannot keep two UAVs apart low beside a pile or wall, where the one
+//! below has nowhere to go, so the space there is reserved before anyone goes down into it.
+//!
+//! - A UAV is granted the column over its target when no other UAV's column stands within
+//!   twice the column radius plus the separation box: two UAVs working in their own columns are
+//!   then always far enough apart.
+//! - It goes down into the column only once it holds it and no other UAV is in it (below its
+//!   top plus the vertical separation, within the radius plus the horizontal box). Until then it
+//!   waits where it is, before the column, as a UAV that gives way.
+//! - Every other UAV treats a held column as an obstacle in its predicted path, and gives way to
+//!   it; its waiting point keeps clear of it.
+//! - A column is given back once its UAV has been in it and has left it (climbed over its top, or
+//!   moved out sideways), or has no work left in it: an idle UAV is then moved aside like any
+//!   other that is in the way.
+
+use glam::{DVec2, DVec3};
+
+use super::{GroundStation, Link};
+use crate::messages::TaskKind;
+use crate::mission::{AgentId, SeparationParams};
+use crate::separation::Track;
+
+/// The radius of a column: how far from its centre a UAV working in it may be.
+pub const COLUMN_RADIUS_M: f64 = 0.8;
+/// A column's top above the brick it serves: the highest a UAV works there (the pick approach,
+/// the place camera's look at the wall), with room to spare.
+pub const COLUMN_HEADROOM_M: f64 = 2.3;
+/// A UAV asks for its column when this close to it in plan.
+pub const REQUEST_M: f64 = 10.0;
+/// ... and stops to wait for it this far from its centre.
+pub const GATE_M: f64 = 4.0;
+/// A UAV without a task keeps its column this long (the next task is on its way).
+const IDLE_KEEP_SECS: f64 = 5.0;
+/// Beyond the radius or the top, by this much, a UAV has left its column.
+const LEAVE_MARGIN_M: f64 = 0.3;
+/// ... and this far inside both, it has gone into it (not just arrived over it in its corridor).
+const ENTER_DEPTH_M: f64 = 0.5;
+
+/// The air over one work point, held by one UAV.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    pub agent: AgentId,
+    pub centre_m: DVec2,
+    pub top_m: f64,
+    /// The UAV has been inside it (after which leaving gives it back).
+    pub entered: bool,
+    /// Since when its UAV has had no task.
+    pub idle_since: Option<f64>,
+}
+
+impl Column {
+    fn contains(&self, p: DVec3, margin: f64) -> bool {
+        p.truncate().distance(self.centre_m) < COLUMN_RADIUS_M + margin && p.z < self.top_m + margin
+    }
+
+    /// Whether being at `p` keeps the separation box from anyone working in the column.
+    pub fn clear_of(&self, p: DVec3, params: &SeparationParams, spare: f64) -> bool {
+        p.truncate().distance(self.centre_m) >= COLUMN_RADIUS_M + params.min_horizontal_m + spare
+            || p.z >= self.top_m + params.min_vertical_m + spare
+    }
+
+    /// The first time within the horizon at which `track` would come too near the column.
+    pub fn first_conflict(&self, track: &Track, params: &SeparationParams) -> Option<(f64, f64, f64)> {
+        let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
+        (0..=steps).find_map(|k| {
+            let t = k as f64 * params.step_secs;
+            let q = track.predict(t);
+            let h = (q.truncate().distance(self.centre_m) - COLUMN_RADIUS_M).max(0.0);
+            let v = (q.z - self.top_m).max(0.0);
+            (!self.clear_of(q, params, 0.0)).then_some((t, h, v))
+        })
+    }
+}
+
+/// Why a UAV may not go down into its column yet.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Gate {
+    /// Who holds a column too near, or is in the way inside its own.
+    pub blocker: AgentId,
+}
+
+impl GroundStation {
+    /// Where a UAV works next, and its column's top: the target of its live task, up to the
+    /// corridor it comes down from (it climbs out there too).
+    fn work_point(&self, agent: &AgentId) -> Option<(DVec2, f64)> {
+        let task = self.tasks.live(agent)?;
+        let corridor = task.kind.corridor_m().unwrap_or(0.0);
+        match &task.kind {
+            TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } => {
+                Some((pose.xy(), (pose.p_m.z + COLUMN_HEADROOM_M).max(corridor)))
+            }
+            TaskKind::ReturnHome { position_m, .. } => Some((*position_m, COLUMN_HEADROOM_M.max(corridor))),
+            TaskKind::Explore { .. } => None,
+        }
+    }
+
+    /// The corridor a UAV will climb to from where it is: that of its live task's leg.
+    fn climb_to(&self, agent: &AgentId) -> Option<f64> {
+        self.agents.get(agent)?.leg.map(|l| l.altitude_m)
+    }
+
+    /// The columns held now.
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    /// Gives back the columns left, grants the ones asked for, and says which UAVs must wait
+    /// before going down (by right of way, so the result is deterministic).
+    pub(super) fn update_columns(&mut self, now: f64) -> Vec<(AgentId, Gate)> {
+        let params = self.mission.planner.separation.clone();
+        let positions: Vec<(AgentId, DVec3)> = self
+            .agents
+            .values()
+            .filter(|a| a.is_uav)
+            .filter_map(|a| a.telemetry.as_ref().map(|t| (a.id.clone(), t.position_m)))
+            .collect();
+        let position = |agent: &AgentId| positions.iter().find(|(a, _)| a == agent).map(|(_, p)| *p);
+        let targets: Vec<(AgentId, Option<(DVec2, f64)>)> = self
+            .agents
+            .values()
+            .filter(|a| a.is_uav)
+            .map(|a| (a.id.clone(), self.work_point(&a.id)))
+            .collect();
+        // Entered and left. A UAV climbs out of a column where it worked up to its next
+        // corridor, so the column reaches that high while it is inside.
+        let climbs: Vec<Option<f64>> = self.columns.iter().map(|c| self.climb_to(&c.agent)).collect();
+        for (column, climb) in self.columns.iter_mut().zip(climbs) {
+            let Some(p) = position(&column.agent) else {
+                continue;
+            };
+            if p.truncate().distance(column.centre_m) < COLUMN_RADIUS_M && p.z < column.top_m - ENTER_DEPTH_M {
+                column.entered = true;
+            }
+            if column.entered && column.contains(p, LEAVE_MARGIN_M) {
+                column.top_m = column.top_m.max(climb.unwrap_or(0.0));
+            }
+            match (climb, column.idle_since) {
+                (Some(_), _) => column.idle_since = None,
+                (None, None) => column.idle_since = Some(now),
+                (None, Some(_)) => {}
+            }
+        }
+        self.columns.retain(|c| {
+            let Some(p) = position(&c.agent) else {
+                return true;
+            };
+            let target = targets
+                .iter()
+                .find(|(a, _)| *a == c.agent)
+                .and_then(|(_, t)| *t);
+            let still_wanted = target.is_some_and(|(xy, _)| xy.distance(c.centre_m) < 1e-6);
+            // A UAV left without work for a while (a pick done and no slot ready for its
+            // brick) gives its column up, so that it can be moved aside for one that has work
+            // there. Between two tasks it keeps it.
+            let idle = c.idle_since.is_some_and(|t| now - t > IDLE_KEEP_SECS);
+            let inside = c.contains(p, LEAVE_MARGIN_M) && !idle;
+            inside || (!c.entered && still_wanted)
+        });
+        // Asked for, by right of way.
+        let mut askers: Vec<(i64, AgentId, DVec2, f64, DVec3)> = targets
+            .iter()
+            .filter_map(|(agent, target)| {
+                let (xy, top) = (*target)?;
+                let p = position(agent)?;
+                let record = self.agents.get(agent)?;
+                (record.link == Link::Up && p.truncate().distance(xy) < REQUEST_M)
+                    .then(|| (self.track(record).priority, agent.clone(), xy, top, p))
+            })
+            .collect();
+        askers.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+        let spacing = 2.0 * COLUMN_RADIUS_M + params.min_horizontal_m;
+        let mut gates = Vec::new();
+        for (_, agent, xy, top, p) in askers {
+            let own = self
+                .columns
+                .iter()
+                .position(|c| c.agent == agent && c.centre_m.distance(xy) < 1e-6);
+            let own = match own {
+                Some(i) => i,
+                None => {
+                    let taken = self
+                        .columns
+                        .iter()
+                        .find(|c| c.agent != agent && c.centre_m.distance(xy) < spacing);
+                    if let Some(c) = taken {
+                        if p.truncate().distance(xy) < GATE_M {
+                            gates.push((
+                                agent,
+                                Gate {
+                                    blocker: c.agent.clone(),
+                                },
+                            ));
+                        }
+                        continue;
+                    }
+                    self.columns.push(Column {
+                        agent: agent.clone(),
+                        centre_m: xy,
+                        top_m: top,
+                        entered: false,
+                        idle_since: None,
+                    });
+                    self.columns.len() - 1
+                }
+            };
+            let column = self.columns[own].clone();
+            if column.entered || p.truncate().distance(xy) >= GATE_M {
+                continue;
+            }
+            // Held, but somebody else is in it: wait until they are out.
+            let intruder = positions
+                .iter()
+                .find(|(other, q)| *other != agent && !column.clear_of(*q, &params, 0.0));
+            if let Some((other, _)) = intruder {
+                gates.push((
+                    agent,
+                    Gate {
+                        blocker: other.clone(),
+                    },
+                ));
+            }
+        }
+        gates
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn column() -> Column {
+        Column {
+            agent: AgentId("uav1".into()),
+            centre_m: DVec2::new(10.0, 10.0),
+            top_m: 4.0,
+            entered: false,
+            idle_since: None,
+        }
+    }
+
+    #[test]
+    fn a_column_keeps_the_box_sideways_and_above() {
+        let params = SeparationParams::default();
+        let c = column();
+        let reach = COLUMN_RADIUS_M + params.min_horizontal_m;
+        assert!(!c.clear_of(DVec3::new(10.0 + reach - 0.1, 10.0, 3.0), &params, 0.0));
+        assert!(c.clear_of(DVec3::new(10.0 + reach + 0.1, 10.0, 3.0), &params, 0.0));
+        assert!(!c.clear_of(DVec3::new(10.0, 10.0, 4.0 + params.min_vertical_m - 0.1), &params, 0.0));
+        assert!(c.clear_of(DVec3::new(10.0, 10.0, 4.0 + params.min_vertical_m + 0.1), &params, 0.0));
+    }
+
+    #[test]
+    fn a_track_flying_into_a_column_conflicts_before_it_gets_there() {
+        let params = SeparationParams::default();
+        let track = Track {
+            agent: AgentId("uav2".into()),
+            position_m: DVec3::new(2.0, 10.0, 3.0),
+            velocity_mps: DVec3::new(4.0, 0.0, 0.0),
+            leg_end_m: None,
+            priority: 0,
+        };
+        let (t, h, _) = column().first_conflict(&track, &params).expect("it flies into the column");
+        assert!(t > 0.5 && t < params.horizon_secs, "{t}");
+        assert!(h < params.min_horizontal_m, "{h}");
+        let over = Track {
+            position_m: DVec3::new(2.0, 10.0, 7.0),
+            ..track
+        };
+        assert_eq!(column().first_conflict(&over, &params), None, "above the top and the box");
+    }
+}
