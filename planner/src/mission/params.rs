@@ -179,7 +179,9 @@ impl Default for PlannerParams {
 pub struct SeparationParams {
     pub horizon_secs: f64,
     pub step_secs: f64,
-    /// Two agents conflict when closer than this horizontally and `min_vertical_m` vertically.
+    /// Two agents conflict when closer than this horizontally and `min_vertical_m` vertically
+    /// (more than the corridors' 2 m spacing, so two crossing in neighbouring corridors keep
+    /// apart in plan too, whatever their altitude error).
     pub min_horizontal_m: f64,
     pub min_vertical_m: f64,
     /// ... or closer than this in 3D: the rules' distance with room for tracking error, so two
@@ -193,7 +195,7 @@ impl Default for SeparationParams {
             horizon_secs: 4.0,
             step_secs: 0.25,
             min_horizontal_m: 2.5,
-            min_vertical_m: 2.0,
+            min_vertical_m: 2.4,
             min_distance_m: 2.3,
         }
     }

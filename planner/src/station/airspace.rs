@@ -30,6 +30,8 @@ pub const COLUMN_HEADROOM_M: f64 = 2.3;
 pub const REQUEST_M: f64 = 10.0;
 /// ... and stops to wait for it this far from its centre.
 pub const GATE_M: f64 = 4.0;
+/// Below this, a UAV setting off needs a column to climb out through.
+const CLIMB_OUT_BELOW_M: f64 = 2.8;
 /// A UAV without a task keeps its column this long (the next task is on its way).
 const IDLE_KEEP_SECS: f64 = 5.0;
 /// Beyond the radius or the top, by this much, a UAV has left its column.
@@ -157,7 +159,9 @@ impl GroundStation {
             let inside = c.contains(p, LEAVE_MARGIN_M) && !idle;
             inside || (!c.entered && still_wanted)
         });
-        // Asked for, by right of way.
+        // Asked for, by right of way: the column over the next work point, and, for a UAV low
+        // with work to go to and no column around it (one that waited idle), the column it
+        // climbs out through.
         let mut askers: Vec<(i64, AgentId, DVec2, f64, DVec3)> = targets
             .iter()
             .filter_map(|(agent, target)| {
@@ -168,6 +172,21 @@ impl GroundStation {
                     .then(|| (self.track(record).priority, agent.clone(), xy, top, p))
             })
             .collect();
+        for (agent, p) in &positions {
+            let Some(record) = self.agents.get(agent) else {
+                continue;
+            };
+            let Some(climb) = self.climb_to(agent) else {
+                continue;
+            };
+            let covered = self
+                .columns
+                .iter()
+                .any(|c| &c.agent == agent && c.contains(*p, LEAVE_MARGIN_M));
+            if p.z < CLIMB_OUT_BELOW_M && !covered && record.link == Link::Up {
+                askers.push((self.track(record).priority, agent.clone(), p.truncate(), climb, *p));
+            }
+        }
         askers.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
         let spacing = 2.0 * COLUMN_RADIUS_M + params.min_horizontal_m;
         let mut gates = Vec::new();
@@ -208,15 +227,21 @@ impl GroundStation {
             if column.entered || p.truncate().distance(xy) >= GATE_M {
                 continue;
             }
-            // Held, but somebody else is in it: wait until they are out.
-            let intruder = positions
-                .iter()
-                .find(|(other, q)| *other != agent && !column.clear_of(*q, &params, 0.0));
-            if let Some((other, _)) = intruder {
+            // Held, but somebody else is in it, or on the way in, or waits there: wait until
+            // they are out.
+            let intruder = self.agents.values().filter(|a| a.is_uav && a.id != agent).find(|a| {
+                let Some(t) = a.telemetry.as_ref() else {
+                    return false;
+                };
+                let ahead = (0..=8).map(|k| t.position_m + t.velocity_mps * (f64::from(k) * 0.25));
+                let waits = self.escapes.get(&a.id).copied();
+                ahead.chain(waits).any(|q| !column.clear_of(q, &params, 0.0))
+            });
+            if let Some(other) = intruder {
                 gates.push((
                     agent,
                     Gate {
-                        blocker: other.clone(),
+                        blocker: other.id.clone(),
                     },
                 ));
             }

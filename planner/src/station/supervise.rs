@@ -7,6 +7,8 @@ use super::{AgentRecord, GroundStation, Link, Mode, YieldTo};
 
 /// Below this speed an agent counts as at work in one place.
 pub const WORKING_SPEED_MPS: f64 = 0.3;
+/// How hard a UAV told to stop brakes, for where it will come to rest.
+pub const BRAKE_MPS2: f64 = 2.5;
 /// What a waiting point keeps beyond the separation box.
 pub const ESCAPE_SPARE_M: f64 = 0.5;
 /// A UAV with a brick never moves aside lower than this (the walls and piles stand below it,
@@ -377,15 +379,17 @@ impl GroundStation {
                 .all(|c| c.clear_of(p, params, ESCAPE_SPARE_M))
     }
 
-    /// Where a UAV that must give way should wait: where it is if that is clear of the movers'
-    /// paths and the others' columns, else the nearest point that is, stepping sideways at a
+    /// Where a UAV that must give way should wait: where it comes to a stop if that is clear of
+    /// the movers' paths and the others' columns, else the nearest point that is, stepping sideways at a
     /// safe height or a corridor's (in eight directions, up to 10 m) or straight up or down,
     /// inside the arena.
     /// `None`: stay.
     fn escape(&self, track: &Track, movers: &[Track], params: &SeparationParams) -> Option<DVec3> {
-        let p = track.position_m;
+        // Where it comes to a stop from its speed now: the station then knows where it waits.
+        let v = track.velocity_mps;
+        let p = track.position_m + v * (v.length() / (2.0 * BRAKE_MPS2));
         if self.clear_of(p, movers, &track.agent, params) {
-            return None;
+            return self.agents.get(&track.agent).is_some_and(|a| a.is_uav).then_some(p);
         }
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
         let arena = self.mission.arena.size_m;

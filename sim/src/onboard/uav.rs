@@ -348,7 +348,9 @@ impl UavMachine {
                 };
                 let last = path.len() == 1;
                 let speed = ctx.world.vehicle_velocity(agent)?.length();
-                let tol = if last { 0.12 } else { 0.6 };
+                // Through a corner within a quarter metre: a climb to a corridor ends near its
+                // height before the transit leg begins, so corridors keep their spacing.
+                let tol = if last { 0.12 } else { 0.25 };
                 if reached(est.p_m, target, tol) && (!last || speed < 0.25) {
                     path.pop_front();
                     *elapsed = 0.0;
