@@ -349,8 +349,9 @@ impl GroundStation {
         };
     }
 
-    /// True when waiting at `p` keeps clear of every mover's predicted path and of the other
-    /// UAVs' columns (the agent itself aside), with half a metre to spare.
+    /// True when waiting at `p` keeps clear of every mover's predicted path, of where the others
+    /// wait, of the rest of their transit legs and of their columns (the agent itself aside),
+    /// with half a metre to spare.
     fn clear_of(&self, p: DVec3, movers: &[Track], agent: &AgentId, params: &SeparationParams) -> bool {
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
         let paths = movers.iter().filter(|m| &m.agent != agent).all(|m| {
@@ -370,8 +371,23 @@ impl GroundStation {
                 q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
                     || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
             });
+        // Nor on the rest of another UAV's transit leg, at its corridor: it will fly there.
+        let legs = self
+            .agents
+            .values()
+            .filter(|a| a.is_uav && &a.id != agent && a.link == Link::Up)
+            .filter_map(|a| Some((a.leg?, a.telemetry.as_ref()?.position_m)))
+            .all(|(leg, at)| {
+                let (a, b) = (at.truncate(), leg.to_m);
+                let ab = b - a;
+                let t = ((p.truncate() - a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
+                let h = p.truncate().distance(a + ab * t);
+                h >= params.min_horizontal_m + ESCAPE_SPARE_M
+                    || (leg.altitude_m - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
+            });
         paths
             && waiting
+            && legs
             && self
                 .columns
                 .iter()
@@ -452,10 +468,13 @@ impl GroundStation {
                 candidates.push(p.truncate().extend(down.min(p.z)));
             }
         }
+        // The nearest, counting a change of height three times over: other UAVs fly the
+        // corridors above and below.
+        let cost = |q: &DVec3| q.truncate().distance(p.truncate()) + 3.0 * (q.z - p.z).abs();
         candidates
             .into_iter()
             .filter(|q| inside(*q) && self.clear_of(*q, movers, &track.agent, params))
-            .min_by(|a, b| a.distance(p).total_cmp(&b.distance(p)))
+            .min_by(|a, b| cost(a).total_cmp(&cost(b)))
     }
 
     /// The agent's track as it would move if it were not stopped: along its leg at cruise speed.
