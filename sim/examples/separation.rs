@@ -88,7 +88,8 @@ fn main() {
                 && (now * 2.0 - (now * 2.0).round()).abs() < 1e-6
             {
                 for (a, p) in &uavs {
-                    println!("  {now:6.1} {} {p:.2?}", describe(a));
+                    let wait = t.station().waiting_point(a);
+                    println!("  {now:6.1} {} {p:.2?} waits at {wait:.2?}", describe(a));
                 }
                 for c in t.station().columns() {
                     println!(

@@ -202,3 +202,75 @@ fn a_brick_seen_to_miss_its_slot_is_not_counted_as_laid() {
         d.points
     );
 }
+
+/// A whole default trial on `seed`: the closest two flying UAVs come anywhere (true positions),
+/// and the closest two come while both are low at a pile or a wall, below the lowest corridor,
+/// where each works in the column of air the station reserved for it.
+fn whole_trial(seed: u64) -> (mason_sim::TrialReport, f64) {
+    use mason_sim::Vehicle;
+    let mut mission = Mission::embedded_default().unwrap();
+    mission.seed = seed;
+    let low = mission
+        .corridors
+        .altitudes_m
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    let mut trial = Trial::new(&mission, Vec::new()).unwrap();
+    let mut closest_low = f64::INFINITY;
+    let report = trial
+        .run(mission.rules.time_limit_secs, |t| {
+            let w = t.world();
+            let at: Vec<_> = w
+                .vehicles()
+                .iter()
+                .filter_map(|v| match v {
+                    Vehicle::Uav(u) => Some(u.frame(w.bodies()).p_m),
+                    Vehicle::Ugv(_) => None,
+                })
+                .filter(|p| p.z > 0.3 && p.z < low)
+                .collect();
+            for (i, a) in at.iter().enumerate() {
+                for b in &at[i + 1..] {
+                    closest_low = closest_low.min(a.distance(*b));
+                }
+            }
+        })
+        .unwrap();
+    // Keeping apart is not bought by standing still: the trial still lays most of the UAV wall.
+    assert!(
+        report.placed_uav_wall * 4 >= report.expected_uav_wall * 3,
+        "seed {seed}: {report:#?}"
+    );
+    assert_eq!(trial.world().balance().total(), 91);
+    (report, closest_low)
+}
+
+#[test]
+fn uavs_keep_the_rule_over_the_whole_default_trial() {
+    let mission = Mission::embedded_default().unwrap();
+    let rule = mission.rules.min_uav_separation_m;
+    let (report, closest_low) = whole_trial(mission.seed);
+    assert!(
+        report.min_uav_separation_m >= rule,
+        "two UAVs came {:.2} m apart (the rule is {rule} m): {:?}",
+        report.min_uav_separation_m,
+        report.closest_approach
+    );
+    assert!(closest_low >= rule, "{closest_low}");
+}
+
+/// Other seeds: low at the piles and walls the columns keep UAVs apart. (Higher up, in transit,
+/// a few seeds still lose the rule for a moment; see the README.)
+#[test]
+fn uavs_working_low_at_piles_and_walls_keep_the_rule_seeds_1_and_2() {
+    let rule = Mission::embedded_default().unwrap().rules.min_uav_separation_m;
+    for seed in [1, 2] {
+        let (report, closest_low) = whole_trial(seed);
+        assert!(
+            closest_low >= rule,
+            "seed {seed}: two UAVs low at a pile or wall came {closest_low:.2} m apart: {:?}",
+            report.closest_approach
+        );
+    }
+}

@@ -102,6 +102,11 @@ impl GroundStation {
         self.agents.get(agent)?.leg.map(|l| l.altitude_m)
     }
 
+    /// Where a UAV that gives way was told to wait.
+    pub fn waiting_point(&self, agent: &AgentId) -> Option<DVec3> {
+        self.escapes.get(agent).copied()
+    }
+
     /// The columns held now.
     pub fn columns(&self) -> &[Column] {
         &self.columns
