@@ -111,16 +111,26 @@ mod tests {
     }
 
     #[test]
-    fn corridors_two_metres_apart_conflict_only_right_over_one_another() {
-        // Passing 1.5 m apart in plan: 2.5 m in 3D, clear.
+    fn corridors_two_metres_apart_conflict_only_when_near_in_plan() {
+        let params = SeparationParams::default();
+        // Passing 3 m apart in plan: clear.
         let a = track("uav1", DVec3::new(0.0, 0.0, 5.0), DVec3::new(4.0, 0.0, 0.0), 0);
-        let b = track("uav2", DVec3::new(20.0, 1.5, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
-        assert!(conflicts(&[a.clone(), b], &SeparationParams::default()).is_empty());
+        let b = track("uav2", DVec3::new(20.0, 3.0, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
+        assert!(conflicts(&[a.clone(), b], &params).is_empty());
         // Right over it: exactly the rules' 2 m, with no room for a tracking error.
         let over = track("uav2", DVec3::new(20.0, 0.0, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
-        let c = conflicts(&[a, over], &SeparationParams::default());
+        let c = conflicts(&[a.clone(), over], &params);
         assert_eq!(c.len(), 1);
-        assert!(c[0].vertical_m >= 2.0 && c[0].horizontal_m < 1.2, "{:?}", c[0]);
+        assert!(c[0].vertical_m >= 2.0 && c[0].horizontal_m < params.min_horizontal_m, "{:?}", c[0]);
+        // With a box no taller than the corridor spacing, only the 3D margin catches it.
+        let flat = SeparationParams {
+            min_vertical_m: 2.0,
+            ..params
+        };
+        let near = track("uav2", DVec3::new(20.0, 1.5, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
+        assert!(conflicts(&[a.clone(), near], &flat).is_empty(), "2.5 m in 3D");
+        let over = track("uav2", DVec3::new(20.0, 0.0, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
+        assert_eq!(conflicts(&[a, over], &flat).len(), 1, "2 m in 3D");
     }
 
     #[test]

@@ -80,6 +80,8 @@ struct StandIn {
     carrying: Vec<Colour>,
     activity: Activity,
     frozen: bool,
+    /// Where a stand-in told to give way waits (it flies there while frozen).
+    hold_at: Option<DVec3>,
     picks: u32,
     places: u32,
     next_telemetry_secs: f64,
@@ -155,6 +157,7 @@ impl Rehearsal {
                         carrying: Vec::new(),
                         activity: Activity::Idle { query_at_secs: 0.0 },
                         frozen: false,
+                        hold_at: None,
                         picks: 0,
                         places: 0,
                         next_telemetry_secs: 0.0,
@@ -330,6 +333,15 @@ impl Rehearsal {
         };
         let mut agent = agent;
         let mut outgoing = Vec::new();
+        if agent.frozen
+            && let Some(at) = agent.hold_at
+            && matches!(agent.activity, Activity::Moving { .. } | Activity::Idle { .. })
+        {
+            let before = agent.position_m;
+            let mut path = vec![at];
+            advance(&mut agent, &mut path, dt);
+            agent.velocity_mps = (agent.position_m - before) / dt;
+        }
         match agent.activity.clone() {
             Activity::Down { until_secs } => {
                 if now >= until_secs {
@@ -339,7 +351,9 @@ impl Rehearsal {
                 }
             }
             Activity::Idle { query_at_secs } => {
-                agent.velocity_mps = DVec3::ZERO;
+                if !agent.frozen || agent.hold_at.is_none() {
+                    agent.velocity_mps = DVec3::ZERO;
+                }
                 if now >= query_at_secs {
                     // Asked again if no answer comes (a lost link drops the query).
                     agent.activity = Activity::Idle {
@@ -370,7 +384,8 @@ impl Rehearsal {
                     Activity::Moving { task, kind, path }
                 };
             }
-            Activity::Moving { .. } => agent.velocity_mps = DVec3::ZERO,
+            Activity::Moving { .. } if agent.hold_at.is_none() => agent.velocity_mps = DVec3::ZERO,
+            Activity::Moving { .. } => {}
             Activity::Working {
                 task,
                 kind,
@@ -471,8 +486,17 @@ impl Rehearsal {
                 }
             }
             ToVehicle::Command(command) => match command {
-                Command::Hold { .. } | Command::Yield { .. } => agent.frozen = true,
-                Command::Resume => agent.frozen = false,
+                Command::Hold { .. } => agent.frozen = true,
+                Command::Yield { hold_at_m, .. } => {
+                    if hold_at_m.is_some() || !agent.frozen {
+                        agent.hold_at = hold_at_m;
+                    }
+                    agent.frozen = true;
+                }
+                Command::Resume => {
+                    agent.frozen = false;
+                    agent.hold_at = None;
+                }
                 Command::Cancel { task } => {
                     let live = match &agent.activity {
                         Activity::Moving { task: t, .. } | Activity::Working { task: t, .. } => Some(*t),
