@@ -471,10 +471,11 @@ impl GroundStation {
         // The nearest, counting a change of height three times over: other UAVs fly the
         // corridors above and below.
         let cost = |q: &DVec3| q.truncate().distance(p.truncate()) + 3.0 * (q.z - p.z).abs();
+        // Cheapest first, so that only the points up to the first clear one are checked.
+        candidates.sort_by(|a, b| cost(a).total_cmp(&cost(b)));
         candidates
             .into_iter()
-            .filter(|q| inside(*q) && self.clear_of(*q, movers, &track.agent, params))
-            .min_by(|a, b| cost(a).total_cmp(&cost(b)))
+            .find(|q| inside(*q) && self.clear_of(*q, movers, &track.agent, params))
     }
 
     /// The agent's track as it would move if it were not stopped: along its leg at cruise speed.
