@@ -61,7 +61,8 @@ pub fn first_conflict(a: &Track, b: &Track, params: &SeparationParams) -> Option
         let (pa, pb) = (a.predict(t), b.predict(t));
         let h = pa.truncate().distance(pb.truncate());
         let v = (pa.z - pb.z).abs();
-        let close = (h < params.min_horizontal_m && v < params.min_vertical_m) || pa.distance(pb) < params.min_distance_m;
+        let close = (h < params.min_horizontal_m && v < params.min_vertical_m)
+            || pa.distance(pb) < params.min_distance_m;
         close.then_some((t, h, v))
     })
 }
@@ -121,7 +122,11 @@ mod tests {
         let over = track("uav2", DVec3::new(20.0, 0.0, 7.0), DVec3::new(-4.0, 0.0, 0.0), 0);
         let c = conflicts(&[a.clone(), over], &params);
         assert_eq!(c.len(), 1);
-        assert!(c[0].vertical_m >= 2.0 && c[0].horizontal_m < params.min_horizontal_m, "{:?}", c[0]);
+        assert!(
+            c[0].vertical_m >= 2.0 && c[0].horizontal_m < params.min_horizontal_m,
+            "{:?}",
+            c[0]
+        );
         // With a box no taller than the corridor spacing, only the 3D margin catches it.
         let flat = SeparationParams {
             min_vertical_m: 2.0,

@@ -31,9 +31,7 @@ fn main() {
     let factor = report.sim_time_secs / wall;
 
     println!("full default trial, seed {}, {limit} s simulated:", mission.seed);
-    println!(
-        "  trial (station, link, autonomy, world): {factor:8.1} sim s per wall s ({wall:.1} s wall)"
-    );
+    println!("  trial (station, link, autonomy, world): {factor:8.1} sim s per wall s ({wall:.1} s wall)");
     println!("  bare world, vehicles idle, same sim time: {idle:8.1} sim s per wall s");
     println!("  the trial costs {:.2}x the bare world", idle / factor);
     println!(

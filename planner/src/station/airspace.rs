@@ -136,7 +136,8 @@ impl GroundStation {
             let Some(p) = position(&column.agent) else {
                 continue;
             };
-            if p.truncate().distance(column.centre_m) < COLUMN_RADIUS_M && p.z < column.top_m - ENTER_DEPTH_M {
+            if p.truncate().distance(column.centre_m) < COLUMN_RADIUS_M && p.z < column.top_m - ENTER_DEPTH_M
+            {
                 column.entered = true;
             }
             if column.entered && column.contains(p, LEAVE_MARGIN_M) {
@@ -152,10 +153,7 @@ impl GroundStation {
             let Some(p) = position(&c.agent) else {
                 return true;
             };
-            let target = targets
-                .iter()
-                .find(|(a, _)| *a == c.agent)
-                .and_then(|(_, t)| *t);
+            let target = targets.iter().find(|(a, _)| *a == c.agent).and_then(|(_, t)| *t);
             let still_wanted = target.is_some_and(|(xy, _)| xy.distance(c.centre_m) < 1e-6);
             // A UAV left without work for a while (a pick done and no slot ready for its
             // brick) gives its column up, so that it can be moved aside for one that has work
@@ -189,7 +187,13 @@ impl GroundStation {
                 .iter()
                 .any(|c| &c.agent == agent && c.contains(*p, LEAVE_MARGIN_M));
             if p.z < CLIMB_OUT_BELOW_M && !covered && record.link == Link::Up {
-                askers.push((self.track(record).priority, agent.clone(), p.truncate(), climb, *p));
+                askers.push((
+                    self.track(record).priority,
+                    agent.clone(),
+                    p.truncate(),
+                    climb,
+                    *p,
+                ));
             }
         }
         askers.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
@@ -234,14 +238,18 @@ impl GroundStation {
             }
             // Held, but somebody else is in it, or on the way in, or waits there: wait until
             // they are out.
-            let intruder = self.agents.values().filter(|a| a.is_uav && a.id != agent).find(|a| {
-                let Some(t) = a.telemetry.as_ref() else {
-                    return false;
-                };
-                let ahead = (0..=8).map(|k| t.position_m + t.velocity_mps * (f64::from(k) * 0.25));
-                let waits = self.escapes.get(&a.id).copied();
-                ahead.chain(waits).any(|q| !column.clear_of(q, &params, 0.0))
-            });
+            let intruder = self
+                .agents
+                .values()
+                .filter(|a| a.is_uav && a.id != agent)
+                .find(|a| {
+                    let Some(t) = a.telemetry.as_ref() else {
+                        return false;
+                    };
+                    let ahead = (0..=8).map(|k| t.position_m + t.velocity_mps * (f64::from(k) * 0.25));
+                    let waits = self.escapes.get(&a.id).copied();
+                    ahead.chain(waits).any(|q| !column.clear_of(q, &params, 0.0))
+                });
             if let Some(other) = intruder {
                 gates.push((
                     agent,
@@ -276,8 +284,16 @@ mod tests {
         let reach = COLUMN_RADIUS_M + params.min_horizontal_m;
         assert!(!c.clear_of(DVec3::new(10.0 + reach - 0.1, 10.0, 3.0), &params, 0.0));
         assert!(c.clear_of(DVec3::new(10.0 + reach + 0.1, 10.0, 3.0), &params, 0.0));
-        assert!(!c.clear_of(DVec3::new(10.0, 10.0, 4.0 + params.min_vertical_m - 0.1), &params, 0.0));
-        assert!(c.clear_of(DVec3::new(10.0, 10.0, 4.0 + params.min_vertical_m + 0.1), &params, 0.0));
+        assert!(!c.clear_of(
+            DVec3::new(10.0, 10.0, 4.0 + params.min_vertical_m - 0.1),
+            &params,
+            0.0
+        ));
+        assert!(c.clear_of(
+            DVec3::new(10.0, 10.0, 4.0 + params.min_vertical_m + 0.1),
+            &params,
+            0.0
+        ));
     }
 
     #[test]
@@ -290,13 +306,19 @@ mod tests {
             leg_end_m: None,
             priority: 0,
         };
-        let (t, h, _) = column().first_conflict(&track, &params).expect("it flies into the column");
+        let (t, h, _) = column()
+            .first_conflict(&track, &params)
+            .expect("it flies into the column");
         assert!(t > 0.5 && t < params.horizon_secs, "{t}");
         assert!(h < params.min_horizontal_m, "{h}");
         let over = Track {
             position_m: DVec3::new(2.0, 10.0, 7.0),
             ..track
         };
-        assert_eq!(column().first_conflict(&over, &params), None, "above the top and the box");
+        assert_eq!(
+            column().first_conflict(&over, &params),
+            None,
+            "above the top and the box"
+        );
     }
 }

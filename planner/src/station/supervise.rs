@@ -266,7 +266,10 @@ impl GroundStation {
                 self.columns
                     .iter()
                     .filter(|c| c.agent != track.agent)
-                    .find_map(|c| c.first_conflict(track, &margin).map(|(t, h, v)| (c.agent.clone(), t, h, v)))
+                    .find_map(|c| {
+                        c.first_conflict(track, &margin)
+                            .map(|(t, h, v)| (c.agent.clone(), t, h, v))
+                    })
             });
             if conflict.is_none() {
                 moving.push(track);
@@ -366,7 +369,12 @@ impl GroundStation {
             .agents
             .values()
             .filter(|a| a.is_uav && &a.id != agent && matches!(a.mode, Mode::Yielding { .. }))
-            .filter_map(|a| self.escapes.get(&a.id).copied().or(a.telemetry.as_ref().map(|t| t.position_m)))
+            .filter_map(|a| {
+                self.escapes
+                    .get(&a.id)
+                    .copied()
+                    .or(a.telemetry.as_ref().map(|t| t.position_m))
+            })
             .all(|q| {
                 q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
                     || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
@@ -405,7 +413,11 @@ impl GroundStation {
         let v = track.velocity_mps;
         let p = track.position_m + v * (v.length() / (2.0 * BRAKE_MPS2));
         if self.clear_of(p, movers, &track.agent, params) {
-            return self.agents.get(&track.agent).is_some_and(|a| a.is_uav).then_some(p);
+            return self
+                .agents
+                .get(&track.agent)
+                .is_some_and(|a| a.is_uav)
+                .then_some(p);
         }
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
         let arena = self.mission.arena.size_m;
