@@ -1,0 +1,100 @@
+//! Runs a headless trial and lists every UAV place: where the brick was, against its slot, when
+//! the magnet let it go, and where it came to rest (from the true poses). A development aid for
+//! placement accuracy: `MASON_SEED=N cargo run -p mason-sim --example places -- [LIMIT]`.
+
+use std::collections::BTreeMap;
+
+use mason_planner::messages::TaskKind;
+use mason_planner::mission::{AgentId, Mission};
+use mason_sim::magnet::MagnetStatus;
+use mason_sim::{BrickId, Trial};
+
+/// One brick let go over its slot: along- and across-run errors at release, and the slot.
+struct Drop {
+    slot: mason_planner::layout::SlotId,
+    at_secs: f64,
+    release: (f64, f64),
+}
+
+fn main() {
+    let limit: f64 = std::env::args()
+        .nth(1)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(1800.0);
+    let mut mission = Mission::default();
+    if let Some(seed) = std::env::var("MASON_SEED").ok().and_then(|s| s.parse().ok()) {
+        mission.seed = seed;
+    }
+    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let uavs: Vec<AgentId> = mission
+        .vehicles
+        .keys()
+        .filter(|a| a.0.starts_with("uav"))
+        .cloned()
+        .collect();
+    let mut held: BTreeMap<AgentId, BrickId> = BTreeMap::new();
+    let mut falling: Vec<(BrickId, Drop)> = Vec::new();
+    let mut stats: Vec<f64> = Vec::new();
+    trial
+        .run(limit, |t| {
+            let w = t.world();
+            let now = w.time_secs();
+            let errors = |brick: BrickId, slot| {
+                let s = w.layout().slot(slot);
+                let d = w.brick_frame(brick).p_m.truncate() - s.pose.p_m.truncate();
+                let along = glam::DVec2::from_angle(s.pose.yaw_rad);
+                (d.dot(along), d.perp_dot(along))
+            };
+            for agent in &uavs {
+                let status = w.magnet_status(agent).unwrap_or(MagnetStatus::Off);
+                match (status, held.get(agent).copied()) {
+                    (MagnetStatus::Holding { brick, .. }, _) => {
+                        held.insert(agent.clone(), brick);
+                    }
+                    (_, Some(brick)) => {
+                        held.remove(agent);
+                        let o = t.onboard().iter().find(|o| &o.agent == agent);
+                        if let Some((_, TaskKind::Place { slot, .. })) = o.and_then(|o| o.task.as_ref()) {
+                            let release = errors(brick, *slot);
+                            falling.push((
+                                brick,
+                                Drop {
+                                    slot: *slot,
+                                    at_secs: now,
+                                    release,
+                                },
+                            ));
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            falling.retain(|(brick, d)| {
+                if now - d.at_secs < 3.0 {
+                    return true;
+                }
+                let (a, c) = errors(*brick, d.slot);
+                let s = w.layout().slot(d.slot);
+                let off = (a * a + c * c).sqrt();
+                stats.push(off);
+                println!(
+                    "{:7.1} s {} run {} layer {} brick {}: released along {:+.3} across {:+.3}, rests along {:+.3} across {:+.3} ({:.3} m){}",
+                    d.at_secs,
+                    d.slot,
+                    s.run,
+                    s.layer,
+                    s.index,
+                    d.release.0,
+                    d.release.1,
+                    a,
+                    c,
+                    off,
+                    if off > 0.1 { "  MISS" } else { "" }
+                );
+                false
+            });
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    let misses = stats.iter().filter(|d| **d > 0.1).count();
+    println!("{} places, {misses} more than 0.1 m off", stats.len());
+}
