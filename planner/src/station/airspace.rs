@@ -11,8 +11,8 @@
 //! - Every other UAV treats a held column as an obstacle in its predicted path, and gives way to
 //!   it; its waiting point keeps clear of it.
 //! - A column is given back once its UAV has been in it and has left it (climbed over its top, or
-//!   moved out sideways), or has no work left in it: an idle UAV is then moved aside like any
-//!   other that is in the way.
+//!   moved out sideways), or has had no task for a few seconds: an idle UAV is then moved aside
+//!   like any other that is in the way, and asks for a column again before it climbs out.
 
 use glam::{DVec2, DVec3};
 

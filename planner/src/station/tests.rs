@@ -469,3 +469,79 @@ fn a_brick_seen_to_miss_its_slot_is_laid_without_points() {
             .any(|e| matches!(e.kind, EventKind::PlaceMissed { slot: x, .. } if x == slot))
     );
 }
+
+#[test]
+fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back() {
+    let mut s = station();
+    let uav2 = AgentId::new("uav2");
+    let out = s.handle(1.0, ToStation::TaskQuery { agent: uav2.clone() });
+    let Some(ToVehicle::Assign { task, kind }) = out.first().map(|e| e.message.clone()) else {
+        panic!("{out:?}")
+    };
+    s.handle(
+        1.0,
+        ToStation::TaskStatus {
+            agent: uav2.clone(),
+            task,
+            status: ReportedStatus::Engaged,
+        },
+    );
+    let TaskKind::Pick { pose, corridor_m, .. } = kind else {
+        panic!("{kind:?}")
+    };
+    let target = pose.xy();
+    let corridor = corridor_m.unwrap_or(5.0);
+    let report = |name: &str, p: DVec3| ToStation::Telemetry {
+        agent: AgentId::new(name),
+        telemetry: Telemetry {
+            position_m: p,
+            velocity_mps: DVec3::ZERO,
+            yaw_rad: 0.0,
+            carrying: Vec::new(),
+            stopped: false,
+        },
+    };
+    // uav1 works low in the column over a point 1 m from uav2's target.
+    let beside = target + glam::DVec2::new(1.0, 0.0);
+    s.columns.push(Column {
+        agent: AgentId::new("uav1"),
+        centre_m: beside,
+        top_m: 7.0,
+        entered: true,
+        idle_since: None,
+    });
+    s.handle(2.0, report("uav1", beside.extend(1.5)));
+    // uav2 arrives in its corridor 3 m short of its target.
+    let short = (target - glam::DVec2::new(3.0, 0.0)).extend(corridor);
+    s.handle(2.0, report("uav2", short));
+    let out = s.tick(2.0);
+    let waits = out.iter().any(|e| {
+        e.to == uav2 && matches!(&e.message, ToVehicle::Command(Command::Yield { to, .. }) if to.0 == "uav1")
+    });
+    assert!(waits, "uav2 must wait for uav1's column: {out:?}");
+    assert!(
+        !s.columns().iter().any(|c| c.agent == uav2),
+        "no column is granted beside a held one"
+    );
+    // uav1 climbs out and away: its column is given back, and uav2 gets its own and goes on.
+    s.handle(
+        3.0,
+        report("uav1", (beside + glam::DVec2::new(8.0, 0.0)).extend(7.0)),
+    );
+    s.handle(3.0, report("uav2", short));
+    let out = s.tick(3.0);
+    assert!(
+        !s.columns().iter().any(|c| c.agent.0 == "uav1"),
+        "{:?}",
+        s.columns()
+    );
+    assert!(
+        s.columns()
+            .iter()
+            .any(|c| c.agent == uav2 && c.centre_m == target)
+    );
+    let resumed = out
+        .iter()
+        .any(|e| e.to == uav2 && matches!(e.message, ToVehicle::Command(Command::Resume)));
+    assert!(resumed, "{out:?}");
+}
