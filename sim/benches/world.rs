@@ -2,7 +2,7 @@
 //! walls, the UGV driving. Reports simulated seconds per wall-clock second (the real-time
 //! factor), against the same world with every vehicle idle, measured in the same run.
 //!
-//! `cargo bench -p mason-sim` (release).
+//! `cargo bench -p mason-sim --bench world` (release).
 
 use std::time::Instant;
 
