@@ -357,13 +357,10 @@ impl GroundStation {
     /// with half a metre to spare.
     fn clear_of(&self, p: DVec3, movers: &[Track], agent: &AgentId, params: &SeparationParams) -> bool {
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
-        let paths = movers.iter().filter(|m| &m.agent != agent).all(|m| {
-            (0..=steps).all(|k| {
-                let q = m.predict(k as f64 * params.step_secs);
-                q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
-                    || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
-            })
-        });
+        let paths = movers
+            .iter()
+            .filter(|m| &m.agent != agent)
+            .all(|m| (0..=steps).all(|k| apart(m.predict(k as f64 * params.step_secs), p, params)));
         // Nor near where another UAV stopped to give way waits.
         let waiting = self
             .agents
@@ -375,10 +372,7 @@ impl GroundStation {
                     .copied()
                     .or(a.telemetry.as_ref().map(|t| t.position_m))
             })
-            .all(|q| {
-                q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
-                    || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
-            });
+            .all(|q| apart(q, p, params));
         // Nor on the rest of another UAV's transit leg, at its corridor: it will fly there.
         let legs = self
             .agents
@@ -389,9 +383,7 @@ impl GroundStation {
                 let (a, b) = (at.truncate(), leg.to_m);
                 let ab = b - a;
                 let t = ((p.truncate() - a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
-                let h = p.truncate().distance(a + ab * t);
-                h >= params.min_horizontal_m + ESCAPE_SPARE_M
-                    || (leg.altitude_m - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
+                apart((a + ab * t).extend(leg.altitude_m), p, params)
             });
         paths
             && waiting
@@ -403,21 +395,16 @@ impl GroundStation {
                 .all(|c| c.clear_of(p, params, ESCAPE_SPARE_M))
     }
 
-    /// Where a UAV that must give way should wait: where it comes to a stop if that is clear of
-    /// the movers' paths and the others' columns, else the nearest point that is, stepping sideways at a
-    /// safe height or a corridor's (in eight directions, up to 10 m) or straight up or down,
-    /// inside the arena.
-    /// `None`: stay.
+    /// Where a UAV that must give way should wait: where it comes to a stop if that is clear
+    /// (see [`Self::clear_of`]), else the nearest point that is, stepping sideways at a safe
+    /// height or a corridor's (in eight directions, up to 10 m) or straight up or down, inside
+    /// the arena. `None`: no point is clear, and it stops where it is.
     fn escape(&self, track: &Track, movers: &[Track], params: &SeparationParams) -> Option<DVec3> {
         // Where it comes to a stop from its speed now: the station then knows where it waits.
         let v = track.velocity_mps;
         let p = track.position_m + v * (v.length() / (2.0 * BRAKE_MPS2));
         if self.clear_of(p, movers, &track.agent, params) {
-            return self
-                .agents
-                .get(&track.agent)
-                .is_some_and(|a| a.is_uav)
-                .then_some(p);
+            return Some(p);
         }
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
         let arena = self.mission.arena.size_m;
@@ -534,4 +521,10 @@ impl GroundStation {
                 + i64::from(self.tasks.live(&a.id).is_some()),
         }
     }
+}
+
+/// Whether `q` and `p` are more than the separation box apart, with the waiting point's spare.
+fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
+    q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
+        || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
 }
