@@ -94,6 +94,21 @@ pub struct LedgerError {
     pub message: String,
 }
 
+/// How many bricks are in each state.
+pub fn count(bricks: &[Brick]) -> Balance {
+    let mut balance = Balance::default();
+    for brick in bricks {
+        match brick.state {
+            BrickState::InPile { .. } => balance.in_pile += 1,
+            BrickState::Gripped { .. } => balance.gripped += 1,
+            BrickState::OnDeck { .. } => balance.on_deck += 1,
+            BrickState::Placed { .. } => balance.placed += 1,
+            BrickState::Dropped { .. } => balance.dropped += 1,
+        }
+    }
+    balance
+}
+
 /// Checks the ledger against the vehicles' grippers and decks and the bodies' poses.
 pub fn check_ledger(
     bricks: &[Brick],

@@ -301,7 +301,7 @@ impl Trial {
                 o.receive(now, &mut self.world, env.message, &mut out)?;
             }
         }
-        let layout = self.world.layout().clone();
+        let layout = self.world.shared_layout();
         for o in &mut self.onboard {
             let mut ctx = Ctx {
                 now,

@@ -78,6 +78,8 @@ pub struct Cascade {
     v_sp_smoothed: Option<DVec3>,
     yaw_sp_rad: Option<f64>,
     pub payload_estimate_kg: f64,
+    /// The allocation of the model first stepped with (a vehicle's rotors never change).
+    mixer: Option<Mixer>,
 }
 
 impl Default for Cascade {
@@ -94,6 +96,7 @@ impl Cascade {
             v_sp_smoothed: None,
             yaw_sp_rad: None,
             payload_estimate_kg: 0.0,
+            mixer: None,
         }
     }
 
@@ -203,7 +206,7 @@ impl Cascade {
             .update(g.rate_roll_pitch, g.rate_yaw, rate_err, dt, 0.3)
             .clamp(DVec3::splat(-1.0), DVec3::splat(1.0));
 
-        let mixer = Mixer::new(model);
+        let mixer = self.mixer.get_or_insert_with(|| Mixer::new(model));
         let forces = mixer.mix(collective, torque_demand * mixer.max_torque_nm);
         let omegas = forces
             .iter()
@@ -257,7 +260,7 @@ pub fn attitude_from_thrust(thrust: DVec3, yaw_rad: f64) -> DQuat {
 
 /// Rotor thrust allocation: collective thrust and body torques to per-rotor thrusts, with roll
 /// and pitch taking priority over yaw when the rotors saturate.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Mixer {
     /// Rows: thrust, roll, pitch, yaw effect of each rotor's thrust.
     effect: Vec<DVec4>,

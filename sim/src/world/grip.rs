@@ -50,6 +50,7 @@ impl World {
         }
         let at = self.brick_frame(brick).p_m;
         self.bricks[brick.0 as usize].state = BrickState::Dropped { at_m: at };
+        self.ledger_stale = true;
         Ok(())
     }
 

@@ -2,6 +2,7 @@
 //! time passed in. All randomness comes from one generator seeded by the run seed.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use glam::{DQuat, DVec3, Vec3};
 use mason_planner::colour::WallKind;
@@ -27,6 +28,8 @@ pub const REST_SPIN_RAD_S: f64 = 0.05;
 /// How close the tool must bring a brick to a deck fixture for it to clamp.
 pub const DECK_CAPTURE_M: f64 = 0.06;
 pub const BRICK_FRICTION: f32 = 0.7;
+/// Steps between full ledger checks when no brick changed hands (10 Hz at the default 200 Hz).
+pub const LEDGER_CHECK_STEPS: u64 = 20;
 /// How far from the arm's base axis a detour goes when a straight line passes too near it.
 pub const ARM_DETOUR_RADIUS_M: f64 = 0.4;
 /// Spacing of the joint-space steps of a straight-line arm move.
@@ -168,7 +171,8 @@ pub enum WorldEventKind {
 
 pub struct World {
     mission: Mission,
-    layout: Layout,
+    /// Shared so that the autonomy can read it while the world is borrowed mutably.
+    layout: Arc<Layout>,
     physics: PhysicsWorld,
     step_secs: f64,
     time_secs: f64,
@@ -181,7 +185,8 @@ pub struct World {
     vehicles: Vec<Vehicle>,
     index: BTreeMap<AgentId, usize>,
     events: Vec<WorldEvent>,
-    balance: Balance,
+    /// Whether brick states or holdings changed since the ledger was last checked in full.
+    ledger_stale: bool,
 }
 
 impl std::fmt::Debug for World {
@@ -202,7 +207,7 @@ impl World {
         if validate::has_errors(&diagnostics) {
             return Err(SimError::InvalidMission(diagnostics));
         }
-        let layout = Layout::new(mission);
+        let layout = Arc::new(Layout::new(mission));
         let step_secs = 1.0 / mission.simulation.step_hz;
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vec3::new(0.0, 0.0, -mason_planner::mission::GRAVITY_MPS2 as f32);
@@ -280,7 +285,7 @@ impl World {
             vehicles.push(vehicle);
         }
 
-        let mut world = World {
+        let world = World {
             rng: subsystem_rng(mission.seed, "world"),
             mission: mission.clone(),
             layout,
@@ -294,9 +299,9 @@ impl World {
             vehicles,
             index,
             events: Vec::new(),
-            balance: Balance::default(),
+            ledger_stale: false,
         };
-        world.balance = world.check_ledger()?;
+        world.check_ledger()?;
         Ok(world)
     }
 
@@ -306,6 +311,11 @@ impl World {
 
     pub fn layout(&self) -> &Layout {
         &self.layout
+    }
+
+    /// The layout as a shared handle, for code that reads it while stepping the world.
+    pub fn shared_layout(&self) -> Arc<Layout> {
+        Arc::clone(&self.layout)
     }
 
     pub fn time_secs(&self) -> f64 {
@@ -332,8 +342,10 @@ impl World {
         &self.vehicles
     }
 
+    /// How many bricks are in each state now (the ledger's counts; `check_ledger` checks them
+    /// against grippers, decks and poses).
     pub fn balance(&self) -> Balance {
-        self.balance
+        bricks::count(&self.bricks)
     }
 
     pub fn bodies(&self) -> &RigidBodySet {
@@ -563,6 +575,7 @@ impl World {
             return Ok(());
         }
         brick.state = BrickState::Dropped { at_m: to.p_m };
+        self.ledger_stale = true;
         let body = &mut self.physics.bodies[brick.body];
         body.set_position(to.to_pose(), true);
         body.set_linvel(Vec3::ZERO, true);
@@ -614,7 +627,11 @@ impl World {
         self.tear_off_jammed();
         self.time_secs = self.steps as f64 * dt;
         self.settle_bricks();
-        self.balance = self.check_ledger()?;
+        // The full check reads every pose: at 10 Hz, and at once after a brick changes hands.
+        if self.ledger_stale || self.steps % LEDGER_CHECK_STEPS == 0 {
+            self.check_ledger()?;
+            self.ledger_stale = false;
+        }
         Ok(())
     }
 
@@ -658,6 +675,7 @@ impl World {
     }
 
     fn event(&mut self, kind: WorldEventKind) {
+        self.ledger_stale = true;
         self.events.push(WorldEvent {
             time_secs: self.time_secs,
             kind,
