@@ -628,7 +628,7 @@ impl World {
         self.time_secs = self.steps as f64 * dt;
         self.settle_bricks();
         // The full check reads every pose: at 10 Hz, and at once after a brick changes hands.
-        if self.ledger_stale || self.steps % LEDGER_CHECK_STEPS == 0 {
+        if self.ledger_stale || self.steps.is_multiple_of(LEDGER_CHECK_STEPS) {
             self.check_ledger()?;
             self.ledger_stale = false;
         }
