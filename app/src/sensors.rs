@@ -293,6 +293,8 @@ impl RenderedPerception {
             angle_deg: found.angle_deg,
             point_body_m: body.inverse_transform_point(point),
             yaw_body_rad: run_dir.y.atan2(run_dir.x),
+            // The line through the run's centres is fitted on the last brick: no separate line.
+            line_body_m: None,
         }))
     }
 }

@@ -14,6 +14,10 @@ struct Drop {
     slot: mason_planner::layout::SlotId,
     at_secs: f64,
     release: (f64, f64),
+    /// The brick's centre from the vehicle's and the vehicle's GPS error, both in the world's
+    /// plane, just before the magnet let go.
+    grip: glam::DVec2,
+    gps: glam::DVec2,
 }
 
 fn main() {
@@ -32,7 +36,7 @@ fn main() {
         .filter(|a| a.0.starts_with("uav"))
         .cloned()
         .collect();
-    let mut held: BTreeMap<AgentId, BrickId> = BTreeMap::new();
+    let mut held: BTreeMap<AgentId, (BrickId, glam::DVec2, glam::DVec2)> = BTreeMap::new();
     let mut falling: Vec<(BrickId, Drop)> = Vec::new();
     let mut stats: Vec<f64> = Vec::new();
     trial
@@ -49,9 +53,12 @@ fn main() {
                 let status = w.magnet_status(agent).unwrap_or(MagnetStatus::Off);
                 match (status, held.get(agent).copied()) {
                     (MagnetStatus::Holding { brick, .. }, _) => {
-                        held.insert(agent.clone(), brick);
+                        let truth = w.vehicle_frame(agent).map(|f| f.p_m).unwrap_or_default();
+                        let gps = w.gps_fix(agent).unwrap_or(truth) - truth;
+                        let grip = (w.brick_frame(brick).p_m - truth).truncate();
+                        held.insert(agent.clone(), (brick, grip, gps.truncate()));
                     }
-                    (_, Some(brick)) => {
+                    (_, Some((brick, grip, gps))) => {
                         held.remove(agent);
                         let o = t.onboard().iter().find(|o| &o.agent == agent);
                         if let Some((_, TaskKind::Place { slot, .. })) = o.and_then(|o| o.task.as_ref()) {
@@ -62,6 +69,8 @@ fn main() {
                                     slot: *slot,
                                     at_secs: now,
                                     release,
+                                    grip,
+                                    gps,
                                 },
                             ));
                         }
@@ -76,9 +85,10 @@ fn main() {
                 let (a, c) = errors(*brick, d.slot);
                 let s = w.layout().slot(d.slot);
                 let off = (a * a + c * c).sqrt();
+                let dir = glam::DVec2::from_angle(s.pose.yaw_rad);
                 stats.push(off);
                 println!(
-                    "{:7.1} s {} run {} layer {} brick {}: released along {:+.3} across {:+.3}, rests along {:+.3} across {:+.3} ({:.3} m){}",
+                    "{:7.1} s {} run {} layer {} brick {}: released along {:+.3} across {:+.3}, rests along {:+.3} across {:+.3} ({:.3} m), grip along {:+.3}, gps along {:+.3}{}",
                     d.at_secs,
                     d.slot,
                     s.run,
@@ -89,6 +99,8 @@ fn main() {
                     a,
                     c,
                     off,
+                    d.grip.dot(dir),
+                    d.gps.dot(dir),
                     if off > 0.1 { "  MISS" } else { "" }
                 );
                 false

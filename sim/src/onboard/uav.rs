@@ -7,7 +7,7 @@ use std::collections::VecDeque;
 use glam::{DVec2, DVec3};
 use mason_planner::colour::{Colour, WallKind};
 use mason_planner::geometry::wrap_angle;
-use mason_planner::layout::Layout;
+use mason_planner::layout::{Layout, SlotId};
 use mason_planner::messages::{FailReason, PlaceReference, SiteObject, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, UavModel, VehicleModel};
 
@@ -42,6 +42,52 @@ pub const SETTLE_TIMEOUT_SECS: f64 = 6.0;
 pub const MAX_REFERENCE_SHIFT_M: f64 = 0.15;
 /// Detections averaged for the drop pose update.
 pub const OBSERVE_FRAMES: usize = 8;
+/// How far each place-camera frame moves a tracked drop towards where that frame puts it.
+pub const TRACK_GAIN: f64 = 0.5;
+
+/// What a settle over a drop keeps looking at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Track {
+    pub slot: SlotId,
+    pub reference: PlaceReference,
+}
+
+/// One place-camera detection in the vehicle's estimated world frame (its GPS error included,
+/// as the drop it aims is).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Seen {
+    /// The reference edge: the run's start or the last brick's far end.
+    pub edge_m: DVec3,
+    /// A point on the run's centre line, where the detector measures it.
+    pub line_m: Option<DVec3>,
+    /// The run's heading.
+    pub yaw_rad: f64,
+}
+
+impl Seen {
+    /// The mean of several detections (headings on the circle); the line only if every one
+    /// measured it.
+    fn mean(samples: &[Seen]) -> Option<Seen> {
+        let n = samples.len();
+        if n == 0 {
+            return None;
+        }
+        let edge_m = samples.iter().map(|s| s.edge_m).sum::<DVec3>() / n as f64;
+        let line_m = samples
+            .iter()
+            .map(|s| s.line_m)
+            .sum::<Option<DVec3>>()
+            .map(|sum| sum / n as f64);
+        let (sx, sy) = samples
+            .iter()
+            .fold((0.0, 0.0), |(x, y), s| (x + s.yaw_rad.cos(), y + s.yaw_rad.sin()));
+        Some(Seen {
+            edge_m,
+            line_m,
+            yaw_rad: sy.atan2(sx),
+        })
+    }
+}
 
 #[derive(Debug, Clone, PartialEq)]
 enum Stage {
@@ -59,6 +105,9 @@ enum Stage {
         yaw: f64,
         still: f64,
         elapsed: f64,
+        /// Over a drop: keep looking at the reference and move `to` with it, so that the GPS
+        /// fix drifting while the vehicle settles and goes down does not move the drop.
+        track: Option<Track>,
     },
     /// The seed's PD laws over the plate until centred, aligned and at the grip height.
     AlignPick {
@@ -83,10 +132,7 @@ enum Stage {
         elapsed: f64,
     },
     /// The place camera's detections of the reference, averaged.
-    Observe {
-        samples: Vec<(DVec3, f64)>,
-        elapsed: f64,
-    },
+    Observe { samples: Vec<Seen>, elapsed: f64 },
     /// Magnet off above the drop pose; wait for the brick to leave.
     Release { elapsed: f64 },
     /// Down to the ground and motors off.
@@ -376,8 +422,20 @@ impl UavMachine {
                 yaw,
                 still,
                 elapsed,
+                track,
             } => {
                 *elapsed += dt;
+                if let Some(t) = *track
+                    && ctx.now >= self.next_frame
+                {
+                    self.next_frame = ctx.now + side_period;
+                    let seen = look_at_reference(ctx, agent, t.slot, t.reference, &est)?;
+                    if let Some((shift, _)) = drop_shift(ctx.world, ctx.layout, t.slot, t.reference, seen) {
+                        let aim = ctx.layout.slot(t.slot).pose.p_m.truncate() + shift;
+                        let xy = to.truncate() + (aim - to.truncate()) * TRACK_GAIN;
+                        *to = xy.extend(to.z);
+                    }
+                }
                 let speed = ctx.world.vehicle_velocity(agent)?.length();
                 *still = if reached(est.p_m, *to, SETTLE_TOLERANCE_M) && speed < 0.1 {
                     *still + dt
@@ -385,6 +443,19 @@ impl UavMachine {
                     0.0
                 };
                 if *still >= SETTLE_SECS || *elapsed > SETTLE_TIMEOUT_SECS {
+                    let (xy, tracked) = (to.truncate(), track.is_some());
+                    if tracked {
+                        // The later stages over the same drop follow where it has moved.
+                        for later in self.stages.iter_mut().skip(1) {
+                            match later {
+                                Stage::Settle {
+                                    to, track: Some(_), ..
+                                } => *to = xy.extend(to.z),
+                                Stage::Check { drop, .. } => *drop = xy.extend(drop.z),
+                                _ => {}
+                            }
+                        }
+                    }
                     return self.advance();
                 }
                 ctx.world.command_uav(
@@ -533,33 +604,13 @@ impl UavMachine {
                 let (slot, reference, colour) = (*slot, *reference, *colour);
                 if ctx.now >= self.next_frame {
                     self.next_frame = ctx.now + side_period;
-                    let s = ctx.layout.slot(slot);
-                    let target = PlaceTarget {
-                        wall: s.wall,
-                        run: s.run,
-                        layer: s.layer,
-                    };
-                    let cam = CameraId::new(agent, "side");
-                    if let Some(d) = ctx.perception.place(ctx.world, &cam, target)? {
-                        let expected = match reference {
-                            PlaceReference::Channel => EdgeKind::Channel,
-                            PlaceReference::LastBrick { .. } => EdgeKind::BrickEdge,
-                        };
-                        if d.kind == expected {
-                            let yaw = crate::bricks::brick_yaw(&est) + d.yaw_body_rad;
-                            samples.push((est.transform_point(d.point_body_m), yaw));
-                        }
+                    if let Some(seen) = look_at_reference(ctx, agent, slot, reference, &est)? {
+                        samples.push(seen);
                     }
                 }
                 let n = samples.len();
                 if n >= OBSERVE_FRAMES || *elapsed > 4.0 {
-                    let found = (n > 0).then(|| {
-                        let p = samples.iter().map(|s| s.0).sum::<DVec3>() / n as f64;
-                        let (sx, sy) = samples
-                            .iter()
-                            .fold((0.0, 0.0), |(x, y), s| (x + s.1.cos(), y + s.1.sin()));
-                        (p, sy.atan2(sx))
-                    });
+                    let found = Seen::mean(samples);
                     self.plan_drop(ctx.world, ctx.layout, slot, reference, colour, found, est)?;
                     return self.advance();
                 }
@@ -656,28 +707,22 @@ impl UavMachine {
     }
 
     /// The drop pose update: the slot's nominal pose moved by how far the reference was seen
-    /// from where the layout puts it, turned to the run's seen heading; then down, let go, up.
+    /// from where the layout puts it ([`drop_shift`]), turned to the run's seen heading; then
+    /// down, let go, up, looking at the reference all the way down.
     #[allow(clippy::too_many_arguments)]
     fn plan_drop(
         &mut self,
         world: &World,
         layout: &Layout,
-        slot: mason_planner::layout::SlotId,
+        slot: SlotId,
         reference: PlaceReference,
         colour: Colour,
-        seen: Option<(DVec3, f64)>,
+        seen: Option<Seen>,
         est: Frame,
     ) -> Result<(), SimError> {
         let s = layout.slot(slot);
-        let nominal_ref = nominal_reference(world, layout, s.wall, s.run, s.layer, reference);
-        // A reference seen farther from where the layout puts it than the position estimate can
-        // be wrong is another edge (the brick before missed its slot): trust the layout then.
-        let (shift, yaw) = match seen {
-            Some((p, yaw)) if (p - nominal_ref).truncate().length() <= MAX_REFERENCE_SHIFT_M => {
-                ((p - nominal_ref).truncate(), yaw)
-            }
-            _ => (DVec2::ZERO, s.pose.yaw_rad),
-        };
+        let (shift, yaw) =
+            drop_shift(world, layout, slot, reference, seen).unwrap_or((DVec2::ZERO, s.pose.yaw_rad));
         let h = world.mission().bricks.get(colour).height_m;
         let drop = (s.pose.p_m.truncate() + shift)
             .extend(s.pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
@@ -703,6 +748,7 @@ impl UavMachine {
                 yaw,
                 still: 0.0,
                 elapsed: 0.0,
+                track: Some(Track { slot, reference }),
             },
         );
         self.stages.insert(
@@ -712,6 +758,7 @@ impl UavMachine {
                 yaw,
                 still: 0.0,
                 elapsed: 0.0,
+                track: Some(Track { slot, reference }),
             },
         );
         self.stages.insert(4, Stage::Release { elapsed: 0.0 });
@@ -742,6 +789,66 @@ impl UavMachine {
             && matches!(self.stages.front(), Some(Stage::Settle { .. }))
             && self.carrying.is_some()
     }
+}
+
+/// The place camera's view of a placement's reference now, in the estimated frame; `None` when
+/// it sees nothing or another kind of reference than the task names.
+fn look_at_reference(
+    ctx: &mut Ctx<'_>,
+    agent: &AgentId,
+    slot: SlotId,
+    reference: PlaceReference,
+    est: &Frame,
+) -> Result<Option<Seen>, SimError> {
+    let s = ctx.layout.slot(slot);
+    let target = PlaceTarget {
+        wall: s.wall,
+        run: s.run,
+        layer: s.layer,
+    };
+    let cam = CameraId::new(agent, "side");
+    let Some(d) = ctx.perception.place(ctx.world, &cam, target)? else {
+        return Ok(None);
+    };
+    let expected = match reference {
+        PlaceReference::Channel => EdgeKind::Channel,
+        PlaceReference::LastBrick { .. } => EdgeKind::BrickEdge,
+    };
+    Ok((d.kind == expected).then(|| Seen {
+        edge_m: est.transform_point(d.point_body_m),
+        line_m: d.line_body_m.map(|l| est.transform_point(l)),
+        yaw_rad: crate::bricks::brick_yaw(est) + d.yaw_body_rad,
+    }))
+}
+
+/// How far to move a slot's nominal drop, in the plane, and the run's heading, from what the
+/// place camera saw. Along the run the shift follows the reference edge, so that the brick
+/// abuts the last one; across it, the run's centre line where the detector measured it, else
+/// the edge too. `None` when nothing was seen, or the reference was seen farther from where
+/// the layout puts it than the position estimate can be wrong: that is another edge (the brick
+/// before missed its slot), and the layout is to be trusted.
+pub fn drop_shift(
+    world: &World,
+    layout: &Layout,
+    slot: SlotId,
+    reference: PlaceReference,
+    seen: Option<Seen>,
+) -> Option<(DVec2, f64)> {
+    let s = layout.slot(slot);
+    let nominal_ref = nominal_reference(world, layout, s.wall, s.run, s.layer, reference);
+    let seen = seen?;
+    let by_edge = (seen.edge_m - nominal_ref).truncate();
+    if by_edge.length() > MAX_REFERENCE_SHIFT_M {
+        return None;
+    }
+    let shift = match (seen.line_m, layout.run(s.wall, s.run)) {
+        (Some(line), Some(run)) => {
+            let across = run.dir.perp();
+            run.dir * by_edge.dot(run.dir) + across * (line - nominal_ref).truncate().dot(across)
+        }
+        _ => by_edge,
+    };
+    Some((shift, seen.yaw_rad))
 }
 
 fn reached(p: DVec3, target: DVec3, tol: f64) -> bool {

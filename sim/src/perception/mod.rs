@@ -63,6 +63,11 @@ pub struct EdgeDetection {
     pub point_body_m: DVec3,
     /// Heading of the run relative to the body's x axis.
     pub yaw_body_rad: f64,
+    /// A point on the run's centre line level with `point_body_m`, in the body frame, where
+    /// the detector measures the line itself (the channel, which also guides the layers above
+    /// it) apart from the last brick. The behaviour then takes the drop's sideways place from
+    /// it, so that one brick's sideways error is not handed on to the next.
+    pub line_body_m: Option<DVec3>,
 }
 
 /// The run and layer a vehicle is about to place in.
@@ -356,12 +361,15 @@ pub fn true_place(
     let (body, _) = world.mount_frames(&camera.agent)?;
     let d = ahead_px - point_px;
     let body_dir = body.q.conjugate() * dir;
+    let along = (point - run.start_m).truncate().dot(run.dir);
+    let line = run.point(along, 0.0).truncate().extend(point.z);
     Ok(Some(EdgeDetection {
         kind,
         point_px,
         angle_deg: d.y.atan2(d.x).to_degrees(),
         point_body_m: body.inverse_transform_point(point),
         yaw_body_rad: body_dir.y.atan2(body_dir.x),
+        line_body_m: Some(body.inverse_transform_point(line)),
     }))
 }
 
