@@ -68,9 +68,17 @@ pub struct Run {
     pub dir: DVec2,
     pub length_m: f64,
     pub width_m: f64,
+    /// Length at the start kept free of bricks where the run leaves a corner: the bricks of the
+    /// run arriving there reach this far into it (half a brick's width at a right angle).
+    pub corner_clear_m: f64,
 }
 
 impl Run {
+    /// The length bricks are spread over: the run less what its corner keeps clear.
+    pub fn usable_m(&self) -> f64 {
+        self.length_m - self.corner_clear_m
+    }
+
     pub fn yaw_rad(&self) -> f64 {
         self.dir.to_angle()
     }
@@ -163,6 +171,7 @@ impl Layout {
     pub fn with_poses(mission: &Mission, poses: SitePoses) -> Layout {
         let mut runs = uav_runs(mission, poses.uav_wall);
         runs.extend(ugv_runs(mission, poses.ugv_wall));
+        clear_corners(mission, &mut runs);
         let (slots, gaps) = slots(mission, &runs);
         let (spots, pile_bricks) = pile_spots(mission, &poses);
         Layout {
@@ -217,6 +226,7 @@ fn uav_runs(mission: &Mission, wall_pose: Pose2) -> Vec<Run> {
                 dir: DVec2::from_angle(wall_pose.yaw_rad).rotate(dirs[k]),
                 length_m: channel.length_m,
                 width_m: channel.top_width_m,
+                corner_clear_m: 0.0,
             }
         })
         .collect()
@@ -244,9 +254,38 @@ fn ugv_runs(mission: &Mission, wall_pose: Pose2) -> Vec<Run> {
                 dir: rot.rotate(dir),
                 length_m: seg.length_m,
                 width_m: seg.width_m,
+                corner_clear_m: 0.0,
             }
         })
         .collect()
+}
+
+/// Where a run starts at the end of another at an angle (the UAV wall's zig-zag), the last
+/// brick of the one arriving would overlap the first of the one leaving: each brick reaches
+/// half its width to the side of its run's line. The leaving run keeps clear the part of its
+/// start that the arriving run's widest brick can reach.
+fn clear_corners(mission: &Mission, runs: &mut [Run]) {
+    let widest = Colour::ALL
+        .iter()
+        .map(|c| mission.bricks.get(*c).width_m)
+        .fold(0.0, f64::max);
+    let ends: Vec<(WallKind, DVec2, DVec2)> = runs
+        .iter()
+        .map(|r| (r.wall, r.start_m.truncate() + r.dir * r.length_m, r.dir))
+        .collect();
+    for run in runs.iter_mut() {
+        let arriving = ends
+            .iter()
+            .find(|(wall, end, _)| *wall == run.wall && end.distance(run.start_m.truncate()) < 1e-6);
+        if let Some((_, _, dir)) = arriving {
+            // The turn between the runs; at a turn of 90 degrees half a width is enough.
+            let turn = dir.dot(run.dir).clamp(-1.0, 1.0).acos();
+            let half_interior = (std::f64::consts::PI - turn) / 2.0;
+            if turn > 1e-6 && half_interior > 1e-6 {
+                run.corner_clear_m = widest / 2.0 / half_interior.tan();
+            }
+        }
+    }
 }
 
 type Gaps = Vec<(WallKind, u32, u32, f64)>;
@@ -264,9 +303,9 @@ fn slots(mission: &Mission, runs: &[Run]) -> (Vec<Slot>, Gaps) {
             };
             let bricks = &mission.pattern.lines[line_index].bricks;
             let total: f64 = bricks.iter().map(|c| mission.bricks.get(*c).length_m).sum();
-            let gap = (run.length_m - total) / (bricks.len() as f64 + 1.0);
+            let gap = (run.usable_m() - total) / (bricks.len() as f64 + 1.0);
             gaps.push((run.wall, run.number, layer, gap));
-            let mut along = gap;
+            let mut along = run.corner_clear_m + gap;
             let mut this_layer = Vec::new();
             for (index, colour) in bricks.iter().enumerate() {
                 let brick = mission.bricks.get(*colour);
@@ -452,13 +491,19 @@ mod tests {
         let m = Mission::default();
         let layout = Layout::new(&m);
         for (wall, run, _, gap) in &layout.gaps {
-            // 3.6 m of brick in every 4 m run: 8 gaps of 5 cm, or 3 gaps for the two oranges.
-            let expected = if *run == m.orange_run(*wall) {
-                0.4 / 3.0
+            // 3.6 m of brick in every 4 m run: 8 gaps of 5 cm, or 3 gaps for the two oranges;
+            // UAV channels 2 to 4 leave a right-angled corner and keep 0.1 m of it clear.
+            let free = if *wall == WallKind::Uav && *run > 1 {
+                0.3
             } else {
-                0.05
+                0.4
             };
-            assert!((gap - expected).abs() < 1e-9, "{gap}");
+            let expected = if *run == m.orange_run(*wall) {
+                free / 3.0
+            } else {
+                free / 8.0
+            };
+            assert!((gap - expected).abs() < 1e-9, "{wall:?} {run}: {gap}");
         }
         for slot in &layout.slots {
             let run = layout.run(slot.wall, slot.run).unwrap();
@@ -466,6 +511,43 @@ mod tests {
             let along = (slot.pose.p_m.truncate() - run.start_m.truncate()).dot(run.dir);
             assert!((along - (slot.start_m + slot.end_m) / 2.0).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn bricks_of_joined_channels_do_not_overlap_at_their_corners() {
+        let m = Mission::default();
+        let layout = Layout::new(&m);
+        let footprint = |s: &Slot| {
+            let b = m.bricks.get(s.colour);
+            Rect::new(s.pose.xy(), DVec2::new(b.length_m, b.width_m), s.pose.yaw_rad)
+        };
+        let mut corners = 0;
+        for a in layout.slots.iter().filter(|s| s.wall == WallKind::Uav) {
+            for b in layout
+                .slots
+                .iter()
+                .filter(|s| s.wall == WallKind::Uav && s.layer == a.layer && s.run == a.run + 1)
+            {
+                corners += 1;
+                assert!(
+                    !footprint(a).overlaps(&footprint(b)),
+                    "{} (channel {}) and {} (channel {}) overlap",
+                    a.id,
+                    a.run,
+                    b.id,
+                    b.run
+                );
+            }
+        }
+        assert!(corners > 0);
+        // Without the clearance the last and first bricks at each corner would share a corner.
+        let run2 = layout.run(WallKind::Uav, 2).unwrap();
+        assert!(
+            (run2.corner_clear_m - 0.1).abs() < 1e-9,
+            "{}",
+            run2.corner_clear_m
+        );
+        assert_eq!(layout.run(WallKind::Uav, 1).unwrap().corner_clear_m, 0.0);
     }
 
     #[test]

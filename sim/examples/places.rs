@@ -83,12 +83,17 @@ fn main() {
                     return true;
                 }
                 let (a, c) = errors(*brick, d.slot);
+                let up = w.brick_frame(*brick).p_m.z - w.layout().slot(d.slot).pose.p_m.z;
+                let placed = matches!(
+                    w.bricks()[brick.0 as usize].state,
+                    mason_sim::BrickState::Placed { slot } if slot == d.slot
+                );
                 let s = w.layout().slot(d.slot);
                 let off = (a * a + c * c).sqrt();
                 let dir = glam::DVec2::from_angle(s.pose.yaw_rad);
                 stats.push(off);
                 println!(
-                    "{:7.1} s {} run {} layer {} brick {}: released along {:+.3} across {:+.3}, rests along {:+.3} across {:+.3} ({:.3} m), grip along {:+.3}, gps along {:+.3}{}",
+                    "{:7.1} s {} run {} layer {} brick {}: released along {:+.3} across {:+.3}, rests along {:+.3} across {:+.3} ({:.3} m), grip along {:+.3}, gps along {:+.3}, up {:+.3}{}{}",
                     d.at_secs,
                     d.slot,
                     s.run,
@@ -101,7 +106,9 @@ fn main() {
                     off,
                     d.grip.dot(dir),
                     d.gps.dot(dir),
-                    if off > 0.1 { "  MISS" } else { "" }
+                    up,
+                    if off > 0.1 { "  MISS" } else { "" },
+                    if placed { "" } else { "  NOT PLACED" }
                 );
                 false
             });

@@ -165,9 +165,9 @@ fn scoring_follows_the_rule_and_measures_each_brick() {
 #[test]
 fn a_brick_seen_to_miss_its_slot_is_not_counted_as_laid() {
     let mut mission = Mission::embedded_default().unwrap();
-    // A tolerance tighter than the UAVs' placement error (about 4 cm on average), so that some
+    // A tolerance tighter than the UAVs' placement error (about 2 cm on average), so that some
     // places in the first five minutes miss, and the vehicles see it.
-    mission.rules.scoring.position_tolerance_m = 0.03;
+    mission.rules.scoring.position_tolerance_m = 0.015;
     let (trial, report) = run(&mission, Vec::new(), 300.0);
     assert!(report.places_seen_missed >= 1, "{report:#?}");
     let laid_with_points: usize = report

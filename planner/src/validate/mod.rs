@@ -356,12 +356,17 @@ fn check_pattern(m: &Mission, layout: &Layout, f: &mut Findings) {
             if let Some(run) = layout.run(wall, line.run) {
                 let total: f64 = line.bricks.iter().map(|c| m.bricks.get(*c).length_m).sum();
                 let needed = total + m.rules.min_gap_m * (line.bricks.len() as f64 + 1.0);
-                if needed > run.length_m + 1e-9 {
+                if needed > run.usable_m() + 1e-9 {
+                    let corner = if run.corner_clear_m > 0.0 {
+                        format!(" less the {:.2} m its corner keeps clear", run.corner_clear_m)
+                    } else {
+                        String::new()
+                    };
                     f.pattern(
                         "layer-overflow",
                         index,
                         format!(
-                            "{name}: {:.2} m of brick plus {} gaps of {:.2} m is {needed:.2} m, longer than the {:.2} m {}",
+                            "{name}: {:.2} m of brick plus {} gaps of {:.2} m is {needed:.2} m, longer than the {:.2} m {}{corner}",
                             total,
                             line.bricks.len() + 1,
                             m.rules.min_gap_m,
