@@ -11,6 +11,8 @@ pub const WORKING_SPEED_MPS: f64 = 0.3;
 pub const BRAKE_MPS2: f64 = 2.5;
 /// What a waiting point keeps beyond the separation box.
 pub const ESCAPE_SPARE_M: f64 = 0.5;
+/// The right of way an agent with a task has over every agent without one.
+const PARKED_BELOW: i64 = 1_000_000;
 /// A UAV with a brick never moves aside lower than this (the walls and piles stand below it,
 /// and the brick hangs under it) ...
 pub const ESCAPE_MIN_Z_M: f64 = 3.0;
@@ -515,10 +517,12 @@ impl GroundStation {
             position_m,
             velocity_mps,
             leg_end_m: a.leg.map(|l| l.to_m.extend(l.altitude_m)),
-            // Heavier loads first, then an agent placing, then any agent with work over one parked.
-            priority: (heaviest * 100.0) as i64 * 4
-                + 2 * i64::from(placing)
-                + i64::from(self.tasks.live(&a.id).is_some()),
+            // Any agent with work over one parked, whatever the parked one carries (a UAV
+            // waiting with a brick for its slot to open must not hold up the one laying the
+            // brick before it); then heavier loads first, then an agent placing.
+            priority: i64::from(self.tasks.live(&a.id).is_some()) * PARKED_BELOW
+                + (heaviest * 100.0) as i64 * 4
+                + 2 * i64::from(placing),
         }
     }
 }
