@@ -545,3 +545,48 @@ fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back
         .any(|e| e.to == uav2 && matches!(e.message, ToVehicle::Command(Command::Resume)));
     assert!(resumed, "{out:?}");
 }
+
+#[test]
+fn an_agent_with_work_has_the_right_of_way_over_a_parked_one_whatever_it_carries() {
+    let mut s = station();
+    let (worker, parked) = (AgentId::new("uav2"), AgentId::new("uav1"));
+    let out = s.handle(
+        1.0,
+        ToStation::TaskQuery {
+            agent: worker.clone(),
+        },
+    );
+    assert!(
+        out.iter().any(|e| matches!(e.message, ToVehicle::Assign { .. })),
+        "{out:?}"
+    );
+    // The parked UAV holds the heaviest brick there is and has no task.
+    let blue = s
+        .dashboard
+        .bricks
+        .iter()
+        .position(|b| b.colour == Colour::Blue)
+        .map(|i| PileBrickId(i as u32))
+        .unwrap();
+    s.agents.get_mut(&parked).unwrap().carrying.push(blue);
+    assert!(s.tasks.live(&parked).is_none());
+    let track = |s: &GroundStation, a: &AgentId| s.track(&s.agents[a]);
+    assert!(
+        track(&s, &worker).priority > track(&s, &parked).priority,
+        "{:?} vs {:?}",
+        track(&s, &worker),
+        track(&s, &parked)
+    );
+    // A UAV waiting with a brick for its slot to open is told so: it is parked.
+    let out = s.handle(
+        1.0,
+        ToStation::TaskQuery {
+            agent: parked.clone(),
+        },
+    );
+    assert!(
+        out.iter().any(|e| matches!(e.message, ToVehicle::NoTask { .. })),
+        "{out:?}"
+    );
+    assert!(track(&s, &worker).priority > track(&s, &parked).priority);
+}
