@@ -38,8 +38,10 @@ pub const SETTLE_TOLERANCE_M: f64 = 0.03;
 pub const SETTLE_SECS: f64 = 0.4;
 /// A vehicle that cannot settle (gusts of its own downwash off the wall) lets go anyway.
 pub const SETTLE_TIMEOUT_SECS: f64 = 6.0;
-/// Largest believable distance between a seen reference edge and where the layout puts it.
-pub const MAX_REFERENCE_SHIFT_M: f64 = 0.15;
+/// Largest believable distance between a seen reference edge and where the layout puts it:
+/// four standard deviations of the GPS drift, short of the 0.3 m of the shortest brick (the
+/// edge before it, seen when the last brick missed).
+pub const MAX_REFERENCE_SHIFT_M: f64 = 0.2;
 /// Detections averaged for the drop pose update.
 pub const OBSERVE_FRAMES: usize = 8;
 /// How far each place-camera frame moves a tracked drop towards where that frame puts it.
@@ -824,9 +826,9 @@ fn look_at_reference(
 /// How far to move a slot's nominal drop, in the plane, and the run's heading, from what the
 /// place camera saw. Along the run the shift follows the reference edge, so that the brick
 /// abuts the last one; across it, the run's centre line where the detector measured it, else
-/// the edge too. `None` when nothing was seen, or the reference was seen farther from where
-/// the layout puts it than the position estimate can be wrong: that is another edge (the brick
-/// before missed its slot), and the layout is to be trusted.
+/// the edge too. A reference seen farther from where the layout puts it than the position
+/// estimate can be wrong is another edge (the brick before missed its slot): the layout's place
+/// is trusted there instead. `None` when nothing was seen, or only such an edge and no line.
 pub fn drop_shift(
     world: &World,
     layout: &Layout,
@@ -838,14 +840,17 @@ pub fn drop_shift(
     let nominal_ref = nominal_reference(world, layout, s.wall, s.run, s.layer, reference);
     let seen = seen?;
     let by_edge = (seen.edge_m - nominal_ref).truncate();
-    if by_edge.length() > MAX_REFERENCE_SHIFT_M {
-        return None;
-    }
     let shift = match (seen.line_m, layout.run(s.wall, s.run)) {
+        // With the line measured, only the edge's place along the run is in question.
+        // An edge too far along is another one: the layout's place along the run stands, the
+        // line's across it still holds.
         (Some(line), Some(run)) => {
+            let along = by_edge.dot(run.dir);
+            let along = if along.abs() > MAX_REFERENCE_SHIFT_M { 0.0 } else { along };
             let across = run.dir.perp();
-            run.dir * by_edge.dot(run.dir) + across * (line - nominal_ref).truncate().dot(across)
+            run.dir * along + across * (line - nominal_ref).truncate().dot(across)
         }
+        _ if by_edge.length() > MAX_REFERENCE_SHIFT_M => return None,
         _ => by_edge,
     };
     Some((shift, seen.yaw_rad))
