@@ -846,7 +846,11 @@ pub fn drop_shift(
         // line's across it still holds.
         (Some(line), Some(run)) => {
             let along = by_edge.dot(run.dir);
-            let along = if along.abs() > MAX_REFERENCE_SHIFT_M { 0.0 } else { along };
+            let along = if along.abs() > MAX_REFERENCE_SHIFT_M {
+                0.0
+            } else {
+                along
+            };
             let across = run.dir.perp();
             run.dir * along + across * (line - nominal_ref).truncate().dot(across)
         }
