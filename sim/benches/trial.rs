@@ -11,6 +11,8 @@ use std::time::Instant;
 use mason_planner::mission::Mission;
 use mason_sim::{Trial, World};
 
+const RUNS: usize = 5;
+
 fn main() {
     let mission = Mission::default();
     let limit = mission.rules.time_limit_secs;
@@ -24,14 +26,28 @@ fn main() {
     }
     let idle = limit / start.elapsed().as_secs_f64();
 
-    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
-    let start = Instant::now();
-    let report = trial.run(limit, |_| {}).unwrap_or_else(|e| panic!("{e}"));
-    let wall = start.elapsed().as_secs_f64();
-    let factor = report.sim_time_secs / wall;
-
+    // The machines this runs on are shared and their speed wanders by a tenth or more from
+    // one run to the next: the trial runs five times, and the median is the figure.
+    let mut factors = Vec::new();
+    let mut report = None;
+    for _ in 0..RUNS {
+        let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+        let start = Instant::now();
+        let r = trial.run(limit, |_| {}).unwrap_or_else(|e| panic!("{e}"));
+        factors.push(r.sim_time_secs / start.elapsed().as_secs_f64());
+        report = Some(r);
+    }
+    let report = report.unwrap_or_else(|| unreachable!());
+    let mut sorted = factors.clone();
+    sorted.sort_by(f64::total_cmp);
+    let factor = sorted[RUNS / 2];
+    let wall = report.sim_time_secs / factor;
     println!("full default trial, seed {}, {limit} s simulated:", mission.seed);
-    println!("  trial (station, link, autonomy, world): {factor:8.1} sim s per wall s ({wall:.1} s wall)");
+    println!(
+        "  trial (station, link, autonomy, world): {factor:8.1} sim s per wall s, median of {RUNS} ({wall:.1} s wall)"
+    );
+    let each: Vec<String> = factors.iter().map(|f| format!("{f:.1}")).collect();
+    println!("    each run: {}", each.join(", "));
     println!("  bare world, vehicles idle, same sim time: {idle:8.1} sim s per wall s");
     println!("  the trial costs {:.2}x the bare world", idle / factor);
     println!(

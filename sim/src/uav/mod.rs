@@ -145,13 +145,12 @@ impl Uav {
         self.rotor_cmd_rad_s = cmd;
         self.trace = trace;
         let m = &self.model;
+        let (up, down) = (
+            1.0 - (-dt / m.motor_tau_up_secs).exp(),
+            1.0 - (-dt / m.motor_tau_down_secs).exp(),
+        );
         for (w, c) in self.rotor_rad_s.iter_mut().zip(&self.rotor_cmd_rad_s) {
-            let tau = if c > w {
-                m.motor_tau_up_secs
-            } else {
-                m.motor_tau_down_secs
-            };
-            *w += (c - *w) * (1.0 - (-dt / tau).exp());
+            *w += (c - *w) * if c > w { up } else { down };
         }
         let body = &mut bodies[self.body];
         body.reset_forces(true);

@@ -637,14 +637,8 @@ impl World {
 
     /// Reclassifies free bricks that have come to rest.
     fn settle_bricks(&mut self) {
-        let taken: BTreeMap<SlotId, BrickId> = self
-            .bricks
-            .iter()
-            .filter_map(|b| match b.state {
-                BrickState::Placed { slot } => Some((slot, b.id)),
-                _ => None,
-            })
-            .collect();
+        // Built only once a brick has come to rest this step: most steps none has.
+        let mut taken: Option<BTreeMap<SlotId, BrickId>> = None;
         let rule = &self.mission.rules.scoring;
         let mut changes = Vec::new();
         for b in &self.bricks {
@@ -659,7 +653,16 @@ impl World {
                 continue;
             }
             let pose = Frame::from_pose(body.position());
-            let state = bricks::classify_at_rest(b, &pose, &self.layout, rule, &taken);
+            let taken = taken.get_or_insert_with(|| {
+                self.bricks
+                    .iter()
+                    .filter_map(|b| match b.state {
+                        BrickState::Placed { slot } => Some((slot, b.id)),
+                        _ => None,
+                    })
+                    .collect()
+            });
+            let state = bricks::classify_at_rest(b, &pose, &self.layout, rule, taken);
             let moved = match (&state, &b.state) {
                 (BrickState::Dropped { at_m: a }, BrickState::Dropped { at_m: b }) => a.distance(*b) > 0.05,
                 (s, old) => s != old,
