@@ -727,9 +727,7 @@ impl UavMachine {
             drop_shift(world, layout, slot, reference, seen).unwrap_or((DVec2::ZERO, s.pose.yaw_rad));
         // Followed on the way down only where the detector measures the run's line: one that
         // fits its line on the last brick sees it worse from low down, beside the brick carried.
-        let track = seen
-            .and_then(|s| s.line_m)
-            .map(|_| Track { slot, reference });
+        let track = seen.and_then(|s| s.line_m).map(|_| Track { slot, reference });
         let h = world.mission().bricks.get(colour).height_m;
         let drop = (s.pose.p_m.truncate() + shift)
             .extend(s.pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
