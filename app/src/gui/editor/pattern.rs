@@ -1,6 +1,6 @@
 //! Brick sequences: every layer of every channel and segment drawn to scale against its run,
 //! bricks in their colours, laid with the gaps the layout spreads (a layer too long runs past
-//! its run's end). Click a brick to select it; drag it along its layer to reorder; the palette
+//! its run's end; the start a zig-zag corner keeps clear is shaded). Click a brick to select it; drag it along its layer to reorder; the palette
 //! sets its colour; the buttons insert, delete, copy and draw layers at random.
 
 use egui::{Color32, Pos2, Rect, RichText, Sense, Stroke, StrokeKind, Vec2};
@@ -22,6 +22,7 @@ pub fn show(ed: &mut Editor, ui: &mut egui::Ui) {
     tools(ed, ui);
     ui.separator();
     let m = ed.doc.mission().clone();
+    let layout = mason_planner::layout::Layout::new(&m);
     let longest = run_lengths(&m, WallKind::Uav)
         .into_iter()
         .chain(run_lengths(&m, WallKind::Ugv))
@@ -44,10 +45,22 @@ pub fn show(ed: &mut Editor, ui: &mut egui::Ui) {
             } else {
                 ""
             };
-            ui.label(RichText::new(format!("{} {run}: {length:.2} m{orange}", wall.pattern_word())).strong());
+            let clear = layout.run(wall, run).map_or(0.0, |r| r.corner_clear_m);
+            let corner = if clear > 0.0 {
+                format!(", the first {clear:.2} m kept clear at the corner")
+            } else {
+                String::new()
+            };
+            ui.label(
+                RichText::new(format!(
+                    "{} {run}: {length:.2} m{orange}{corner}",
+                    wall.pattern_word()
+                ))
+                .strong(),
+            );
             for layer in (1..=layers).rev() {
                 let at = LayerRef { wall, run, layer };
-                row(ed, ui, &m, at, length, px_per_m);
+                row(ed, ui, &m, at, (length, clear), px_per_m);
             }
         }
         // Lines the walls do not have (after the shape was changed).
@@ -73,10 +86,13 @@ fn run_lengths(m: &Mission, wall: WallKind) -> Vec<f64> {
 
 /// Where each brick of a layer lies along its run, in metres: the layout's even gaps, or the
 /// rules' smallest gap when the layer does not fit.
-fn spans(m: &Mission, bricks: &[Colour], run_m: f64) -> Vec<(f64, f64)> {
+/// Where each brick of a layer lies along its run, as the layout lays it: `clear_m` kept free
+/// at the start, the rest spread in even gaps (never below the rules' minimum, so that a layer
+/// too long shows running past the end).
+fn spans(m: &Mission, bricks: &[Colour], run_m: f64, clear_m: f64) -> Vec<(f64, f64)> {
     let total: f64 = bricks.iter().map(|c| m.bricks.get(*c).length_m).sum();
-    let gap = ((run_m - total) / (bricks.len() as f64 + 1.0)).max(m.rules.min_gap_m);
-    let mut along = gap;
+    let gap = ((run_m - clear_m - total) / (bricks.len() as f64 + 1.0)).max(m.rules.min_gap_m);
+    let mut along = clear_m + gap;
     bricks
         .iter()
         .map(|c| {
@@ -89,7 +105,14 @@ fn spans(m: &Mission, bricks: &[Colour], run_m: f64) -> Vec<(f64, f64)> {
         .collect()
 }
 
-fn row(ed: &mut Editor, ui: &mut egui::Ui, m: &Mission, at: LayerRef, run_m: f64, px_per_m: f32) {
+fn row(
+    ed: &mut Editor,
+    ui: &mut egui::Ui,
+    m: &Mission,
+    at: LayerRef,
+    (run_m, clear_m): (f64, f64),
+    px_per_m: f32,
+) {
     let bricks = m.pattern.layer(at.wall, at.run, at.layer).map(<[Colour]>::to_vec);
     let width = ui.available_width().max(LABEL_PX + 40.0);
     let (rect, response) = ui.allocate_exact_size(Vec2::new(width, ROW_PX), Sense::click());
@@ -119,6 +142,13 @@ fn row(ed: &mut Editor, ui: &mut egui::Ui, m: &Mission, at: LayerRef, run_m: f64
         None => Stroke::new(1.0, Color32::from_gray(120)),
     };
     painter.rect_stroke(run_rect, 2.0, outline, StrokeKind::Outside);
+    if clear_m > 0.0 {
+        let clear = Rect::from_min_size(
+            run_rect.min,
+            Vec2::new(clear_m as f32 * px_per_m, run_rect.height()),
+        );
+        painter.rect_filled(clear, 2.0, Color32::from_gray(70));
+    }
     let Some(bricks) = bricks else {
         painter.text(
             run_rect.center(),
@@ -130,7 +160,7 @@ fn row(ed: &mut Editor, ui: &mut egui::Ui, m: &Mission, at: LayerRef, run_m: f64
         inline_diagnostics(ui, diagnostics.iter());
         return;
     };
-    let spans = spans(m, &bricks, run_m);
+    let spans = spans(m, &bricks, run_m, clear_m);
     let pointer_x = ui.input(|i| i.pointer.interact_pos()).map(|p| p.x);
     let mut drop = None;
     for (i, (colour, (start, end))) in bricks.iter().zip(&spans).enumerate() {
