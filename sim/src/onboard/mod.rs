@@ -312,6 +312,46 @@ impl Onboard {
 }
 
 /// Moves along `path` (each point reached within `tol_m`); true when the last is reached.
+/// How far a plate seen at `seen` lies from the nearest plate of a brick of `colour` centred at
+/// `centre` along `yaw_rad`: the look after a place sees whichever plate is nearest the image's
+/// centre, and an orange brick has three, 0.8 m apart.
+pub fn plate_offset(world: &World, colour: Colour, centre: DVec2, yaw_rad: f64, seen: DVec2) -> f64 {
+    let along = DVec2::from_angle(yaw_rad);
+    world
+        .mission()
+        .bricks
+        .get(colour)
+        .plates
+        .iter()
+        .map(|p| seen.distance(centre + along * p.offset_m))
+        .fold(seen.distance(centre), f64::min)
+}
+
 pub fn reached(p: DVec3, target: DVec3, tol_m: f64) -> bool {
     p.distance(target) <= tol_m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mason_planner::mission::Mission;
+
+    #[test]
+    fn a_look_at_any_plate_of_a_brick_in_place_sees_it_in_place() {
+        let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let centre = DVec2::new(10.0, 5.0);
+        let yaw = 0.7;
+        let along = DVec2::from_angle(yaw);
+        // An orange brick has three plates: one at either end is as good as the middle one.
+        for offset in [-0.805, 0.0, 0.805] {
+            let seen = centre + along * offset;
+            assert!(plate_offset(&world, Colour::Orange, centre, yaw, seen) < 1e-9);
+        }
+        // Half-way between two plates is off by half their spacing.
+        let between = plate_offset(&world, Colour::Orange, centre, yaw, centre + along * 0.4);
+        assert!((between - 0.4).abs() < 0.01, "{between}");
+        // A red brick has only its middle plate.
+        let red = plate_offset(&world, Colour::Red, centre, yaw, centre + along * 0.805);
+        assert!((red - 0.805).abs() < 1e-9, "{red}");
+    }
 }

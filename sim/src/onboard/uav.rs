@@ -131,6 +131,8 @@ enum Stage {
         colour: Colour,
         /// The brick's top face.
         top_z: f64,
+        /// The brick's heading (its plates lie along it).
+        yaw_rad: f64,
         elapsed: f64,
     },
     /// The place camera's detections of the reference, averaged.
@@ -629,6 +631,7 @@ impl UavMachine {
                 drop,
                 colour,
                 top_z,
+                yaw_rad,
                 elapsed,
             } => {
                 *elapsed += dt;
@@ -654,7 +657,13 @@ impl UavMachine {
                             let seen = optical.p_m + ray * t;
                             ctx.out.push(ToStation::PlaceSeen {
                                 agent: agent.clone(),
-                                offset_m: seen.truncate().distance(drop.truncate()),
+                                offset_m: super::plate_offset(
+                                    ctx.world,
+                                    *colour,
+                                    drop.truncate(),
+                                    *yaw_rad,
+                                    seen.truncate(),
+                                ),
                             });
                         }
                     }
@@ -732,6 +741,7 @@ impl UavMachine {
         let drop = (s.pose.p_m.truncate() + shift)
             .extend(s.pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
         // The brick lies across the body: the body's heading is the run's plus a right angle.
+        let run_yaw = yaw;
         let yaw = nearest_heading(yaw + std::f64::consts::FRAC_PI_2, crate::bricks::brick_yaw(&est));
         let corridor = est.p_m.z.max(drop.z + 1.0);
         let above = drop.truncate().extend(est.p_m.z);
@@ -773,6 +783,7 @@ impl UavMachine {
                 drop,
                 colour,
                 top_z: s.pose.p_m.z + h / 2.0,
+                yaw_rad: run_yaw,
                 elapsed: 0.0,
             },
         );

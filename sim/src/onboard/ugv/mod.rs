@@ -662,9 +662,16 @@ impl UgvMachine {
                     let drop = est.transform_point(top);
                     if ray.z < -1e-6 {
                         let seen = optical.p_m + ray * ((drop.z - optical.p_m.z) / ray.z);
+                        let yaw = self.drop.map_or(0.0, |(_, yaw)| yaw) + crate::bricks::brick_yaw(&est);
                         ctx.out.push(ToStation::PlaceSeen {
                             agent: agent.clone(),
-                            offset_m: seen.truncate().distance(drop.truncate()),
+                            offset_m: super::plate_offset(
+                                ctx.world,
+                                *colour,
+                                drop.truncate(),
+                                yaw,
+                                seen.truncate(),
+                            ),
                         });
                     }
                 }
