@@ -590,7 +590,7 @@ fn a_file_the_editor_writes_runs_as_the_editor_would_run_it() {
             "--mission",
             "edited.toml",
             "--time-limit",
-            "90",
+            "150",
             "--report",
             "r.json",
         ],
@@ -599,7 +599,7 @@ fn a_file_the_editor_writes_runs_as_the_editor_would_run_it() {
     let mut cli: serde_json::Value = serde_json::from_str(&dir.read("r.json")).unwrap();
     // What the editor's "Run this mission" starts: a trial on the document's mission.
     let mut trial = mason_sim::Trial::new(ed.doc.mission(), Vec::new()).unwrap();
-    let report = trial.run(90.0, |_| {}).unwrap();
+    let report = trial.run(150.0, |_| {}).unwrap();
     // Through the same JSON text, so that both floats take the same round trip.
     let own: serde_json::Value =
         serde_json::from_str(&serde_json::to_string_pretty(&report).unwrap()).unwrap();
@@ -608,5 +608,5 @@ fn a_file_the_editor_writes_runs_as_the_editor_would_run_it() {
         cli.remove(key);
     }
     assert_eq!(serde_json::Value::Object(cli.clone()), own);
-    assert!(report.placed_uav_wall > 0, "the trial laid bricks in 90 s");
+    assert!(report.placed_uav_wall > 0, "the trial laid bricks in 150 s");
 }

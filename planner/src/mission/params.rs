@@ -181,7 +181,8 @@ pub struct SeparationParams {
     pub step_secs: f64,
     /// Two agents conflict when closer than this horizontally and `min_vertical_m` vertically
     /// (more than the corridors' 2 m spacing, so two crossing in neighbouring corridors keep
-    /// apart in plan too, whatever their altitude error).
+    /// apart in plan too, whatever their altitude error). 3 m: over 32 seeds 2.5 m let three
+    /// transit episodes come under 1.5 m (worst 1.06 m); 3 m none (worst 1.64 m).
     pub min_horizontal_m: f64,
     pub min_vertical_m: f64,
     /// ... or closer than this in 3D: the rules' distance with room for tracking error, so two
@@ -194,7 +195,7 @@ impl Default for SeparationParams {
         Self {
             horizon_secs: 4.0,
             step_secs: 0.25,
-            min_horizontal_m: 2.5,
+            min_horizontal_m: 3.0,
             min_vertical_m: 2.4,
             min_distance_m: 2.3,
         }

@@ -384,8 +384,9 @@ fn a_uav_that_gives_way_waits_out_of_the_path_of_the_one_passing() {
         (at.y - 20.0).abs() >= p.min_horizontal_m || (at.z - 5.0).abs() >= p.min_vertical_m,
         "{at:?}"
     );
+    // A short step away: the nearest clear point, the box and its spare from the path.
     assert!(
-        at.distance(DVec3::new(24.0, 20.0, 5.0)) < 4.0,
+        at.distance(DVec3::new(24.0, 20.0, 5.0)) < p.min_horizontal_m + 2.0,
         "a short step away: {at:?}"
     );
 }
