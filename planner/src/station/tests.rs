@@ -551,12 +551,9 @@ fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back
 fn an_agent_with_work_has_the_right_of_way_over_a_parked_one_whatever_it_carries() {
     let mut s = station();
     let (worker, parked) = (AgentId::new("uav2"), AgentId::new("uav1"));
-    let out = s.handle(
-        1.0,
-        ToStation::TaskQuery {
-            agent: worker.clone(),
-        },
-    );
+    let query =
+        |s: &mut GroundStation, agent: &AgentId| s.handle(1.0, ToStation::TaskQuery { agent: agent.clone() });
+    let out = query(&mut s, &worker);
     assert!(
         out.iter().any(|e| matches!(e.message, ToVehicle::Assign { .. })),
         "{out:?}"
@@ -579,12 +576,7 @@ fn an_agent_with_work_has_the_right_of_way_over_a_parked_one_whatever_it_carries
         track(&s, &parked)
     );
     // A UAV waiting with a brick for its slot to open is told so: it is parked.
-    let out = s.handle(
-        1.0,
-        ToStation::TaskQuery {
-            agent: parked.clone(),
-        },
-    );
+    let out = query(&mut s, &parked);
     assert!(
         out.iter().any(|e| matches!(e.message, ToVehicle::NoTask { .. })),
         "{out:?}"
