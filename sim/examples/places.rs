@@ -2,10 +2,12 @@
 //! the magnet let it go, and where it came to rest (from the true poses). A development aid for
 //! placement accuracy: `MASON_SEED=N cargo run -p mason-sim --example places -- [LIMIT]`.
 
+mod common;
+
 use std::collections::BTreeMap;
 
 use mason_planner::messages::TaskKind;
-use mason_planner::mission::{AgentId, Mission};
+use mason_planner::mission::AgentId;
 use mason_sim::magnet::MagnetStatus;
 use mason_sim::{BrickId, Trial};
 
@@ -21,14 +23,7 @@ struct Drop {
 }
 
 fn main() {
-    let limit: f64 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(1800.0);
-    let mut mission = Mission::default();
-    if let Some(seed) = std::env::var("MASON_SEED").ok().and_then(|s| s.parse().ok()) {
-        mission.seed = seed;
-    }
+    let (limit, mission) = common::limit_and_mission(1800.0);
     let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
     let uavs: Vec<AgentId> = mission
         .vehicles

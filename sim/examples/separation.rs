@@ -2,16 +2,13 @@
 //! rules' separation: a development aid. `cargo run -p mason-sim --example separation -- [LIMIT]`
 //! (MASON_SEED=N picks the seed).
 
-use mason_planner::mission::Mission;
+mod common;
+
 use mason_sim::Trial;
 use mason_sim::world::Vehicle;
 
 fn main() {
-    let limit: f64 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(1800.0);
-    let mut mission = Mission::default();
+    let (limit, mut mission) = common::limit_and_mission(1800.0);
     // MASON_SEP="H V HORIZON" overrides the supervisor's separation box and horizon.
     if let Ok(sep) = std::env::var("MASON_SEP") {
         let v: Vec<f64> = sep.split_whitespace().filter_map(|x| x.parse().ok()).collect();
@@ -19,9 +16,6 @@ fn main() {
             let p = &mut mission.planner.separation;
             (p.min_horizontal_m, p.min_vertical_m, p.horizon_secs) = (h, vert, horizon);
         }
-    }
-    if let Some(seed) = std::env::var("MASON_SEED").ok().and_then(|s| s.parse().ok()) {
-        mission.seed = seed;
     }
     // MASON_CORRIDORS="3 5.5 8" overrides the corridor altitudes.
     if let Ok(c) = std::env::var("MASON_CORRIDORS") {

@@ -1,18 +1,12 @@
 //! Runs a headless trial of the default mission and prints progress: a development aid.
 //! `cargo run -p mason-sim --example trial -- [LIMIT_SECS]`
 
-use mason_planner::mission::Mission;
+mod common;
+
 use mason_sim::Trial;
 
 fn main() {
-    let limit: f64 = std::env::args()
-        .nth(1)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(300.0);
-    let mut mission = Mission::default();
-    if let Some(seed) = std::env::var("MASON_SEED").ok().and_then(|s| s.parse().ok()) {
-        mission.seed = seed;
-    }
+    let (limit, mission) = common::limit_and_mission(300.0);
     let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
     let mut last = 0usize;
     let report = trial
