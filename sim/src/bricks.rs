@@ -117,7 +117,6 @@ pub fn check_ledger(
     time_secs: f64,
 ) -> Result<Balance, LedgerError> {
     let fail = |message: String| Err(LedgerError { time_secs, message });
-    let mut balance = Balance::default();
     let mut slots: BTreeMap<SlotId, BrickId> = BTreeMap::new();
     for (brick, pose) in bricks.iter().zip(poses) {
         if !pose.p_m.is_finite() || !pose.q.is_finite() {
@@ -130,9 +129,8 @@ pub fn check_ledger(
             ));
         }
         match &brick.state {
-            BrickState::InPile { .. } => balance.in_pile += 1,
+            BrickState::InPile { .. } | BrickState::Dropped { .. } => {}
             BrickState::Gripped { agent } => {
-                balance.gripped += 1;
                 if !holdings.gripped.iter().any(|(a, b)| a == agent && *b == brick.id) {
                     return fail(format!(
                         "{} is marked gripped by {agent}, whose gripper is not holding it",
@@ -141,7 +139,6 @@ pub fn check_ledger(
                 }
             }
             BrickState::OnDeck { agent, slot } => {
-                balance.on_deck += 1;
                 if !holdings
                     .on_deck
                     .iter()
@@ -154,12 +151,10 @@ pub fn check_ledger(
                 }
             }
             BrickState::Placed { slot } => {
-                balance.placed += 1;
                 if let Some(other) = slots.insert(*slot, brick.id) {
                     return fail(format!("{} and {} are both placed in {slot}", other, brick.id));
                 }
             }
-            BrickState::Dropped { .. } => balance.dropped += 1,
         }
     }
     for (agent, id) in &holdings.gripped {
@@ -178,7 +173,7 @@ pub fn check_ledger(
             ));
         }
     }
-    Ok(balance)
+    Ok(count(bricks))
 }
 
 /// How far a pile brick may be nudged before it counts as knocked off its pile.
