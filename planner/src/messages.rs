@@ -119,8 +119,27 @@ pub enum FailReason {
 #[serde(tag = "status", rename_all = "kebab-case")]
 pub enum ReportedStatus {
     Engaged,
+    /// Done. For a place, the brick was let go over its slot and nobody looked where it went.
     Completed,
+    /// A place is done, and the vehicle looked at the brick it let go. The look rides on the
+    /// final status, which the vehicle repeats until the station confirms it, so it cannot be
+    /// lost on its own.
+    Laid {
+        look: PlaceLook,
+    },
     Failed(FailReason),
+}
+
+/// What the look just after a place found.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "seen", rename_all = "kebab-case")]
+pub enum PlaceLook {
+    /// On top of the wall, its nearest plate `offset_m` from where it was dropped: in plan, and
+    /// in height too where the vehicle saw it higher than it could be wrong by.
+    OnWall { offset_m: f64 },
+    /// Off the wall's top: not in view (`low_m` none), or seen `low_m` lower than its top should
+    /// be, by more than the vehicle's own height could be wrong.
+    Fell { low_m: Option<f64> },
 }
 
 /// A vehicle's state report.
@@ -163,12 +182,6 @@ pub enum ToStation {
         object: SiteObject,
         pose: Pose2,
     },
-    /// Just after letting go of a brick it is placing, the vehicle saw it `offset_m` (in
-    /// plan) from where it dropped it.
-    PlaceSeen {
-        agent: AgentId,
-        offset_m: f64,
-    },
     /// The vehicle touched another vehicle (or something) at `position_m`.
     Collision {
         agent: AgentId,
@@ -185,7 +198,6 @@ impl ToStation {
             | ToStation::TaskQuery { agent }
             | ToStation::TaskStatus { agent, .. }
             | ToStation::Discovery { agent, .. }
-            | ToStation::PlaceSeen { agent, .. }
             | ToStation::Collision { agent, .. } => agent,
         }
     }
@@ -272,6 +284,20 @@ mod tests {
                     intact: true,
                 }),
             },
+            ToStation::TaskStatus {
+                agent: AgentId::new("ugv1"),
+                task: TaskId(4),
+                status: ReportedStatus::Laid {
+                    look: PlaceLook::OnWall { offset_m: 0.02 },
+                },
+            },
+            ToStation::TaskStatus {
+                agent: AgentId::new("uav3"),
+                task: TaskId(5),
+                status: ReportedStatus::Laid {
+                    look: PlaceLook::Fell { low_m: Some(0.2) },
+                },
+            },
             ToStation::Discovery {
                 agent: AgentId::new("uav2"),
                 object: SiteObject::UgvWall,
@@ -280,7 +306,7 @@ mod tests {
         ];
         for m in msgs {
             let text = round_trip(&m);
-            assert!(text.contains("uav"));
+            assert!(text.contains(&m.agent().0));
         }
     }
 

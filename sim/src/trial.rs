@@ -71,9 +71,15 @@ pub struct TrialReport {
     pub expected_uav_wall: usize,
     pub placed_ugv_wall: usize,
     pub expected_ugv_wall: usize,
-    /// Places the UAVs' down cameras saw land out of their slots: the station counts them as
-    /// laid without points (the UGV does not check).
+    /// Places the vehicles' look after the place saw land out of their slots: the station
+    /// counts them as laid without points.
     pub places_seen_missed: usize,
+    /// Places after which the look saw the brick off the wall's top, or did not see it: the
+    /// station opened those slots again.
+    pub places_seen_fallen: usize,
+    /// Slots where the station's picture of the walls differs from what stands at the end: laid
+    /// in place as it believes, or not. A brick knocked out after its look is one.
+    pub station_view_errors: usize,
     pub sim_time_secs: f64,
     /// When the station saw each wall's last brick laid.
     pub uav_wall_done_secs: Option<f64>,
@@ -453,6 +459,26 @@ impl Trial {
                             ..
                         }
                     )
+                })
+                .count(),
+            places_seen_fallen: self
+                .station
+                .events()
+                .iter()
+                .filter(|e| matches!(e.kind, mason_planner::station::EventKind::PlaceFell { .. }))
+                .count(),
+            station_view_errors: score
+                .slots
+                .iter()
+                .filter(|stands| {
+                    let laid = matches!(
+                        d.slot(stands.slot).status,
+                        SlotStatus::Completed {
+                            missed_by_m: None,
+                            ..
+                        }
+                    );
+                    laid != stands.brick.is_some()
                 })
                 .count(),
             min_uav_separation_m: self.min_separation,

@@ -239,6 +239,10 @@ fn summary(name: &str, r: &TrialReport, wall_secs: f64, rules_limit: f64) {
         "placement error over {} bricks: position mean {:.3} m, max {:.3} m; yaw mean {:.2} deg, max {:.2} deg",
         e.bricks, e.mean_position_m, e.max_position_m, e.mean_yaw_deg, e.max_yaw_deg
     );
+    println!(
+        "looks after a place: {} missed the slot, {} fell off the wall; the station's picture differs from the walls at {} slots",
+        r.places_seen_missed, r.places_seen_fallen, r.station_view_errors
+    );
     match &r.closest_approach {
         Some(c) => println!(
             "closest two flying UAVs came: {:.2} m ({} and {} at {:.1} s)",

@@ -62,6 +62,13 @@ pub enum EventKind {
         slot: SlotId,
         offset_m: f64,
     },
+    /// Let go over its slot, but seen after off the wall's top (`low_m` below it), or not seen:
+    /// the slot is open again.
+    PlaceFell {
+        task: TaskId,
+        slot: SlotId,
+        low_m: Option<f64>,
+    },
     Explored {
         task: TaskId,
     },

@@ -24,7 +24,8 @@ use crate::geometry::Pose2;
 use crate::layout::SlotId;
 use crate::layout::{Layout, PileBrickId, SitePoses, SpotId};
 use crate::messages::{
-    Envelope, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
+    Envelope, PlaceLook, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation,
+    ToVehicle,
 };
 use crate::mission::{AgentId, Mission, VehicleModel};
 use crate::scheduler::{self, AgentView, Context, Demand, PickChoice, SeedStrategy, Strategy};
@@ -111,8 +112,6 @@ pub struct GroundStation {
     escapes: BTreeMap<AgentId, DVec3>,
     /// The air over UAV work points, reserved.
     columns: Vec<Column>,
-    /// How far from its drop each place task's brick was seen to land.
-    place_seen: BTreeMap<TaskId, f64>,
 }
 
 impl GroundStation {
@@ -206,7 +205,6 @@ impl GroundStation {
             min_separation_m: f64::INFINITY,
             escapes: BTreeMap::new(),
             columns: Vec::new(),
-            place_seen: BTreeMap::new(),
         })
     }
 
@@ -281,13 +279,6 @@ impl GroundStation {
         let mut out = Vec::new();
         match msg {
             ToStation::Heartbeat { .. } => {}
-            ToStation::PlaceSeen { offset_m, .. } => {
-                if let Some(t) = self.tasks.live(&agent)
-                    && matches!(t.kind, TaskKind::Place { .. })
-                {
-                    self.place_seen.insert(t.id, offset_m);
-                }
-            }
             ToStation::Telemetry { telemetry, .. } => {
                 let stopped = telemetry.stopped;
                 self.on_telemetry(now, &agent, telemetry);
@@ -742,14 +733,20 @@ impl GroundStation {
         let repeat = matches!(
             (self.tasks.get(task).map(|t| t.state), status),
             (Some(TaskState::Engaged), ReportedStatus::Engaged)
-                | (Some(TaskState::Completed), ReportedStatus::Completed)
+                | (
+                    Some(TaskState::Completed),
+                    ReportedStatus::Completed | ReportedStatus::Laid { .. }
+                )
                 | (Some(TaskState::Failed), ReportedStatus::Failed(_))
         );
         if repeat && self.tasks.get(task).is_some_and(|t| &t.agent == agent) {
             return;
         }
         // The vehicle's Engaged was lost on the link, but it worked on the task: it was engaged.
-        let finished = matches!(status, ReportedStatus::Completed | ReportedStatus::Failed(_));
+        let finished = matches!(
+            status,
+            ReportedStatus::Completed | ReportedStatus::Laid { .. } | ReportedStatus::Failed(_)
+        );
         if finished
             && self
                 .tasks
@@ -763,7 +760,8 @@ impl GroundStation {
                 Ok(_) => self.log(now, Some(agent), EventKind::Engaged { task }),
                 Err(e) => self.log(now, Some(agent), EventKind::Rejected { why: e.to_string() }),
             },
-            ReportedStatus::Completed => self.complete(now, agent, task),
+            ReportedStatus::Completed => self.complete(now, agent, task, None),
+            ReportedStatus::Laid { look } => self.complete(now, agent, task, Some(look)),
             ReportedStatus::Failed(reason) => self.fail(now, agent, task, reason),
         }
     }
@@ -786,7 +784,8 @@ impl GroundStation {
         self.log(now, Some(agent), EventKind::Picked { task, brick });
     }
 
-    fn complete(&mut self, now: f64, agent: &AgentId, task: TaskId) {
+    /// A task done; for a place, with what the vehicle's look found, if it looked.
+    fn complete(&mut self, now: f64, agent: &AgentId, task: TaskId, look: Option<PlaceLook>) {
         let kind = match self.tasks.advance(now, task, TaskState::Completed, Some(agent)) {
             Ok(t) => t.kind.clone(),
             Err(e) => {
@@ -807,15 +806,31 @@ impl GroundStation {
                     let s = self.dashboard.slot(slot);
                     (s.wall, s.run)
                 };
+                self.unblock(wall, run, agent);
+                let brick = self.take_carried(agent, colour);
+                let offset_m = match look {
+                    None => 0.0,
+                    Some(PlaceLook::OnWall { offset_m }) => offset_m,
+                    Some(PlaceLook::Fell { low_m }) => {
+                        // Not on the wall where it belongs: the slot is still empty, and another
+                        // brick goes there. Nothing is laid on a slot only believed full.
+                        self.dashboard.slot_mut(slot).status = SlotStatus::Open;
+                        let at_m = self.dashboard.slot(slot).pose.p_m;
+                        if let Some(brick) = brick {
+                            self.dashboard.set_brick(brick, BrickState::Dropped { at_m });
+                        }
+                        self.log(now, Some(agent), EventKind::PlaceFell { task, slot, low_m });
+                        return;
+                    }
+                };
                 let tolerance = self.mission.rules.scoring.position_tolerance_m;
-                let missed_by_m = self.place_seen.remove(&task).filter(|d| *d > tolerance);
+                let missed_by_m = (offset_m > tolerance).then_some(offset_m);
                 self.dashboard.slot_mut(slot).status = SlotStatus::Completed {
                     at_secs: now,
                     by: agent.clone(),
                     missed_by_m,
                 };
-                self.unblock(wall, run, agent);
-                if let Some(brick) = self.take_carried(agent, colour) {
+                if let Some(brick) = brick {
                     self.dashboard.set_brick(brick, BrickState::Placed { slot });
                 }
                 match missed_by_m {

@@ -391,13 +391,9 @@ fn a_uav_that_gives_way_waits_out_of_the_path_of_the_one_passing() {
     );
 }
 
-/// Query, engage and complete whatever `agent` is given; returns the task's kind.
-fn do_next_task(
-    s: &mut GroundStation,
-    now: f64,
-    agent: &AgentId,
-    before_completion: Option<f64>,
-) -> TaskKind {
+/// Query, engage and complete whatever `agent` is given, a place with what its look found if
+/// `look` says; returns the task's kind.
+fn do_next_task(s: &mut GroundStation, now: f64, agent: &AgentId, look: Option<PlaceLook>) -> TaskKind {
     let out = s.handle(now, ToStation::TaskQuery { agent: agent.clone() });
     let Some(ToVehicle::Assign { task, kind }) = out.first().map(|e| e.message.clone()) else {
         panic!("{out:?}")
@@ -410,24 +406,23 @@ fn do_next_task(
             status: ReportedStatus::Engaged,
         },
     );
-    if let Some(offset_m) = before_completion {
-        s.handle(
-            now + 1.0,
-            ToStation::PlaceSeen {
-                agent: agent.clone(),
-                offset_m,
-            },
-        );
-    }
+    let status = match (look, &kind) {
+        (Some(look), TaskKind::Place { .. }) => ReportedStatus::Laid { look },
+        _ => ReportedStatus::Completed,
+    };
     s.handle(
         now + 2.0,
         ToStation::TaskStatus {
             agent: agent.clone(),
             task,
-            status: ReportedStatus::Completed,
+            status,
         },
     );
     kind
+}
+
+fn on_wall(offset_m: f64) -> Option<PlaceLook> {
+    Some(PlaceLook::OnWall { offset_m })
 }
 
 #[test]
@@ -439,7 +434,7 @@ fn a_brick_seen_to_miss_its_slot_is_laid_without_points() {
         TaskKind::Pick { .. }
     ));
     // Seen 0.05 m off: within the tolerance, laid with points.
-    let TaskKind::Place { slot, .. } = do_next_task(&mut s, 5.0, &a, Some(0.05)) else {
+    let TaskKind::Place { slot, .. } = do_next_task(&mut s, 5.0, &a, on_wall(0.05)) else {
         panic!("a place follows a pick")
     };
     assert!(matches!(
@@ -456,7 +451,7 @@ fn a_brick_seen_to_miss_its_slot_is_laid_without_points() {
         TaskKind::Pick { .. }
     ));
     // Seen 0.4 m off: laid (the layer goes on), but no points, and the log says so.
-    let TaskKind::Place { slot, .. } = do_next_task(&mut s, 15.0, &a, Some(0.4)) else {
+    let TaskKind::Place { slot, .. } = do_next_task(&mut s, 15.0, &a, on_wall(0.4)) else {
         panic!("a place follows a pick")
     };
     assert!(matches!(
@@ -469,6 +464,57 @@ fn a_brick_seen_to_miss_its_slot_is_laid_without_points() {
             .iter()
             .any(|e| matches!(e.kind, EventKind::PlaceMissed { slot: x, .. } if x == slot))
     );
+}
+
+#[test]
+fn a_brick_not_seen_on_the_wall_after_its_place_leaves_its_slot_open_for_another() {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    // Not seen at all, then seen right below where it was let go but a layer lower: both times
+    // the brick is off the top of the wall, and the same slot is asked for again.
+    for (k, low_m) in [None, Some(0.2)].into_iter().enumerate() {
+        let t = 10.0 * k as f64;
+        assert!(matches!(
+            do_next_task(&mut s, t + 1.0, &a, None),
+            TaskKind::Pick { .. }
+        ));
+        let look = Some(PlaceLook::Fell { low_m });
+        let TaskKind::Place { slot, .. } = do_next_task(&mut s, t + 5.0, &a, look) else {
+            panic!("a place follows a pick")
+        };
+        assert_eq!(s.dashboard().slot(slot).status, SlotStatus::Open);
+        assert_eq!(s.dashboard().points, 0.0);
+        assert!(s.events().iter().any(|e| matches!(
+            e.kind,
+            EventKind::PlaceFell { slot: x, low_m: l, .. } if x == slot && l == low_m
+        )));
+        assert_eq!(
+            s.dashboard()
+                .bricks
+                .iter()
+                .filter(|b| matches!(b.state, BrickState::Dropped { .. }))
+                .count(),
+            k + 1
+        );
+    }
+    // The third brick goes where the first two fell from, and stays.
+    assert!(matches!(
+        do_next_task(&mut s, 21.0, &a, None),
+        TaskKind::Pick { .. }
+    ));
+    let TaskKind::Place { slot: again, .. } = do_next_task(&mut s, 25.0, &a, on_wall(0.01)) else {
+        panic!("a place follows a pick")
+    };
+    let first = s
+        .events()
+        .iter()
+        .find_map(|e| match e.kind {
+            EventKind::PlaceFell { slot, .. } => Some(slot),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("a place fell"));
+    assert_eq!(again, first);
+    assert!(s.dashboard().points > 0.0);
 }
 
 #[test]

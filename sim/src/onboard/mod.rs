@@ -11,12 +11,14 @@ use glam::{DVec2, DVec3};
 use mason_planner::colour::Colour;
 use mason_planner::layout::Layout;
 use mason_planner::messages::{
-    Command, FailReason, ReportedStatus, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
+    Command, FailReason, PlaceLook, ReportedStatus, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
 };
 use mason_planner::mission::AgentId;
 use serde::Serialize;
 
-use crate::perception::Perception;
+use crate::camera::PinholeCamera;
+use crate::convert::Frame;
+use crate::perception::{BlobDetection, Perception};
 use crate::world::{SimError, World};
 
 /// A query with no answer is sent again after this long.
@@ -279,7 +281,16 @@ impl Onboard {
         };
         let status = match result {
             StageResult::Running => return Ok(()),
-            StageResult::Done => ReportedStatus::Completed,
+            StageResult::Done => {
+                let look = match &mut self.machine {
+                    Machine::Uav(m) => m.look.take(),
+                    Machine::Ugv(m) => m.look.take(),
+                };
+                match (look, &kind) {
+                    (Some(look), TaskKind::Place { .. }) => ReportedStatus::Laid { look },
+                    _ => ReportedStatus::Completed,
+                }
+            }
             StageResult::Failed(reason) => ReportedStatus::Failed(reason),
         };
         self.task = None;
@@ -311,11 +322,22 @@ impl Onboard {
     }
 }
 
-/// Moves along `path` (each point reached within `tol_m`); true when the last is reached.
 /// How far a plate seen at `seen` lies from the nearest plate of a brick of `colour` centred at
 /// `centre` along `yaw_rad`: the look after a place sees whichever plate is nearest the image's
 /// centre, and an orange brick has three, 0.8 m apart.
 pub fn plate_offset(world: &World, colour: Colour, centre: DVec2, yaw_rad: f64, seen: DVec2) -> f64 {
+    nearest_plate(world, colour, centre, yaw_rad, seen).map_or(seen.distance(centre), |(d, _)| d)
+}
+
+/// The plate of a brick of `colour` centred at `centre` along `yaw_rad` nearest `seen` in plan:
+/// its distance and its index.
+fn nearest_plate(
+    world: &World,
+    colour: Colour,
+    centre: DVec2,
+    yaw_rad: f64,
+    seen: DVec2,
+) -> Option<(f64, usize)> {
     let along = DVec2::from_angle(yaw_rad);
     world
         .mission()
@@ -323,10 +345,81 @@ pub fn plate_offset(world: &World, colour: Colour, centre: DVec2, yaw_rad: f64, 
         .get(colour)
         .plates
         .iter()
-        .map(|p| seen.distance(centre + along * p.offset_m))
-        .fold(seen.distance(centre), f64::min)
+        .enumerate()
+        .map(|(i, p)| (seen.distance(centre + along * p.offset_m), i))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
 }
 
+/// How many sigmas of a vehicle's own height error a brick seen lower than it should lie must
+/// pass to count as fallen. A GPS fix's height wanders for a minute at a time, and one false fall
+/// sends a second brick onto a full slot: at three sigmas, 2 of 45 looks in a trial fell
+/// falsely (seed 3).
+pub const HEIGHT_SIGMAS: f64 = 4.0;
+
+/// A brick just let go over its slot, as it should lie: its colour, its top's centre and its
+/// heading (its plates lie along it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LetGo {
+    pub colour: Colour,
+    pub top_m: DVec3,
+    pub yaw_rad: f64,
+}
+
+/// What the look just after a place makes of `blob`, the plate of the brick `let_go` that
+/// `camera` saw from `optical` (where the vehicle believes its camera is), for a vehicle that
+/// knows its own height to `height_sigma_m`. `None`: no look to judge by (a ray that does not
+/// point down).
+///
+/// The plate is ranged from its apparent size: a plate of area A parallel to the image at depth
+/// z covers fx·fy·A/z² pixels, wherever it lies in the image. A brick that fell off the wall (or
+/// into the layer below) shows its plate lower than the top it should have. It counts as fallen
+/// when lower by half its height and [`HEIGHT_SIGMAS`] of the vehicle's height sigmas; one as
+/// much higher is off its slot by the height too.
+pub fn look_at_place(
+    world: &World,
+    camera: &PinholeCamera,
+    optical: &Frame,
+    blob: Option<BlobDetection>,
+    let_go: &LetGo,
+    height_sigma_m: f64,
+) -> Option<PlaceLook> {
+    let Some(blob) = blob else {
+        return Some(PlaceLook::Fell { low_m: None });
+    };
+    let ray = optical.q * camera.ray(blob.centre_px);
+    if ray.z > -1e-6 || blob.area_px <= 0.0 {
+        return None;
+    }
+    let LetGo {
+        colour,
+        top_m,
+        yaw_rad,
+    } = *let_go;
+    let centre = top_m.truncate();
+    // Which plate it is, from where its ray meets the top the brick should have.
+    let on_top = optical.p_m + ray * ((top_m.z - optical.p_m.z) / ray.z);
+    let (_, i) = nearest_plate(world, colour, centre, yaw_rad, on_top.truncate())?;
+    let brick = world.mission().bricks.get(colour);
+    let plate = &brick.plates[i];
+    let depth_m = (camera.fx_px * camera.fy_px * plate.length_m * plate.width_m / blob.area_px).sqrt();
+    let seen = optical.p_m + ray * depth_m;
+    let low_m = top_m.z - seen.z;
+    let trust_m = brick.height_m / 2.0 + HEIGHT_SIGMAS * height_sigma_m;
+    if low_m > trust_m {
+        return Some(PlaceLook::Fell { low_m: Some(low_m) });
+    }
+    // Off in plan; and off in height too where that is more than the vehicle can be wrong by
+    // (a brick that came to rest on another, or on something in the channel).
+    let plan_m = plate_offset(world, colour, centre, yaw_rad, seen.truncate());
+    let offset_m = if low_m.abs() > trust_m {
+        plan_m.hypot(low_m)
+    } else {
+        plan_m
+    };
+    Some(PlaceLook::OnWall { offset_m })
+}
+
+/// Whether `p` lies within `tol_m` of `target`.
 pub fn reached(p: DVec3, target: DVec3, tol_m: f64) -> bool {
     p.distance(target) <= tol_m
 }
@@ -353,5 +446,88 @@ mod tests {
         // A red brick has only its middle plate.
         let red = plate_offset(&world, Colour::Red, centre, yaw, centre + along * 0.805);
         assert!((red - 0.805).abs() < 1e-9, "{red}");
+    }
+
+    /// A camera 0.6 m over the top of a red brick, looking straight down, and the blob its plate
+    /// makes when the plate's centre is at `plate_m`.
+    fn looking_down(world: &World, top_m: DVec3, plate_m: DVec3) -> (PinholeCamera, Frame, BlobDetection) {
+        let camera = PinholeCamera {
+            name: "down".into(),
+            width_px: 640,
+            height_px: 480,
+            fx_px: 400.0,
+            fy_px: 410.0,
+            cx_px: 320.0,
+            cy_px: 240.0,
+            mount: Frame::yaw(DVec3::ZERO, 0.0),
+        };
+        let optical = Frame::new(
+            top_m + DVec3::new(0.03, -0.02, 0.6),
+            glam::DQuat::from_rotation_x(std::f64::consts::PI),
+        );
+        let c = optical.inverse_transform_point(plate_m);
+        let plate = &world.mission().bricks.get(Colour::Red).plates[0];
+        let blob = BlobDetection {
+            centre_px: DVec2::new(
+                camera.fx_px * c.x / c.z + camera.cx_px,
+                camera.fy_px * c.y / c.z + camera.cy_px,
+            ),
+            yaw_deg: 0.0,
+            area_px: camera.fx_px * camera.fy_px * plate.length_m * plate.width_m / (c.z * c.z),
+        };
+        (camera, optical, blob)
+    }
+
+    #[test]
+    fn the_look_after_a_place_ranges_the_plate_and_tells_a_fallen_brick() {
+        let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let top_m = DVec3::new(10.0, 5.0, 1.9);
+        let let_go = LetGo {
+            colour: Colour::Red,
+            top_m,
+            yaw_rad: 0.3,
+        };
+        let look = |plate_m: DVec3, sigma_m: f64| {
+            let (camera, optical, blob) = looking_down(&world, top_m, plate_m);
+            look_at_place(&world, &camera, &optical, Some(blob), &let_go, sigma_m)
+        };
+        // Where it was let go: on the wall, no offset.
+        let Some(PlaceLook::OnWall { offset_m }) = look(top_m, 0.0) else {
+            panic!("a brick in place is on the wall")
+        };
+        assert!(offset_m < 1e-6, "{offset_m}");
+        // 4 cm aside: off by that, in plan.
+        let Some(PlaceLook::OnWall { offset_m }) = look(top_m + DVec3::new(0.0, 0.04, 0.0), 0.0) else {
+            panic!("a brick 4 cm aside is on the wall")
+        };
+        assert!((offset_m - 0.04).abs() < 1e-6, "{offset_m}");
+        // A layer lower (0.2 m), right below: fallen, and ranged by how much.
+        let low = top_m - DVec3::Z * 0.2;
+        let Some(PlaceLook::Fell { low_m: Some(low_m) }) = look(low, 0.0) else {
+            panic!("a brick a layer lower fell")
+        };
+        assert!((low_m - 0.2).abs() < 1e-6, "{low_m}");
+        // A vehicle whose height is known only to 8 cm cannot tell a layer; it can tell a fall
+        // to the ground.
+        assert!(matches!(look(low, 0.08), Some(PlaceLook::OnWall { .. })));
+        assert!(matches!(
+            look(top_m - DVec3::Z * 0.35, 0.08),
+            Some(PlaceLook::OnWall { .. })
+        ));
+        assert!(matches!(
+            look(top_m - DVec3::Z * 1.5, 0.08),
+            Some(PlaceLook::Fell { low_m: Some(_) })
+        ));
+        // Resting 0.15 m high, on something: off its slot by the height.
+        let Some(PlaceLook::OnWall { offset_m }) = look(top_m + DVec3::Z * 0.15, 0.0) else {
+            panic!("a brick resting high is on the wall")
+        };
+        assert!((offset_m - 0.15).abs() < 1e-6, "{offset_m}");
+        // Nothing in view: fell, where to unknown.
+        let (camera, optical, _) = looking_down(&world, top_m, top_m);
+        assert_eq!(
+            look_at_place(&world, &camera, &optical, None, &let_go, 0.0),
+            Some(PlaceLook::Fell { low_m: None })
+        );
     }
 }

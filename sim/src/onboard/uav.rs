@@ -8,7 +8,7 @@ use glam::{DVec2, DVec3};
 use mason_planner::colour::{Colour, WallKind};
 use mason_planner::geometry::wrap_angle;
 use mason_planner::layout::{Layout, SlotId};
-use mason_planner::messages::{FailReason, PlaceReference, SiteObject, TaskKind, ToStation};
+use mason_planner::messages::{FailReason, PlaceLook, PlaceReference, SiteObject, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, UavModel, VehicleModel};
 
 use super::pd::Pd;
@@ -33,6 +33,8 @@ pub const RELEASE_GAP_M: f64 = 0.04;
 pub const CHECK_RISE_M: f64 = 0.6;
 /// ... for at most this long.
 pub const CHECK_SECS: f64 = 2.0;
+/// Frames in a row without the brick before the look after a place says it is not there.
+pub const CHECK_LOOKS: u32 = 3;
 /// How close and how long the vehicle holds over a drop pose before it lets go.
 pub const SETTLE_TOLERANCE_M: f64 = 0.03;
 pub const SETTLE_SECS: f64 = 0.4;
@@ -134,6 +136,8 @@ enum Stage {
         /// The brick's heading (its plates lie along it).
         yaw_rad: f64,
         elapsed: f64,
+        /// Frames looked at since the vehicle got there.
+        looks: u32,
     },
     /// The place camera's detections of the reference, averaged.
     Observe { samples: Vec<Seen>, elapsed: f64 },
@@ -156,6 +160,8 @@ pub struct UavMachine {
     /// Heading the vehicle holds while hovering.
     hold: Option<(DVec3, f64)>,
     reported: Vec<SiteObject>,
+    /// What the look after the last place found, for its report.
+    pub look: Option<PlaceLook>,
 }
 
 impl UavMachine {
@@ -176,6 +182,7 @@ impl UavMachine {
             next_frame: 0.0,
             hold: None,
             reported: Vec::new(),
+            look: None,
         }
     }
 
@@ -253,6 +260,7 @@ impl UavMachine {
         self.stages.clear();
         self.hold = None;
         self.slipped_at = None;
+        self.look = None;
         let est = Self::estimate(world, agent)?;
         let here = est.p_m;
         let yaw_now = crate::bricks::brick_yaw(&est);
@@ -633,6 +641,7 @@ impl UavMachine {
                 top_z,
                 yaw_rad,
                 elapsed,
+                looks,
             } => {
                 *elapsed += dt;
                 let look_from = *drop + DVec3::Z * CHECK_RISE_M;
@@ -646,28 +655,22 @@ impl UavMachine {
                 let there = reached(est.p_m, look_from, 0.15);
                 if there || *elapsed > CHECK_SECS {
                     let cam = CameraId::new(agent, "down");
-                    if let Some(d) = ctx.perception.pick(ctx.world, &cam, Some(*colour))? {
+                    let blob = ctx.perception.pick(ctx.world, &cam, Some(*colour))?;
+                    *looks += 1;
+                    // A frame can miss what is there: only several in a row say it is gone.
+                    if blob.is_some() || *looks >= CHECK_LOOKS {
+                        let let_go = super::LetGo {
+                            colour: *colour,
+                            top_m: drop.truncate().extend(*top_z),
+                            yaw_rad: *yaw_rad,
+                        };
                         let (camera, _) = ctx.world.camera(&cam)?;
-                        // The plate's ray from where the vehicle thinks its camera is, met with
-                        // the brick's top face.
                         let optical = est.compose(&camera.mount);
-                        let ray = optical.q * camera.ray(d.centre_px);
-                        if ray.z < -1e-6 {
-                            let t = (*top_z - optical.p_m.z) / ray.z;
-                            let seen = optical.p_m + ray * t;
-                            ctx.out.push(ToStation::PlaceSeen {
-                                agent: agent.clone(),
-                                offset_m: super::plate_offset(
-                                    ctx.world,
-                                    *colour,
-                                    drop.truncate(),
-                                    *yaw_rad,
-                                    seen.truncate(),
-                                ),
-                            });
-                        }
+                        // Its height is the GPS fix's.
+                        let sigma = ctx.world.mission().simulation.gps_sigma_z_m;
+                        self.look = super::look_at_place(ctx.world, &camera, &optical, blob, &let_go, sigma);
+                        return self.advance();
                     }
-                    return self.advance();
                 }
                 StageResult::Running
             }
@@ -785,6 +788,7 @@ impl UavMachine {
                 top_z: s.pose.p_m.z + h / 2.0,
                 yaw_rad: run_yaw,
                 elapsed: 0.0,
+                looks: 0,
             },
         );
         self.stages.insert(

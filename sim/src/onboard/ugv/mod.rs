@@ -8,7 +8,7 @@ use glam::{DVec2, DVec3};
 use mason_planner::colour::Colour;
 use mason_planner::geometry::wrap_angle;
 use mason_planner::layout::SlotId;
-use mason_planner::messages::{FailReason, PlaceReference, TaskKind, ToStation};
+use mason_planner::messages::{FailReason, PlaceLook, PlaceReference, TaskKind};
 use mason_planner::mission::{AgentId, UgvModel};
 
 mod geometry;
@@ -116,6 +116,8 @@ enum Stage {
     /// The arm, risen over the brick it let go, looks down: how far from the drop did it land?
     CheckPlace {
         colour: Colour,
+        /// Frames looked at.
+        looks: u32,
     },
 }
 
@@ -154,6 +156,8 @@ pub struct UgvMachine {
     next_frame: f64,
     grid: Option<Grid>,
     slipped: Option<DVec3>,
+    /// What the look after the last place found, for its report.
+    pub look: Option<PlaceLook>,
 }
 
 impl UgvMachine {
@@ -171,6 +175,7 @@ impl UgvMachine {
             next_frame: 0.0,
             grid: None,
             slipped: None,
+            look: None,
         }
     }
 
@@ -219,6 +224,7 @@ impl UgvMachine {
     pub fn start(&mut self, world: &mut World, agent: &AgentId, kind: &TaskKind) -> Result<(), SimError> {
         self.stages.clear();
         self.slipped = None;
+        self.look = None;
         let est = Self::estimate(world, agent)?;
         let mut here = est.p_m.truncate();
         // Close to a pile or a wall (after a pick or a place), back out before routing.
@@ -347,7 +353,10 @@ impl UgvMachine {
                     Stage::arm(Target::Drop, 0.015),
                     Stage::magnet(false),
                     Stage::arm(Target::Drop, LOOK_HEIGHT_M),
-                    Stage::CheckPlace { colour: *colour },
+                    Stage::CheckPlace {
+                        colour: *colour,
+                        looks: 0,
+                    },
                     Stage::Home { started: false },
                 ]);
             }
@@ -648,34 +657,30 @@ impl UgvMachine {
                     }
                 }
             }
-            Stage::CheckPlace { colour } => {
+            Stage::CheckPlace { colour, looks } => {
                 let cam = CameraId::new(agent, "arm");
-                if let (Some((top, _)), Some(d)) =
-                    (self.drop, ctx.perception.pick(ctx.world, &cam, Some(*colour))?)
-                {
-                    // The arm's pose on the chassis is known exactly from its joints; the
-                    // chassis is where the vehicle estimates it is.
-                    let (camera, optical_true) = ctx.world.camera(&cam)?;
-                    let chassis_true = ctx.world.vehicle_frame(agent)?;
-                    let optical = est.compose(&chassis_true.inverse().compose(&optical_true));
-                    let ray = optical.q * camera.ray(d.centre_px);
-                    let drop = est.transform_point(top);
-                    if ray.z < -1e-6 {
-                        let seen = optical.p_m + ray * ((drop.z - optical.p_m.z) / ray.z);
-                        let yaw = self.drop.map_or(0.0, |(_, yaw)| yaw) + crate::bricks::brick_yaw(&est);
-                        ctx.out.push(ToStation::PlaceSeen {
-                            agent: agent.clone(),
-                            offset_m: super::plate_offset(
-                                ctx.world,
-                                *colour,
-                                drop.truncate(),
-                                yaw,
-                                seen.truncate(),
-                            ),
-                        });
+                let blob = ctx.perception.pick(ctx.world, &cam, Some(*colour))?;
+                *looks += 1;
+                // A frame can miss what is there: only several in a row say it is gone.
+                if blob.is_none() && *looks < super::uav::CHECK_LOOKS {
+                    StageResult::Running
+                } else {
+                    if let Some((top, yaw)) = self.drop {
+                        // The arm's pose on the chassis is known exactly from its joints; the
+                        // chassis is where the vehicle estimates it is.
+                        let (camera, optical_true) = ctx.world.camera(&cam)?;
+                        let chassis_true = ctx.world.vehicle_frame(agent)?;
+                        let optical = est.compose(&chassis_true.inverse().compose(&optical_true));
+                        let let_go = super::LetGo {
+                            colour: *colour,
+                            top_m: est.transform_point(top),
+                            yaw_rad: yaw + crate::bricks::brick_yaw(&est),
+                        };
+                        // On the arena's floor, it knows its own height.
+                        self.look = super::look_at_place(ctx.world, &camera, &optical, blob, &let_go, 0.0);
                     }
+                    StageResult::Done
                 }
-                StageResult::Done
             }
             Stage::Magnet { on, elapsed } => {
                 if *elapsed == 0.0 {

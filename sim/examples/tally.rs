@@ -1,0 +1,130 @@
+//! Runs a headless trial and compares, slot by slot, what the ground station believes of the
+//! walls with what stands on them, printing each brick that comes to rest in or leaves a slot. A
+//! development aid for the station's count: `MASON_SEED=N cargo run -p mason-sim --example tally
+//! -- [LIMIT]`.
+
+mod common;
+
+use std::collections::BTreeMap;
+
+use mason_planner::colour::WallKind;
+use mason_planner::dashboard::SlotStatus;
+use mason_sim::Trial;
+
+fn main() {
+    let (limit, mission) = common::limit_and_mission(1800.0);
+    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let mut stood = BTreeMap::new();
+    let mut dropped = BTreeMap::new();
+    trial
+        .run(limit, |t| {
+            let w = t.world();
+            let mut now = BTreeMap::new();
+            for wall in [WallKind::Uav, WallKind::Ugv] {
+                now.extend(w.placed(wall));
+            }
+            for (slot, brick) in &now {
+                if stood.get(slot) != Some(brick) {
+                    println!("{:7.1} s {slot}: {brick} rests in it", w.time_secs());
+                }
+            }
+            for (slot, brick) in &stood {
+                if !now.contains_key(slot) {
+                    println!("{:7.1} s {slot}: {brick} left it", w.time_secs());
+                }
+            }
+            stood = now;
+            for b in w.bricks() {
+                if let mason_sim::BrickState::Dropped { at_m } = b.state
+                    && dropped
+                        .insert(b.id, at_m)
+                        .is_none_or(|was| was.distance(at_m) > 0.05)
+                {
+                    println!("{:7.1} s {}: dropped at {:.2?}", w.time_secs(), b.id, at_m);
+                }
+            }
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+    for e in trial.station().events() {
+        if matches!(
+            e.kind,
+            mason_planner::station::EventKind::Placed { .. }
+                | mason_planner::station::EventKind::PlaceMissed { .. }
+                | mason_planner::station::EventKind::PlaceFell { .. }
+        ) {
+            println!("{:7.1} s station: {:?} {:?}", e.t_secs, e.agent, e.kind);
+        }
+    }
+    let d = trial.station().dashboard();
+    for s in &d.slots {
+        let stands = stood.get(&s.id);
+        let believed = match &s.status {
+            SlotStatus::Completed {
+                missed_by_m: None,
+                by,
+                ..
+            } => Some(format!("laid by {by}")),
+            SlotStatus::Completed {
+                missed_by_m: Some(m),
+                by,
+                ..
+            } => Some(format!("missed by {by} ({m:.3} m)")),
+            _ => None,
+        };
+        let agree = matches!(
+            (&s.status, stands),
+            (
+                SlotStatus::Completed {
+                    missed_by_m: None,
+                    ..
+                },
+                Some(_)
+            )
+        ) || (stands.is_none()
+            && !matches!(
+                s.status,
+                SlotStatus::Completed {
+                    missed_by_m: None,
+                    ..
+                }
+            ));
+        if !agree && stands.is_none() {
+            // The nearest brick to the slot, and how it lies against it.
+            let w = trial.world();
+            let near = w
+                .bricks()
+                .iter()
+                .map(|b| (w.brick_frame(b.id), b))
+                .min_by(|a, b| {
+                    a.0.p_m
+                        .distance(s.pose.p_m)
+                        .total_cmp(&b.0.p_m.distance(s.pose.p_m))
+                });
+            if let Some((f, b)) = near {
+                let d = f.p_m - s.pose.p_m;
+                let dyaw = mason_planner::geometry::wrap_angle(
+                    2.0 * (mason_sim::bricks::brick_yaw(&f) - s.pose.yaw_rad),
+                ) / 2.0;
+                println!(
+                    "     nearest {} {:?}: off {:.3?}, yaw {:.1} deg, {:?}",
+                    b.id,
+                    b.colour,
+                    d,
+                    dyaw.to_degrees(),
+                    b.state
+                );
+            }
+        }
+        if !agree {
+            println!(
+                "DIFF {} {:?} run {} layer {}: station {}, wall {}",
+                s.id,
+                s.wall,
+                s.run,
+                s.layer,
+                believed.unwrap_or_else(|| format!("{:?}", s.status)),
+                stands.map_or("empty".to_string(), |b| format!("holds {b}"))
+            );
+        }
+    }
+}
