@@ -3,7 +3,7 @@
 
 use glam::{DMat4, DVec2, DVec3};
 
-use crate::geometry::{Pose2, wrap_angle};
+use crate::geometry::{Pose2, Rect, wrap_angle};
 use crate::kinematics;
 use crate::layout::{Run, Slot};
 use crate::mission::UgvModel;
@@ -18,10 +18,27 @@ pub struct BasePose {
     pub q_rad: [f64; 6],
 }
 
-/// The first base pose beside `run` from which the arm places the brick of `slot` (gripper face
-/// on the brick's top, pointing down, along the brick), trying beside and facing the wall on
-/// both sides. `None` when no candidate is reachable.
-pub fn base_pose_for(ugv: &UgvModel, run: &Run, slot: &Slot, brick_height_m: f64) -> Option<BasePose> {
+/// Whether the chassis at `chassis`, with [`BASE_CLEARANCE_M`] all round, keeps off every run in
+/// `others`. Near a corner, a pose beside one run can stand on the next.
+pub fn clear_of_runs<'a>(ugv: &UgvModel, chassis: &Pose2, others: impl IntoIterator<Item = &'a Run>) -> bool {
+    let body = Rect::new(
+        chassis.p_m,
+        ugv.size_m.truncate() + DVec2::splat(2.0 * BASE_CLEARANCE_M),
+        chassis.yaw_rad,
+    );
+    others.into_iter().all(|r| !body.overlaps(&r.footprint()))
+}
+
+/// The first base pose beside `run`, clear of the wall's `other_runs`, from which the arm places
+/// the brick of `slot` (gripper face on the brick's top, pointing down, along the brick), trying
+/// beside and facing the wall on both sides. `None` when no candidate is reachable.
+pub fn base_pose_for(
+    ugv: &UgvModel,
+    run: &Run,
+    other_runs: &[&Run],
+    slot: &Slot,
+    brick_height_m: f64,
+) -> Option<BasePose> {
     let dh: [crate::mission::DhRow; 6] = ugv.arm.dh.clone().try_into().ok()?;
     let limit = ugv.arm.joint_limit_deg.to_radians();
     let top = slot.pose.p_m + DVec3::Z * (brick_height_m / 2.0);
@@ -49,6 +66,9 @@ pub fn base_pose_for(ugv: &UgvModel, run: &Run, slot: &Slot, brick_height_m: f64
         }
     }
     candidates.into_iter().find_map(|chassis| {
+        if !clear_of_runs(ugv, &chassis, other_runs.iter().copied()) {
+            return None;
+        }
         let q_rad = solve(&dh, ugv, &chassis, top, slot.pose.yaw_rad, limit)?;
         Some(BasePose { chassis, q_rad })
     })

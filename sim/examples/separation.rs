@@ -125,12 +125,14 @@ fn main() {
         })
         .unwrap_or_else(|e| panic!("{e}"));
     println!(
-        "points {} UAV wall {}/{} UGV wall {}/{} min separation {:.2} m",
+        "points {} UAV wall {}/{} UGV wall {}/{} min separation {:.2} m view errors {} fell {}",
         report.points,
         report.placed_uav_wall,
         report.expected_uav_wall,
         report.placed_ugv_wall,
         report.expected_ugv_wall,
-        report.min_uav_separation_m
+        report.min_uav_separation_m,
+        report.station_view_errors,
+        report.places_seen_fallen
     );
 }

@@ -346,3 +346,39 @@ fn the_ugv_picks_every_column_of_a_block() {
         }
     }
 }
+
+#[test]
+fn every_ugv_base_pose_keeps_the_chassis_off_the_walls_other_runs() {
+    let world = World::new(&Mission::default()).unwrap();
+    let model = ugv(&world).model;
+    let layout = world.layout();
+    let mut checked = 0;
+    for slot in layout.slots.iter().filter(|s| s.wall == WallKind::Ugv) {
+        // Held by the centre plate (placed facing the wall) and by an end plate (alongside).
+        for grip in [0.0, 0.805] {
+            let Some((base, _)) = mason_sim::onboard::ugv::base_pose(&world, &model, slot.id, grip) else {
+                continue;
+            };
+            // The base clearance to spare all round, as from the run it serves: the chassis
+            // stops a few centimetres from its pose, and bricks stand a little proud of a run.
+            let clear = mason_planner::reach::BASE_CLEARANCE_M;
+            let size = model.size_m.truncate() + glam::DVec2::splat(2.0 * clear - 1e-6);
+            let body = mason_planner::geometry::Rect::new(base.p_m, size, base.yaw_rad);
+            for run in layout
+                .runs
+                .iter()
+                .filter(|r| r.wall == WallKind::Ugv && r.number != slot.run)
+            {
+                assert!(
+                    !body.overlaps(&run.footprint()),
+                    "{} (grip {grip}): the chassis at {:?} stands on run {}",
+                    slot.id,
+                    base,
+                    run.number
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 45, "{checked}");
+}

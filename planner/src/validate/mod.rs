@@ -705,11 +705,16 @@ fn check_ugv_reach(m: &Mission, layout: &Layout, f: &mut Findings) {
         let Some(run) = layout.run(WallKind::Ugv, slot.run) else {
             continue;
         };
+        let others: Vec<_> = layout
+            .runs
+            .iter()
+            .filter(|r| r.wall == WallKind::Ugv && r.number != run.number)
+            .collect();
         let height = m.bricks.get(slot.colour).height_m;
         if !arms.is_empty()
             && !arms
                 .iter()
-                .any(|(_, ugv)| reach::base_pose_for(ugv, run, slot, height).is_some())
+                .any(|(_, ugv)| reach::base_pose_for(ugv, run, &others, slot, height).is_some())
         {
             f.pattern(
                 "ugv-reach",

@@ -186,9 +186,15 @@ pub fn base_pose(
         1.0
     };
     let limit = model.arm.joint_limit_deg.to_radians();
+    let others: Vec<_> = layout
+        .runs
+        .iter()
+        .filter(|r| r.wall == s.wall && r.number != run.number)
+        .collect();
     let reaches = |chassis: &Pose2, face: DVec3| {
-        mason_planner::reach::solve(&dh, model, chassis, face + DVec3::Z * 0.2, s.pose.yaw_rad, limit)
-            .is_some()
+        mason_planner::reach::clear_of_runs(model, chassis, others.iter().copied())
+            && mason_planner::reach::solve(&dh, model, chassis, face + DVec3::Z * 0.2, s.pose.yaw_rad, limit)
+                .is_some()
             && mason_planner::reach::solve(&dh, model, chassis, face, s.pose.yaw_rad, limit).is_some()
     };
     let axis = run.dir.extend(0.0);

@@ -5,9 +5,9 @@
 use std::collections::VecDeque;
 
 use glam::{DVec2, DVec3};
-use mason_planner::colour::Colour;
+use mason_planner::colour::{Colour, WallKind};
 use mason_planner::geometry::wrap_angle;
-use mason_planner::layout::SlotId;
+use mason_planner::layout::{Layout, SlotId};
 use mason_planner::messages::{FailReason, PlaceLook, PlaceReference, TaskKind};
 use mason_planner::mission::{AgentId, UgvModel};
 
@@ -34,6 +34,10 @@ pub const APPROACH_HOLD_M: f64 = 0.6;
 pub const APPROACH_RUN_M: f64 = 1.5;
 /// Height of the gripper face above a target while the arm camera looks.
 pub const LOOK_HEIGHT_M: f64 = 0.35;
+/// The arm looks from this far above any slot's top within [`LOOK_CLEAR_RADIUS_M`] in plan.
+pub const LOOK_CLEARANCE_M: f64 = 0.1;
+/// How far in plan from the point it looks at the arm's wrist and camera reach.
+pub const LOOK_CLEAR_RADIUS_M: f64 = 0.3;
 /// A drive that has not arrived after this long is given up.
 pub const DRIVE_TIMEOUT_SECS: f64 = 240.0;
 /// How far the UGV backs out of a stand-off before it routes anywhere.
@@ -608,12 +612,25 @@ impl UgvMachine {
                     *started = true;
                     let at = est.inverse_transform_point(nominal_ref);
                     let yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
-                    // As high as the arm reaches over the reference, for the widest view.
-                    let reached = [LOOK_HEIGHT_M, 0.28, 0.22, 0.16].iter().any(|h| {
-                        ctx.world
-                            .command_arm_line_chassis(agent, at + DVec3::Z * *h, yaw)
-                            .is_ok()
-                    });
+                    // As high as the arm reaches over the reference, for the widest view, and
+                    // clear of the wall around it: the layers above stand there already where
+                    // their supports were laid first, and an arm pressing on them knocks them off.
+                    let clear_up = wall_top_near(
+                        ctx.world,
+                        ctx.layout,
+                        s.wall,
+                        nominal_ref.truncate(),
+                        LOOK_CLEAR_RADIUS_M,
+                    )
+                    .map_or(0.0, |top| top + LOOK_CLEARANCE_M - nominal_ref.z);
+                    let reached = [clear_up.max(LOOK_HEIGHT_M), LOOK_HEIGHT_M, 0.28, 0.22, 0.16]
+                        .iter()
+                        .filter(|h| **h >= clear_up)
+                        .any(|h| {
+                            ctx.world
+                                .command_arm_line_chassis(agent, at + DVec3::Z * *h, yaw)
+                                .is_ok()
+                        });
                     if !reached {
                         // Out of reach to look: place by the layout and the GPS alone.
                         *elapsed = 1e9;
@@ -767,5 +784,59 @@ impl UgvMachine {
                 Ok(StageResult::Failed(reason))
             }
         }
+    }
+}
+
+/// The highest top of any slot of `wall` (laid or not) whose footprint comes within `radius_m`
+/// of `at` in plan.
+fn wall_top_near(world: &World, layout: &Layout, wall: WallKind, at: DVec2, radius_m: f64) -> Option<f64> {
+    let bricks = &world.mission().bricks;
+    layout
+        .slots
+        .iter()
+        .filter(|s| s.wall == wall)
+        .filter(|s| {
+            let t = bricks.get(s.colour);
+            let local = DVec2::from_angle(-s.pose.yaw_rad).rotate(at - s.pose.p_m.truncate());
+            let outside = (local.abs() - DVec2::new(t.length_m, t.width_m) / 2.0).max(DVec2::ZERO);
+            outside.length() <= radius_m
+        })
+        .map(|s| s.pose.p_m.z + bricks.get(s.colour).height_m / 2.0)
+        .reduce(f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mason_planner::mission::Mission;
+
+    #[test]
+    fn the_arm_looks_from_above_the_layers_that_may_stand_around_the_reference() {
+        let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let layout = world.layout();
+        let bricks = &world.mission().bricks;
+        let top = |s: &mason_planner::layout::Slot| s.pose.p_m.z + bricks.get(s.colour).height_m / 2.0;
+        // Over the first brick of the first layer, the wall's highest layer stands above its
+        // neighbours: the look must clear it, not just the layer it looks at.
+        let first = layout
+            .slots
+            .iter()
+            .find(|s| s.wall == WallKind::Ugv && s.layer == 1)
+            .unwrap_or_else(|| panic!("a UGV slot"));
+        let highest = layout
+            .slots
+            .iter()
+            .filter(|s| s.wall == WallKind::Ugv && s.run == first.run)
+            .map(top)
+            .fold(f64::MIN, f64::max);
+        let near = wall_top_near(&world, layout, WallKind::Ugv, first.pose.p_m.truncate(), 0.3)
+            .unwrap_or_else(|| panic!("slots near the first"));
+        assert!(near > top(first) + 0.1, "{near} against {}", top(first));
+        assert!((near - highest).abs() < 1e-9, "{near} against {highest}");
+        // Far from the wall, nothing.
+        assert_eq!(
+            wall_top_near(&world, layout, WallKind::Ugv, DVec2::new(-50.0, -50.0), 0.3),
+            None
+        );
     }
 }
