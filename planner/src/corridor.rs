@@ -89,14 +89,23 @@ mod tests {
         (Corridors::default(), BrickTypes::default())
     }
 
+    /// The default corridors, lowest first.
+    fn levels(c: &Corridors) -> (f64, f64, f64) {
+        match sorted(c)[..] {
+            [low, mid, high] => (low, mid, high),
+            _ => panic!("three corridors: {:?}", c.altitudes_m),
+        }
+    }
+
     #[test]
     fn a_colour_given_its_own_corridor_flies_there() {
         let (mut c, b) = setup();
-        c.by_colour.insert(Colour::Red, 3.0);
-        assert_eq!(preferred(&c, &b, Some(Colour::Red)), 3.0);
+        let (low, _, high) = levels(&c);
+        c.by_colour.insert(Colour::Red, low);
+        assert_eq!(preferred(&c, &b, Some(Colour::Red)), low);
         assert_eq!(
             preferred(&c, &b, Some(Colour::Green)),
-            7.0,
+            high,
             "the others keep the weight rule"
         );
     }
@@ -104,20 +113,21 @@ mod tests {
     #[test]
     fn heavier_bricks_fly_lower() {
         let (c, b) = setup();
-        assert_eq!(preferred(&c, &b, Some(Colour::Orange)), 3.0);
-        assert_eq!(preferred(&c, &b, Some(Colour::Blue)), 5.0);
-        assert_eq!(preferred(&c, &b, Some(Colour::Red)), 7.0);
-        assert_eq!(preferred(&c, &b, Some(Colour::Green)), 7.0);
-        assert_eq!(preferred(&c, &b, None), 7.0);
+        let (low, mid, high) = levels(&c);
+        assert_eq!(preferred(&c, &b, Some(Colour::Orange)), low);
+        assert_eq!(preferred(&c, &b, Some(Colour::Blue)), mid);
+        assert_eq!(preferred(&c, &b, Some(Colour::Red)), high);
+        assert_eq!(preferred(&c, &b, Some(Colour::Green)), high);
+        assert_eq!(preferred(&c, &b, None), high);
         let lowest = Corridors {
             unladen: UnladenRule::Lowest,
             ..c
         };
-        assert_eq!(preferred(&lowest, &b, None), 3.0);
+        assert_eq!(preferred(&lowest, &b, None), low);
     }
 
     #[test]
-    fn crossing_legs_get_corridors_two_metres_apart() {
+    fn crossing_legs_get_corridors_apart() {
         let (c, b) = setup();
         let a = DVec2::new(0.0, 0.0);
         let z = DVec2::new(20.0, 20.0);
@@ -127,7 +137,7 @@ mod tests {
             to_m: z,
             altitude_m: first,
         }];
-        // A red leg crossing the first one moves out of 7 m.
+        // A red leg crossing the first one moves out of the highest corridor.
         let second = assign(
             &c,
             &b,
@@ -136,7 +146,8 @@ mod tests {
             DVec2::new(20.0, 0.0),
             &legs,
         );
-        assert!((second - first).abs() >= 2.0, "{first} {second}");
+        let apart = c.min_vertical_separation_m;
+        assert!((second - first).abs() >= apart, "{first} {second}");
         let legs = [
             legs[0],
             Leg {
@@ -147,17 +158,18 @@ mod tests {
         ];
         let third = assign(&c, &b, None, DVec2::new(10.0, 0.0), DVec2::new(10.0, 20.0), &legs);
         for l in &legs {
-            assert!((third - l.altitude_m).abs() >= 2.0);
+            assert!((third - l.altitude_m).abs() >= apart);
         }
     }
 
     #[test]
     fn legs_far_apart_keep_their_preference() {
         let (c, b) = setup();
+        let (_, _, high) = levels(&c);
         let legs = [Leg {
             from_m: DVec2::ZERO,
             to_m: DVec2::new(5.0, 0.0),
-            altitude_m: 7.0,
+            altitude_m: high,
         }];
         let alt = assign(
             &c,
@@ -167,6 +179,6 @@ mod tests {
             DVec2::new(5.0, 30.0),
             &legs,
         );
-        assert_eq!(alt, 7.0);
+        assert_eq!(alt, high);
     }
 }

@@ -45,7 +45,14 @@ fn main() {
             }
         })
         .unwrap_or_else(|e| panic!("{e}"));
+    let window: Option<(f64, f64)> = std::env::var("MASON_EVENTS").ok().and_then(|w| {
+        let v: Vec<f64> = w.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        (v.len() == 2).then(|| (v[0], v[1]))
+    });
     for e in trial.station().events() {
+        if window.is_some_and(|(a, b)| e.t_secs >= a && e.t_secs <= b) {
+            println!("{:7.1} s event: {:?} {:?}", e.t_secs, e.agent, e.kind);
+        }
         if matches!(
             e.kind,
             mason_planner::station::EventKind::Placed { .. }

@@ -27,8 +27,10 @@ pub struct Corridors {
 impl Default for Corridors {
     fn default() -> Self {
         Self {
-            altitudes_m: vec![3.0, 5.0, 7.0],
-            min_vertical_separation_m: 2.0,
+            // 2.5 m apart: the rule's 2 m and room for two GPS heights each off by three of
+            // their 8 cm sigmas (see the validation's corridor-margin warning).
+            altitudes_m: vec![3.0, 5.5, 8.0],
+            min_vertical_separation_m: 2.5,
             unladen: UnladenRule::Highest,
             crossing_clearance_m: 3.0,
             by_colour: BTreeMap::new(),

@@ -20,9 +20,7 @@ use crate::corridor::{self, Leg};
 use crate::dashboard::{BrickState, Dashboard, SlotStatus, SpotStatus};
 use crate::explore;
 use crate::geometry::Pose2;
-#[cfg(test)]
-use crate::layout::SlotId;
-use crate::layout::{Layout, PileBrickId, SitePoses, SpotId};
+use crate::layout::{Layout, PileBrickId, SitePoses, SlotId, SpotId};
 use crate::messages::{
     Envelope, PlaceLook, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation,
     ToVehicle,
@@ -802,47 +800,8 @@ impl GroundStation {
                 self.picked(now, agent, task, spot, brick);
             }
             TaskKind::Place { slot, colour, .. } => {
-                let (wall, run) = {
-                    let s = self.dashboard.slot(slot);
-                    (s.wall, s.run)
-                };
-                self.unblock(wall, run, agent);
                 let brick = self.take_carried(agent, colour);
-                let offset_m = match look {
-                    None => 0.0,
-                    Some(PlaceLook::OnWall { offset_m }) => offset_m,
-                    Some(PlaceLook::Fell { low_m }) => {
-                        // Not on the wall where it belongs: the slot is still empty, and another
-                        // brick goes there. Nothing is laid on a slot only believed full.
-                        self.dashboard.slot_mut(slot).status = SlotStatus::Open;
-                        let at_m = self.dashboard.slot(slot).pose.p_m;
-                        if let Some(brick) = brick {
-                            self.dashboard.set_brick(brick, BrickState::Dropped { at_m });
-                        }
-                        self.log(now, Some(agent), EventKind::PlaceFell { task, slot, low_m });
-                        return;
-                    }
-                };
-                let tolerance = self.mission.rules.scoring.position_tolerance_m;
-                let missed_by_m = (offset_m > tolerance).then_some(offset_m);
-                self.dashboard.slot_mut(slot).status = SlotStatus::Completed {
-                    at_secs: now,
-                    by: agent.clone(),
-                    missed_by_m,
-                };
-                if let Some(brick) = brick {
-                    self.dashboard.set_brick(brick, BrickState::Placed { slot });
-                }
-                match missed_by_m {
-                    None => {
-                        let points = self.mission.bricks.get(colour).points(wall);
-                        self.dashboard.points += points;
-                        self.log(now, Some(agent), EventKind::Placed { task, slot, points });
-                    }
-                    Some(offset_m) => {
-                        self.log(now, Some(agent), EventKind::PlaceMissed { task, slot, offset_m });
-                    }
-                }
+                self.laid(now, agent, task, slot, brick, look);
             }
             TaskKind::Explore { .. } => self.log(now, Some(agent), EventKind::Explored { task }),
             TaskKind::ReturnHome { discard, .. } => {
@@ -854,6 +813,59 @@ impl GroundStation {
                     }
                     self.log(now, Some(agent), EventKind::BricksRemoved { count });
                 }
+            }
+        }
+    }
+
+    /// `agent` let `brick` go over `slot` for `task`, and its look (if it looked) found `look`:
+    /// laid, laid out of place, or fallen and the slot open again.
+    pub(super) fn laid(
+        &mut self,
+        now: f64,
+        agent: &AgentId,
+        task: TaskId,
+        slot: SlotId,
+        brick: Option<PileBrickId>,
+        look: Option<PlaceLook>,
+    ) {
+        let (wall, run, colour) = {
+            let s = self.dashboard.slot(slot);
+            (s.wall, s.run, s.colour)
+        };
+        self.unblock(wall, run, agent);
+        let offset_m = match look {
+            None => 0.0,
+            Some(PlaceLook::OnWall { offset_m }) => offset_m,
+            Some(PlaceLook::Fell { low_m }) => {
+                // Not on the wall where it belongs: the slot is still empty, and another brick
+                // goes there. Nothing is laid on a slot only believed full.
+                self.dashboard.slot_mut(slot).status = SlotStatus::Open;
+                let at_m = self.dashboard.slot(slot).pose.p_m;
+                if let Some(brick) = brick {
+                    self.dashboard.set_brick(brick, BrickState::Dropped { at_m });
+                }
+                self.log(now, Some(agent), EventKind::PlaceFell { task, slot, low_m });
+                return;
+            }
+        };
+        let tolerance = self.mission.rules.scoring.position_tolerance_m;
+        let missed_by_m = (offset_m > tolerance).then_some(offset_m);
+        self.dashboard.slot_mut(slot).status = SlotStatus::Completed {
+            at_secs: now,
+            by: agent.clone(),
+            missed_by_m,
+        };
+        if let Some(brick) = brick {
+            self.dashboard.set_brick(brick, BrickState::Placed { slot });
+        }
+        match missed_by_m {
+            None => {
+                let points = self.mission.bricks.get(colour).points(wall);
+                self.dashboard.points += points;
+                self.log(now, Some(agent), EventKind::Placed { task, slot, points });
+            }
+            Some(offset_m) => {
+                self.log(now, Some(agent), EventKind::PlaceMissed { task, slot, offset_m });
             }
         }
     }

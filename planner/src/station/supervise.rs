@@ -11,6 +11,9 @@ pub const WORKING_SPEED_MPS: f64 = 0.3;
 pub const BRAKE_MPS2: f64 = 2.5;
 /// What a waiting point keeps beyond the separation box.
 pub const ESCAPE_SPARE_M: f64 = 0.5;
+/// A vehicle back from a lost link without the brick of the place it was doing, this near the
+/// slot in plan, laid it there.
+pub const LATE_PLACE_M: f64 = 3.0;
 /// The right of way an agent with a task has over every agent without one.
 const PARKED_BELOW: i64 = 1_000_000;
 /// A UAV with a brick never moves aside lower than this (the walls and piles stand below it,
@@ -91,8 +94,31 @@ impl GroundStation {
             }
         }
         for brick in lost {
-            self.dashboard.set_brick(brick, BrickState::Dropped { at_m: at });
-            self.log(now, Some(agent), EventKind::BrickDropped { brick, at_m: at });
+            // A place that finished while the link was down, after the station had taken the
+            // task back: laid, if the vehicle is by the slot and nobody else has it. Its look,
+            // if any, was lost with the report.
+            let colour = self.dashboard.brick(brick).colour;
+            let late = self
+                .tasks
+                .all()
+                .filter(|t| &t.agent == agent && t.state == TaskState::Cancelled)
+                .filter_map(|t| match t.kind {
+                    TaskKind::Place { slot, colour: c, .. } if c == colour => Some((t.id, slot)),
+                    _ => None,
+                })
+                .last()
+                .filter(|(_, slot)| {
+                    let s = self.dashboard.slot(*slot);
+                    s.status == SlotStatus::Open
+                        && s.pose.p_m.truncate().distance(at.truncate()) <= LATE_PLACE_M
+                });
+            match late {
+                Some((task, slot)) => self.laid(now, agent, task, slot, Some(brick), None),
+                None => {
+                    self.dashboard.set_brick(brick, BrickState::Dropped { at_m: at });
+                    self.log(now, Some(agent), EventKind::BrickDropped { brick, at_m: at });
+                }
+            }
         }
         self.track_separation();
     }
@@ -236,6 +262,29 @@ impl GroundStation {
             .filter(|(t, yielding)| !*yielding && t.velocity_mps.length() < WORKING_SPEED_MPS && busy(t))
             .map(|(t, _)| t)
             .collect();
+        // A UAV told to give way at cruise speed still flies on a few metres while it brakes:
+        // until it has stopped, the way to where it stops is taken for every agent but the one
+        // it gives way to (that one keeps its right of way, or both would stop).
+        let braking: Vec<(Track, AgentId)> = self
+            .agents
+            .values()
+            .filter(|a| a.is_uav && a.link == Link::Up)
+            .filter_map(|a| {
+                let Mode::Yielding { to } = &a.mode else {
+                    return None;
+                };
+                let t = a.telemetry.as_ref()?;
+                let v = t.velocity_mps;
+                let track = Track {
+                    agent: a.id.clone(),
+                    position_m: t.position_m,
+                    velocity_mps: v,
+                    leg_end_m: Some(t.position_m + v * (v.length() / (2.0 * BRAKE_MPS2))),
+                    priority: 0,
+                };
+                (v.length() >= WORKING_SPEED_MPS).then(|| (track, to.clone()))
+            })
+            .collect();
         let is_uav = |agent: &AgentId| self.agents.get(agent).is_some_and(|a| a.is_uav);
         let mut moving: Vec<&Track> = Vec::new();
         let mut decisions: Vec<(AgentId, Option<YieldTo>)> = Vec::new();
@@ -256,8 +305,18 @@ impl GroundStation {
                 margin.min_horizontal_m *= 1.2;
             }
             let still = !*yielding && track.velocity_mps.length() < WORKING_SPEED_MPS && busy(track);
-            let obstacles = working.iter().filter(|o| !still && o.agent != track.agent);
-            let conflict = moving.iter().chain(obstacles).find_map(|other| {
+            let obstacles = working
+                .iter()
+                .copied()
+                .filter(|_| !still)
+                .chain(
+                    braking
+                        .iter()
+                        .filter(|(_, to)| *to != track.agent)
+                        .map(|(b, _)| b),
+                )
+                .filter(|o| o.agent != track.agent);
+            let conflict = moving.iter().copied().chain(obstacles).find_map(|other| {
                 separation::first_conflict(track, other, &margin)
                     .map(|(t, h, v)| (other.agent.clone(), t, h, v))
             });

@@ -629,3 +629,80 @@ fn an_agent_with_work_has_the_right_of_way_over_a_parked_one_whatever_it_carries
     );
     assert!(track(&s, &worker).priority > track(&s, &parked).priority);
 }
+
+/// `agent` picks, is given a place and engages it, then falls silent until the link is lost and
+/// the place taken back. Returns the place's slot and where it goes.
+fn lose_link_while_placing(s: &mut GroundStation, agent: &AgentId) -> (SlotId, DVec3) {
+    assert!(matches!(do_next_task(s, 1.0, agent, None), TaskKind::Pick { .. }));
+    let out = s.handle(5.0, ToStation::TaskQuery { agent: agent.clone() });
+    let Some(ToVehicle::Assign {
+        task,
+        kind: TaskKind::Place { slot, pose, .. },
+    }) = out.first().map(|e| e.message.clone())
+    else {
+        panic!("{out:?}")
+    };
+    s.handle(
+        5.0,
+        ToStation::TaskStatus {
+            agent: agent.clone(),
+            task,
+            status: ReportedStatus::Engaged,
+        },
+    );
+    let silent = 5.0 + s.mission.planner.heartbeat_timeout_secs + 1.0;
+    s.tick(silent);
+    assert!(
+        s.events()
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::AgentLost { .. }))
+    );
+    assert_eq!(s.dashboard().slot(slot).status, SlotStatus::Open);
+    (slot, pose.p_m)
+}
+
+fn empty_handed(agent: &AgentId, at: DVec3) -> ToStation {
+    ToStation::Telemetry {
+        agent: agent.clone(),
+        telemetry: Telemetry {
+            position_m: at,
+            velocity_mps: DVec3::ZERO,
+            yaw_rad: 0.0,
+            carrying: Vec::new(),
+            stopped: false,
+        },
+    }
+}
+
+#[test]
+fn a_place_finished_while_the_link_was_down_is_laid_when_the_vehicle_comes_back_by_its_slot() {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    let (slot, at) = lose_link_while_placing(&mut s, &a);
+    // Back over the slot, without the brick: it laid it.
+    s.handle(60.0, empty_handed(&a, at + DVec3::Z * 1.0));
+    assert!(matches!(
+        s.dashboard().slot(slot).status,
+        SlotStatus::Completed { ref by, missed_by_m: None, .. } if *by == a
+    ));
+    assert!(s.dashboard().points > 0.0);
+    assert!(
+        !s.events()
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::BrickDropped { .. }))
+    );
+}
+
+#[test]
+fn a_brick_gone_while_the_link_was_down_far_from_its_slot_was_dropped() {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    let (slot, at) = lose_link_while_placing(&mut s, &a);
+    s.handle(60.0, empty_handed(&a, at + DVec3::new(10.0, 0.0, 3.0)));
+    assert_eq!(s.dashboard().slot(slot).status, SlotStatus::Open);
+    assert!(
+        s.events()
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::BrickDropped { .. }))
+    );
+}

@@ -581,8 +581,27 @@ fn check_corridors(m: &Mission, f: &mut Findings) {
             );
         }
     }
+    // Two UAVs on neighbouring corridors, each off its height by three sigmas of its fix,
+    // must still keep the rule's separation.
+    let margin_m = 2.0 * 3.0 * m.simulation.gps_sigma_z_m;
+    let need_m = m.rules.min_uav_separation_m + margin_m;
     for pair in alts.windows(2) {
         let gap = pair[1] - pair[0];
+        if gap < need_m - 1e-9 && gap >= m.corridors.min_vertical_separation_m - 1e-9 {
+            f.push(
+                "corridor-margin",
+                Severity::Warning,
+                "corridors.altitudes_m",
+                format!(
+                    "corridors at {} m and {} m are {gap:.2} m apart: with the UAVs' height known to {} m (gps_sigma_z_m), two UAVs on them can come within {:.2} m, under the rules' {} m; expected at least {need_m:.2} m",
+                    pair[0],
+                    pair[1],
+                    m.simulation.gps_sigma_z_m,
+                    gap - margin_m,
+                    m.rules.min_uav_separation_m
+                ),
+            );
+        }
         if gap < m.corridors.min_vertical_separation_m - 1e-9 {
             f.push(
                 "corridor-spacing",

@@ -152,6 +152,27 @@ fn corridors_too_close_or_outside_are_refused() {
 }
 
 #[test]
+fn corridors_as_far_apart_as_the_rule_are_warned_of_the_height_error() {
+    let m = Mission::default();
+    assert!(validate(&m).iter().all(|d| d.code != "corridor-margin"));
+    let mut m = Mission::default();
+    m.corridors.altitudes_m = vec![3.0, 5.0, 7.0];
+    m.corridors.min_vertical_separation_m = 2.0;
+    let warned: Vec<Diagnostic> = validate(&m)
+        .into_iter()
+        .filter(|d| d.code == "corridor-margin")
+        .collect();
+    assert_eq!(warned.len(), 2, "{warned:?}");
+    assert!(warned.iter().all(|d| d.severity == Severity::Warning));
+    assert!(
+        warned[0].message.contains("3 m and 5 m are 2.00 m apart")
+            && warned[0].message.contains("within 1.52 m"),
+        "{}",
+        warned[0].message
+    );
+}
+
+#[test]
 fn things_outside_the_arena_or_overlapping_are_refused() {
     let mut m = Mission::default();
     m.uav_pile.centre_m.x = 2.0;

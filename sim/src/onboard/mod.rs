@@ -367,8 +367,8 @@ pub struct LetGo {
 
 /// What the look just after a place makes of `blob`, the plate of the brick `let_go` that
 /// `camera` saw from `optical` (where the vehicle believes its camera is), for a vehicle that
-/// knows its own height to `height_sigma_m`. `None`: no look to judge by (a ray that does not
-/// point down).
+/// knows its own height to `height_sigma_m`. `None`: no look to judge by (where the brick
+/// should lie out of view, or a ray that does not point down).
 ///
 /// The plate is ranged from its apparent size: a plate of area A parallel to the image at depth
 /// z covers fx·fy·A/z² pixels, wherever it lies in the image. A brick that fell off the wall (or
@@ -384,7 +384,12 @@ pub fn look_at_place(
     height_sigma_m: f64,
 ) -> Option<PlaceLook> {
     let Some(blob) = blob else {
-        return Some(PlaceLook::Fell { low_m: None });
+        // Gone only if where it should lie was in view (a vehicle moved off its look point by
+        // the station sees nothing of the wall, and says nothing of it).
+        let in_view = camera
+            .project(optical, let_go.top_m)
+            .is_some_and(|px| camera.in_image(px));
+        return in_view.then_some(PlaceLook::Fell { low_m: None });
     };
     let ray = optical.q * camera.ray(blob.centre_px);
     if ray.z > -1e-6 || blob.area_px <= 0.0 {
@@ -529,5 +534,8 @@ mod tests {
             look_at_place(&world, &camera, &optical, None, &let_go, 0.0),
             Some(PlaceLook::Fell { low_m: None })
         );
+        // Nothing seen from somewhere else, where the slot is out of view: no judgement.
+        let away = Frame::new(optical.p_m + DVec3::new(5.0, 0.0, 0.0), optical.q);
+        assert_eq!(look_at_place(&world, &camera, &away, None, &let_go, 0.0), None);
     }
 }

@@ -33,17 +33,20 @@ pub const RELEASE_GAP_M: f64 = 0.04;
 pub const CHECK_RISE_M: f64 = 0.6;
 /// ... for at most this long.
 pub const CHECK_SECS: f64 = 2.0;
-/// Frames in a row without the brick before the look after a place says it is not there.
-pub const CHECK_LOOKS: u32 = 3;
+/// Frames in a row without the brick before the look after a place says it is not there. A
+/// false "gone" sends a second brick onto a full slot: three frames in a row dropped out once
+/// in 16 trials (seed 6).
+pub const CHECK_LOOKS: u32 = 10;
 /// How close and how long the vehicle holds over a drop pose before it lets go.
 pub const SETTLE_TOLERANCE_M: f64 = 0.03;
 pub const SETTLE_SECS: f64 = 0.4;
 /// A vehicle that cannot settle (gusts of its own downwash off the wall) lets go anyway.
 pub const SETTLE_TIMEOUT_SECS: f64 = 6.0;
 /// Largest believable distance between a seen reference edge and where the layout puts it:
-/// four standard deviations of the GPS drift, short of the 0.3 m of the shortest brick (the
-/// edge before it, seen when the last brick missed).
-pub const MAX_REFERENCE_SHIFT_M: f64 = 0.2;
+/// five standard deviations of the GPS drift, short of the 0.3 m of the shortest brick (the
+/// edge before it, seen when the last brick missed). At four, a fix 0.198 m off along the run
+/// had its edge refused, and the brick went down where the fix put it (seed 2, slot 28).
+pub const MAX_REFERENCE_SHIFT_M: f64 = 0.25;
 /// Detections averaged for the drop pose update.
 pub const OBSERVE_FRAMES: usize = 8;
 /// How far each place-camera frame moves a tracked drop towards where that frame puts it.

@@ -211,10 +211,11 @@ pub fn base_pose(
         }
         return None;
     }
-    // Alongside, heading back towards the run's start, the arm beside one end plate.
-    let lateral = run.width_m / 2.0 + ALONGSIDE_CLEARANCE_M + model.size_m.y / 2.0;
+    // Alongside, heading back towards the run's start, the arm beside one end plate; near a
+    // corner, a little further out, to keep clear of the run it meets.
     for sign in [outer, -outer] {
-        for k in 0..=20 {
+        for (k, extra) in (0..=20).flat_map(|k| [0.0, 0.05, 0.1].map(|extra| (k, extra))) {
+            let lateral = run.width_m / 2.0 + ALONGSIDE_CLEARANCE_M + extra + model.size_m.y / 2.0;
             let shift = -1.0 + 0.1 * f64::from(k);
             let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * lateral);
             let chassis = Pose2::new(p, (-run.dir).to_angle());

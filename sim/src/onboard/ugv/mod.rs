@@ -2,10 +2,10 @@
 //! to speed, centre error to yaw rate), picks with the arm camera and IK onto the deck, then
 //! from a base pose beside the wall places each brick by the last brick's edge.
 
-use std::collections::VecDeque;
+use std::collections::{BTreeSet, VecDeque};
 
 use glam::{DVec2, DVec3};
-use mason_planner::colour::{Colour, WallKind};
+use mason_planner::colour::Colour;
 use mason_planner::geometry::wrap_angle;
 use mason_planner::layout::{Layout, SlotId};
 use mason_planner::messages::{FailReason, PlaceLook, PlaceReference, TaskKind};
@@ -119,6 +119,7 @@ enum Stage {
     },
     /// The arm, risen over the brick it let go, looks down: how far from the drop did it land?
     CheckPlace {
+        slot: SlotId,
         colour: Colour,
         /// Frames looked at.
         looks: u32,
@@ -162,6 +163,8 @@ pub struct UgvMachine {
     slipped: Option<DVec3>,
     /// What the look after the last place found, for its report.
     pub look: Option<PlaceLook>,
+    /// The slots it laid and saw on the wall: the arm keeps above them.
+    laid: BTreeSet<SlotId>,
 }
 
 impl UgvMachine {
@@ -180,6 +183,7 @@ impl UgvMachine {
             grid: None,
             slipped: None,
             look: None,
+            laid: BTreeSet::new(),
         }
     }
 
@@ -358,6 +362,7 @@ impl UgvMachine {
                     Stage::magnet(false),
                     Stage::arm(Target::Drop, LOOK_HEIGHT_M),
                     Stage::CheckPlace {
+                        slot: *slot,
                         colour: *colour,
                         looks: 0,
                     },
@@ -613,16 +618,13 @@ impl UgvMachine {
                     let at = est.inverse_transform_point(nominal_ref);
                     let yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
                     // As high as the arm reaches over the reference, for the widest view, and
-                    // clear of the wall around it: the layers above stand there already where
-                    // their supports were laid first, and an arm pressing on them knocks them off.
-                    let clear_up = wall_top_near(
-                        ctx.world,
-                        ctx.layout,
-                        s.wall,
-                        nominal_ref.truncate(),
-                        LOOK_CLEAR_RADIUS_M,
-                    )
-                    .map_or(0.0, |top| top + LOOK_CLEARANCE_M - nominal_ref.z);
+                    // clear of the bricks it laid around it: the layers above stand there already
+                    // where their supports were laid first, and an arm pressing on them knocks
+                    // them off.
+                    let near = nominal_ref.truncate();
+                    let clear_up =
+                        wall_top_near(ctx.world, ctx.layout, &self.laid, near, LOOK_CLEAR_RADIUS_M)
+                            .map_or(0.0, |top| top + LOOK_CLEARANCE_M - nominal_ref.z);
                     let reached = [clear_up.max(LOOK_HEIGHT_M), LOOK_HEIGHT_M, 0.28, 0.22, 0.16]
                         .iter()
                         .filter(|h| **h >= clear_up)
@@ -674,7 +676,7 @@ impl UgvMachine {
                     }
                 }
             }
-            Stage::CheckPlace { colour, looks } => {
+            Stage::CheckPlace { slot, colour, looks } => {
                 let cam = CameraId::new(agent, "arm");
                 let blob = ctx.perception.pick(ctx.world, &cam, Some(*colour))?;
                 *looks += 1;
@@ -695,6 +697,9 @@ impl UgvMachine {
                         };
                         // On the arena's floor, it knows its own height.
                         self.look = super::look_at_place(ctx.world, &camera, &optical, blob, &let_go, 0.0);
+                        if matches!(self.look, Some(PlaceLook::OnWall { .. }) | None) {
+                            self.laid.insert(*slot);
+                        }
                     }
                     StageResult::Done
                 }
@@ -787,14 +792,18 @@ impl UgvMachine {
     }
 }
 
-/// The highest top of any slot of `wall` (laid or not) whose footprint comes within `radius_m`
-/// of `at` in plan.
-fn wall_top_near(world: &World, layout: &Layout, wall: WallKind, at: DVec2, radius_m: f64) -> Option<f64> {
+/// The highest top of the slots in `laid` whose footprint comes within `radius_m` of `at` in
+/// plan.
+fn wall_top_near(
+    world: &World,
+    layout: &Layout,
+    laid: &BTreeSet<SlotId>,
+    at: DVec2,
+    radius_m: f64,
+) -> Option<f64> {
     let bricks = &world.mission().bricks;
-    layout
-        .slots
-        .iter()
-        .filter(|s| s.wall == wall)
+    laid.iter()
+        .map(|id| layout.slot(*id))
         .filter(|s| {
             let t = bricks.get(s.colour);
             let local = DVec2::from_angle(-s.pose.yaw_rad).rotate(at - s.pose.p_m.truncate());
@@ -808,34 +817,33 @@ fn wall_top_near(world: &World, layout: &Layout, wall: WallKind, at: DVec2, radi
 #[cfg(test)]
 mod tests {
     use super::*;
+    use mason_planner::colour::WallKind;
     use mason_planner::mission::Mission;
 
     #[test]
-    fn the_arm_looks_from_above_the_layers_that_may_stand_around_the_reference() {
+    fn the_arm_looks_from_above_the_bricks_it_laid_around_the_reference() {
         let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
         let layout = world.layout();
         let bricks = &world.mission().bricks;
         let top = |s: &mason_planner::layout::Slot| s.pose.p_m.z + bricks.get(s.colour).height_m / 2.0;
-        // Over the first brick of the first layer, the wall's highest layer stands above its
-        // neighbours: the look must clear it, not just the layer it looks at.
-        let first = layout
+        let run: Vec<_> = layout
             .slots
             .iter()
-            .find(|s| s.wall == WallKind::Ugv && s.layer == 1)
-            .unwrap_or_else(|| panic!("a UGV slot"));
-        let highest = layout
-            .slots
-            .iter()
-            .filter(|s| s.wall == WallKind::Ugv && s.run == first.run)
-            .map(top)
-            .fold(f64::MIN, f64::max);
-        let near = wall_top_near(&world, layout, WallKind::Ugv, first.pose.p_m.truncate(), 0.3)
-            .unwrap_or_else(|| panic!("slots near the first"));
+            .filter(|s| s.wall == WallKind::Ugv && s.run == 1)
+            .collect();
+        let first = run[0];
+        let at = first.pose.p_m.truncate();
+        // Nothing laid: nothing to keep above.
+        assert_eq!(wall_top_near(&world, layout, &BTreeSet::new(), at, 0.3), None);
+        // The whole run laid: over its first brick, the highest layer that reaches there.
+        let laid: BTreeSet<SlotId> = run.iter().map(|s| s.id).collect();
+        let highest = run.iter().map(|s| top(s)).fold(f64::MIN, f64::max);
+        let near = wall_top_near(&world, layout, &laid, at, 0.3).unwrap_or_else(|| panic!("laid slots"));
         assert!(near > top(first) + 0.1, "{near} against {}", top(first));
         assert!((near - highest).abs() < 1e-9, "{near} against {highest}");
         // Far from the wall, nothing.
         assert_eq!(
-            wall_top_near(&world, layout, WallKind::Ugv, DVec2::new(-50.0, -50.0), 0.3),
+            wall_top_near(&world, layout, &laid, DVec2::new(-50.0, -50.0), 0.3),
             None
         );
     }
