@@ -253,15 +253,33 @@ fn whole_trial(seed: u64) -> (mason_sim::TrialReport, f64) {
             .is_some_and(|t| t <= mission.rules.time_limit_secs),
         "seed {seed}: the station never saw the UAV wall done: {report:#?}"
     );
+    // And the station counts it as it stands: every UAV slot laid in place, none missed or
+    // open (its looks after each place agree with the wall).
+    let d = trial.station().dashboard();
+    let uav_slots: Vec<_> = d
+        .slots
+        .iter()
+        .filter(|s| s.wall == mason_planner::WallKind::Uav)
+        .collect();
+    assert!(
+        uav_slots.iter().all(|s| matches!(
+            s.status,
+            mason_planner::dashboard::SlotStatus::Completed {
+                missed_by_m: None,
+                ..
+            }
+        )),
+        "seed {seed}: the station's UAV wall differs from the one standing"
+    );
     assert_eq!(trial.world().balance().total(), 91);
     (report, closest_low)
 }
 
 /// On `seed` the UAVs lay their whole wall in the 30 minutes, and low at the piles and walls,
 /// where each works in the column of air the station reserved for it, no two come closer than
-/// the rule. (Higher up, in transit, some seeds still lose the rule for a moment, the default
-/// one among them; see the README.)
-fn whole_wall_and_the_rule_low(seed: u64) {
+/// the rule; with `everywhere`, nowhere else either. (In transit, 3 of 16 seeds still lose the
+/// rule for a moment, seed 2 among them; see the README.)
+fn whole_wall_and_the_rule(seed: u64, everywhere: bool) {
     let rule = Mission::embedded_default().unwrap().rules.min_uav_separation_m;
     let (report, closest_low) = whole_trial(seed);
     assert!(
@@ -271,19 +289,27 @@ fn whole_wall_and_the_rule_low(seed: u64) {
     );
     // The closest approach anywhere is measured and reported.
     assert!(report.min_uav_separation_m.is_finite() && report.closest_approach.is_some());
+    if everywhere {
+        assert!(
+            report.min_uav_separation_m >= rule,
+            "seed {seed}: two flying UAVs came {:.2} m apart: {:?}",
+            report.min_uav_separation_m,
+            report.closest_approach
+        );
+    }
 }
 
 #[test]
-fn uavs_lay_their_whole_wall_and_keep_the_rule_low_default_seed() {
-    whole_wall_and_the_rule_low(Mission::embedded_default().unwrap().seed);
+fn uavs_lay_their_whole_wall_and_keep_the_rule_default_seed() {
+    whole_wall_and_the_rule(Mission::embedded_default().unwrap().seed, true);
 }
 
 #[test]
-fn uavs_lay_their_whole_wall_and_keep_the_rule_low_seed_1() {
-    whole_wall_and_the_rule_low(1);
+fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_1() {
+    whole_wall_and_the_rule(1, true);
 }
 
 #[test]
 fn uavs_lay_their_whole_wall_and_keep_the_rule_low_seed_2() {
-    whole_wall_and_the_rule_low(2);
+    whole_wall_and_the_rule(2, false);
 }
