@@ -19,7 +19,11 @@ fn main() {
     }
     // MASON_CORRIDORS="3 5.5 8" overrides the corridor altitudes.
     if let Ok(c) = std::env::var("MASON_CORRIDORS") {
-        mission.corridors.altitudes_m = c.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        let mut alts: Vec<f64> = c.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        alts.sort_by(f64::total_cmp);
+        let gap = alts.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        mission.corridors.min_vertical_separation_m = mission.corridors.min_vertical_separation_m.min(gap);
+        mission.corridors.altitudes_m = alts;
     }
     let rule = mission.rules.min_uav_separation_m;
     // MASON_TRACE="FROM TO" prints every UAV and the station's columns each 0.5 s in that window.
