@@ -60,7 +60,14 @@ pub enum SlotStatus {
     },
     /// No brick of its colour is left for it (or for a slot it rests on).
     Unfillable,
+    /// The bricks let go over it fell off the wall [`FALLS_BEFORE_GIVING_UP`] times: the wall
+    /// goes on without it, as it would past a brick laid out of place.
+    GivenUp,
 }
+
+/// Falls from one slot after which the station gives it up: every fall costs a brick of its
+/// colour, and the slots after it in its layer wait for it.
+pub const FALLS_BEFORE_GIVING_UP: u32 = 2;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SlotRecord {
@@ -73,6 +80,8 @@ pub struct SlotRecord {
     pub colour: Colour,
     pub pose: Pose3,
     pub status: SlotStatus,
+    /// Bricks let go over it that were seen to fall off the wall.
+    pub falls: u32,
 }
 
 /// Where a brick is, as far as the ground station knows.
@@ -201,19 +210,24 @@ impl Dashboard {
         self.bricks[id.0 as usize].state = state;
     }
 
-    /// A slot may be laid now: open, everything under and before it complete.
+    /// A slot may be laid now: open, everything under and before it complete (or given up).
     pub fn precedence_met(&self, id: SlotId) -> bool {
-        self.slot(id)
-            .slot
-            .precedence()
-            .all(|p| matches!(self.slot(p).status, SlotStatus::Completed { .. }))
+        self.slot(id).slot.precedence().all(|p| {
+            matches!(
+                self.slot(p).status,
+                SlotStatus::Completed { .. } | SlotStatus::GivenUp
+            )
+        })
     }
 
-    /// Every slot complete or unfillable.
+    /// Every slot complete, unfillable or given up.
     pub fn finished(&self) -> bool {
-        self.slots
-            .iter()
-            .all(|s| matches!(s.status, SlotStatus::Completed { .. } | SlotStatus::Unfillable))
+        self.slots.iter().all(|s| {
+            matches!(
+                s.status,
+                SlotStatus::Completed { .. } | SlotStatus::Unfillable | SlotStatus::GivenUp
+            )
+        })
     }
 
     pub fn completed(&self, wall: WallKind) -> usize {
@@ -270,5 +284,6 @@ fn slot_record(slot: &Slot) -> SlotRecord {
         colour: slot.colour,
         pose: slot.pose,
         status: SlotStatus::Open,
+        falls: 0,
     }
 }

@@ -120,6 +120,10 @@ pub enum EventKind {
         vertical_m: f64,
     },
     YieldCleared,
+    /// Bricks fell from it too often: the wall goes on without it.
+    SlotGivenUp {
+        slot: SlotId,
+    },
     SlotUnfillable {
         slot: SlotId,
     },

@@ -17,7 +17,7 @@ pub use events::{Event, EventKind};
 
 use crate::colour::{Colour, WallKind};
 use crate::corridor::{self, Leg};
-use crate::dashboard::{BrickState, Dashboard, SlotStatus, SpotStatus};
+use crate::dashboard::{BrickState, Dashboard, FALLS_BEFORE_GIVING_UP, SlotStatus, SpotStatus};
 use crate::explore;
 use crate::geometry::Pose2;
 use crate::layout::{Layout, PileBrickId, SitePoses, SlotId, SpotId};
@@ -838,13 +838,25 @@ impl GroundStation {
             Some(PlaceLook::OnWall { offset_m }) => offset_m,
             Some(PlaceLook::Fell { low_m }) => {
                 // Not on the wall where it belongs: the slot is still empty, and another brick
-                // goes there. Nothing is laid on a slot only believed full.
-                self.dashboard.slot_mut(slot).status = SlotStatus::Open;
-                let at_m = self.dashboard.slot(slot).pose.p_m;
+                // goes there. Nothing is laid on a slot only believed full. After a few falls,
+                // though, the wall goes on without it, rather than spend every brick of the
+                // colour on it and hold up the rest of its layer.
+                let record = self.dashboard.slot_mut(slot);
+                record.falls += 1;
+                let given_up = record.falls >= FALLS_BEFORE_GIVING_UP;
+                record.status = if given_up {
+                    SlotStatus::GivenUp
+                } else {
+                    SlotStatus::Open
+                };
+                let at_m = record.pose.p_m;
                 if let Some(brick) = brick {
                     self.dashboard.set_brick(brick, BrickState::Dropped { at_m });
                 }
                 self.log(now, Some(agent), EventKind::PlaceFell { task, slot, low_m });
+                if given_up {
+                    self.log(now, None, EventKind::SlotGivenUp { slot });
+                }
                 return;
             }
         };

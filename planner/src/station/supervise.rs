@@ -533,9 +533,26 @@ impl GroundStation {
         let cost = |q: &DVec3| q.truncate().distance(p.truncate()) + 3.0 * (q.z - p.z).abs();
         // Cheapest first, so that only the points up to the first clear one are checked.
         candidates.sort_by(|a, b| cost(a).total_cmp(&cost(b)));
+        // A change of height must not climb or sink through another UAV standing near the way
+        // (one that waits is no mover, and the movers' heights were seen to above).
+        let others: Vec<DVec3> = self
+            .agents
+            .values()
+            .filter(|a| a.is_uav && a.id != track.agent && a.link == Link::Up)
+            .filter_map(|a| a.telemetry.as_ref().map(|t| t.position_m))
+            .collect();
+        let through = |q: &DVec3| {
+            (q.z - p.z).abs() > 0.5
+                && others.iter().any(|o| {
+                    let (lo, hi) = (p.z.min(q.z), p.z.max(q.z));
+                    segment_point_distance(p.truncate(), q.truncate(), o.truncate()) < params.min_horizontal_m
+                        && o.z > lo - params.min_vertical_m
+                        && o.z < hi + params.min_vertical_m
+                })
+        };
         candidates
             .into_iter()
-            .find(|q| inside(*q) && self.clear_of(*q, movers, &track.agent, params))
+            .find(|q| inside(*q) && !through(q) && self.clear_of(*q, movers, &track.agent, params))
     }
 
     /// The agent's track as it would move if it were not stopped: along its leg at cruise speed.
@@ -590,4 +607,11 @@ impl GroundStation {
 fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
     q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
         || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
+}
+
+/// Distance in plan from `p` to the segment from `a` to `b`.
+fn segment_point_distance(a: DVec2, b: DVec2, p: DVec2) -> f64 {
+    let ab = b - a;
+    let t = ((p - a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
+    p.distance(a + ab * t)
 }

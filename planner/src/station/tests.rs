@@ -8,6 +8,7 @@ use proptest::prelude::{ProptestConfig, prop, prop_oneof, proptest};
 use proptest::strategy::Strategy as _;
 
 use super::*;
+use crate::dashboard::FALLS_BEFORE_GIVING_UP;
 use crate::messages::{Command, FailReason, OperatorCommand};
 
 fn station() -> GroundStation {
@@ -470,50 +471,43 @@ fn a_brick_seen_to_miss_its_slot_is_laid_without_points() {
 fn a_brick_not_seen_on_the_wall_after_its_place_leaves_its_slot_open_for_another() {
     let mut s = station();
     let a = AgentId::new("uav1");
-    // Not seen at all, then seen right below where it was let go but a layer lower: both times
-    // the brick is off the top of the wall, and the same slot is asked for again.
-    for (k, low_m) in [None, Some(0.2)].into_iter().enumerate() {
-        let t = 10.0 * k as f64;
-        assert!(matches!(
-            do_next_task(&mut s, t + 1.0, &a, None),
-            TaskKind::Pick { .. }
-        ));
-        let look = Some(PlaceLook::Fell { low_m });
-        let TaskKind::Place { slot, .. } = do_next_task(&mut s, t + 5.0, &a, look) else {
+    let place = |s: &mut GroundStation, t: f64, look: Option<PlaceLook>| {
+        assert!(matches!(do_next_task(s, t, &a, None), TaskKind::Pick { .. }));
+        let TaskKind::Place { slot, .. } = do_next_task(s, t + 4.0, &a, look) else {
             panic!("a place follows a pick")
         };
-        assert_eq!(s.dashboard().slot(slot).status, SlotStatus::Open);
-        assert_eq!(s.dashboard().points, 0.0);
-        assert!(s.events().iter().any(|e| matches!(
-            e.kind,
-            EventKind::PlaceFell { slot: x, low_m: l, .. } if x == slot && l == low_m
-        )));
-        assert_eq!(
-            s.dashboard()
-                .bricks
-                .iter()
-                .filter(|b| matches!(b.state, BrickState::Dropped { .. }))
-                .count(),
-            k + 1
-        );
-    }
-    // The third brick goes where the first two fell from, and stays.
-    assert!(matches!(
-        do_next_task(&mut s, 21.0, &a, None),
-        TaskKind::Pick { .. }
-    ));
-    let TaskKind::Place { slot: again, .. } = do_next_task(&mut s, 25.0, &a, on_wall(0.01)) else {
-        panic!("a place follows a pick")
+        slot
     };
-    let first = s
-        .events()
-        .iter()
-        .find_map(|e| match e.kind {
-            EventKind::PlaceFell { slot, .. } => Some(slot),
-            _ => None,
-        })
-        .unwrap_or_else(|| panic!("a place fell"));
+    let dropped = |s: &GroundStation| {
+        s.dashboard()
+            .bricks
+            .iter()
+            .filter(|b| matches!(b.state, BrickState::Dropped { .. }))
+            .count()
+    };
+    // Not seen at all: the brick is off the wall, and the slot is open again.
+    let first = place(&mut s, 1.0, Some(PlaceLook::Fell { low_m: None }));
+    assert_eq!(s.dashboard().slot(first).status, SlotStatus::Open);
+    assert_eq!(s.dashboard().points, 0.0);
+    assert_eq!(dropped(&s), 1);
+    assert!(s.events().iter().any(|e| matches!(
+        e.kind,
+        EventKind::PlaceFell { slot, low_m: None, .. } if slot == first
+    )));
+    // The same slot is asked for again; seen a layer lower this time, the second fall gives it
+    // up, and the wall goes on without it.
+    let again = place(&mut s, 11.0, Some(PlaceLook::Fell { low_m: Some(0.2) }));
     assert_eq!(again, first);
+    assert_eq!(s.dashboard().slot(first).status, SlotStatus::GivenUp);
+    assert_eq!(s.dashboard().slot(first).falls, FALLS_BEFORE_GIVING_UP);
+    assert_eq!(dropped(&s), 2);
+    assert!(
+        s.events()
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::SlotGivenUp { slot } if slot == first))
+    );
+    let next = place(&mut s, 21.0, on_wall(0.01));
+    assert_ne!(next, first);
     assert!(s.dashboard().points > 0.0);
 }
 
