@@ -545,7 +545,8 @@ impl GroundStation {
             (q.z - p.z).abs() > 0.5
                 && others.iter().any(|o| {
                     let (lo, hi) = (p.z.min(q.z), p.z.max(q.z));
-                    segment_point_distance(p.truncate(), q.truncate(), o.truncate()) < params.min_horizontal_m
+                    crate::geometry::point_segment_distance(o.truncate(), p.truncate(), q.truncate())
+                        < params.min_horizontal_m
                         && o.z > lo - params.min_vertical_m
                         && o.z < hi + params.min_vertical_m
                 })
@@ -607,11 +608,4 @@ impl GroundStation {
 fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
     q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
         || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
-}
-
-/// Distance in plan from `p` to the segment from `a` to `b`.
-fn segment_point_distance(a: DVec2, b: DVec2, p: DVec2) -> f64 {
-    let ab = b - a;
-    let t = ((p - a).dot(ab) / ab.length_squared().max(1e-9)).clamp(0.0, 1.0);
-    p.distance(a + ab * t)
 }
