@@ -818,7 +818,8 @@ impl GroundStation {
     }
 
     /// `agent` let `brick` go over `slot` for `task`, and its look (if it looked) found `look`:
-    /// laid, laid out of place, or fallen and the slot open again.
+    /// laid, laid out of place, or fallen: the slot open again, or given up after
+    /// [`FALLS_BEFORE_GIVING_UP`] falls.
     pub(super) fn laid(
         &mut self,
         now: f64,

@@ -3,7 +3,7 @@
 //! and the base poses from which the arm reaches a slot.
 
 use glam::{DVec2, DVec3};
-use mason_planner::colour::{Colour, WallKind};
+use mason_planner::colour::Colour;
 use mason_planner::geometry::{Pose2, Rect, wrap_angle};
 use mason_planner::layout::{Layout, SlotId};
 use mason_planner::mission::{AgentId, UgvModel};
@@ -171,26 +171,20 @@ pub fn base_pose(
     let top = s.pose.p_m + DVec3::Z * (h / 2.0);
     let along = (s.start_m + s.end_m) / 2.0;
     let side = run.dir.perp();
-    let others: Vec<DVec2> = layout
+    let others: Vec<_> = layout
         .runs
         .iter()
-        .filter(|r| r.wall == WallKind::Ugv && r.number != run.number)
-        .map(|r| r.footprint().centre_m)
+        .filter(|r| r.wall == s.wall && r.number != run.number)
         .collect();
     let outer = if others
         .iter()
-        .any(|c| (*c - run.start_m.truncate()).dot(side) > 0.0)
+        .any(|r| (r.footprint().centre_m - run.start_m.truncate()).dot(side) > 0.0)
     {
         -1.0
     } else {
         1.0
     };
     let limit = model.arm.joint_limit_deg.to_radians();
-    let others: Vec<_> = layout
-        .runs
-        .iter()
-        .filter(|r| r.wall == s.wall && r.number != run.number)
-        .collect();
     let reaches = |chassis: &Pose2, face: DVec3| {
         mason_planner::reach::clear_of_runs(model, chassis, others.iter().copied())
             && mason_planner::reach::solve(&dh, model, chassis, face + DVec3::Z * 0.2, s.pose.yaw_rad, limit)

@@ -34,7 +34,8 @@ pub const APPROACH_HOLD_M: f64 = 0.6;
 pub const APPROACH_RUN_M: f64 = 1.5;
 /// Height of the gripper face above a target while the arm camera looks.
 pub const LOOK_HEIGHT_M: f64 = 0.35;
-/// The arm looks from this far above any slot's top within [`LOOK_CLEAR_RADIUS_M`] in plan.
+/// The arm looks from this far above the top of any slot it laid within [`LOOK_CLEAR_RADIUS_M`]
+/// in plan.
 pub const LOOK_CLEARANCE_M: f64 = 0.1;
 /// How far in plan from the point it looks at the arm's wrist and camera reach.
 pub const LOOK_CLEAR_RADIUS_M: f64 = 0.3;
