@@ -6,7 +6,7 @@
 use mason_planner::colour::{Colour, WallKind};
 use mason_planner::geometry::Pose3;
 use mason_planner::layout::SlotId;
-use mason_planner::messages::{PlaceReference, TaskKind, ToStation};
+use mason_planner::messages::{FailReason, PlaceReference, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_sim::onboard::{ControlSample, Ctx, StageResult, uav::UavMachine, ugv::UgvMachine};
 use mason_sim::{BrickState, Oracle, World};
@@ -381,4 +381,47 @@ fn every_ugv_base_pose_keeps_the_chassis_off_the_walls_other_runs() {
         }
     }
     assert!(checked > 45, "{checked}");
+}
+
+#[test]
+fn a_deck_brick_the_magnet_cannot_take_twice_is_written_off() {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("ugv1");
+    let mut m = M::Ugv(ugv(&world));
+    let first = world
+        .layout()
+        .slots
+        .iter()
+        .find(|s| s.wall == WallKind::Ugv && s.colour == Colour::Red && s.layer == 1)
+        .unwrap()
+        .clone();
+    let pick = pick_task(&world, WallKind::Ugv, Colour::Red);
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 200.0);
+    assert_eq!(r, StageResult::Done);
+    let carrying = |m: &M| match m {
+        M::Ugv(u) => u.carrying(),
+        M::Uav(_) => unreachable!(),
+    };
+    assert_eq!(carrying(&m), vec![Colour::Red]);
+    let place = place_task(&world, first.id, None);
+    // The first miss: tried again later, the brick still counted as carried.
+    world.fail_next_attach(&agent).unwrap();
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
+    assert_eq!(r, StageResult::Failed(FailReason::AttachFailed));
+    assert_eq!(carrying(&m), vec![Colour::Red]);
+    // The second in a row: written off, though it stays clamped on the deck.
+    world.fail_next_attach(&agent).unwrap();
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
+    assert_eq!(r, StageResult::Failed(FailReason::AttachFailed));
+    assert!(carrying(&m).is_empty());
+    assert!(
+        world
+            .bricks()
+            .iter()
+            .any(|b| matches!(&b.state, BrickState::OnDeck { agent: a, .. } if *a == agent))
+    );
+    // A place of that colour now has nothing to take.
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
+    assert_eq!(r, StageResult::Failed(FailReason::PlaceAborted));
 }

@@ -39,6 +39,9 @@ pub const LOOK_HEIGHT_M: f64 = 0.35;
 pub const LOOK_CLEARANCE_M: f64 = 0.1;
 /// How far in plan from the point it looks at the arm's wrist and camera reach.
 pub const LOOK_CLEAR_RADIUS_M: f64 = 0.3;
+/// A deck fixture whose brick the magnet failed to take this many times in a row is written off:
+/// the brick stays clamped there, no longer counted as carried, and the fixture is not used again.
+pub const DECK_MISS_LIMIT: u32 = 2;
 /// A drive that has not arrived after this long is given up.
 pub const DRIVE_TIMEOUT_SECS: f64 = 240.0;
 /// How far the UGV backs out of a stand-off before it routes anywhere.
@@ -166,10 +169,17 @@ pub struct UgvMachine {
     pub look: Option<PlaceLook>,
     /// The slots it laid and saw on the wall: the arm keeps above them.
     laid: BTreeSet<SlotId>,
+    /// Failed attaches in a row on each deck fixture's brick.
+    deck_misses: Vec<u32>,
+    /// Fixtures written off (see [`DECK_MISS_LIMIT`]).
+    deck_stuck: Vec<bool>,
+    /// The fixture the place under way takes its brick from.
+    placing_from: Option<u32>,
 }
 
 impl UgvMachine {
     pub fn new(model: UgvModel) -> Self {
+        let fixtures = model.deck_capacity as usize;
         Self {
             deck: vec![None; model.deck_capacity as usize],
             pd_yaw: Pd::new(model.front_pd.yaw),
@@ -185,7 +195,18 @@ impl UgvMachine {
             slipped: None,
             look: None,
             laid: BTreeSet::new(),
+            deck_misses: vec![0; fixtures],
+            deck_stuck: vec![false; fixtures],
+            placing_from: None,
         }
+    }
+
+    /// No deck fixture is free for another brick.
+    fn deck_full(&self) -> bool {
+        self.deck
+            .iter()
+            .zip(&self.deck_stuck)
+            .all(|(d, stuck)| d.is_some() || *stuck)
     }
 
     pub fn carrying(&self) -> Vec<Colour> {
@@ -220,6 +241,8 @@ impl UgvMachine {
             )?;
         }
         self.deck.iter_mut().for_each(|d| *d = None);
+        self.deck_misses.iter_mut().for_each(|m| *m = 0);
+        self.deck_stuck.iter_mut().for_each(|s| *s = false);
         world.command_arm_joints(agent, HOME_RAD)?;
         world.teleport_vehicle(agent, Frame::yaw(home_m.extend(0.0), 0.0))
     }
@@ -234,6 +257,7 @@ impl UgvMachine {
         self.stages.clear();
         self.slipped = None;
         self.look = None;
+        self.placing_from = None;
         let est = Self::estimate(world, agent)?;
         let mut here = est.p_m.truncate();
         // Close to a pile or a wall (after a pick or a place), back out before routing.
@@ -280,7 +304,14 @@ impl UgvMachine {
                     .min_by(|a, b| (a * end).total_cmp(&(b * end)).reverse())
                     .unwrap_or(0.0);
                 let expected = (pose.xy() + axis * plate).extend(pose.p_m.z + t.height_m / 2.0);
-                let slot = self.deck.iter().position(Option::is_none).unwrap_or(0) as u32;
+                // No usable fixture free (one written off): the pick is not started.
+                let Some(slot) =
+                    (0..self.deck.len()).find(|k| self.deck[*k].is_none() && !self.deck_stuck[*k])
+                else {
+                    self.stages.clear();
+                    return Ok(());
+                };
+                let slot = slot as u32;
                 self.stages.extend([
                     Stage::LookPick {
                         colour: *colour,
@@ -311,9 +342,17 @@ impl UgvMachine {
                 reference,
                 ..
             } => {
-                let Some(k) = self.deck.iter().position(|c| *c == Some(*colour)) else {
+                // The fixture of that colour with the fewest failed attaches (a brick that sits
+                // badly in its fixture is tried again only after the others).
+                let Some(k) = (0..self.deck.len())
+                    .filter(|k| self.deck[*k] == Some(*colour))
+                    .min_by_key(|k| self.deck_misses[*k])
+                else {
+                    // Nothing to place: not started (nor backed out first).
+                    self.stages.clear();
                     return Ok(());
                 };
+                self.placing_from = Some(k as u32);
                 // The plate the arm will take off the deck decides how the base must stand.
                 let t = world.mission().bricks.get(*colour);
                 let centre_plate = t.plates.iter().any(|p| p.offset_m.abs() < 1e-6);
@@ -335,6 +374,7 @@ impl UgvMachine {
                     near_plate
                 };
                 let Some((base, entry)) = base_pose(world, &self.model, *slot, grip.abs()) else {
+                    self.stages.clear();
                     return Ok(());
                 };
                 let path = self.route(world, here, entry, base.p_m);
@@ -394,6 +434,8 @@ impl UgvMachine {
             // A task that could not be planned (no brick of the colour on the deck, no base pose).
             return Ok(match kind {
                 TaskKind::Place { .. } => StageResult::Failed(FailReason::PlaceAborted),
+                // A full deck, not a missing brick (that is found out on the way).
+                TaskKind::Pick { .. } if self.deck_full() => StageResult::Failed(FailReason::Aborted),
                 TaskKind::Pick { .. } => StageResult::Failed(FailReason::NotFound),
                 _ => StageResult::Done,
             });
@@ -744,6 +786,7 @@ impl UgvMachine {
             }
             Stage::Unstowed { slot } => {
                 self.holding = self.deck[*slot as usize].take();
+                self.deck_misses[*slot as usize] = 0;
                 StageResult::Done
             }
             Stage::ChooseDeckPlate { slot } => {
@@ -784,6 +827,16 @@ impl UgvMachine {
             }
             StageResult::Failed(reason) => {
                 self.stages.clear();
+                if reason == FailReason::AttachFailed
+                    && let Some(k) = self.placing_from.map(|k| k as usize)
+                    && self.deck[k].is_some()
+                {
+                    self.deck_misses[k] += 1;
+                    if self.deck_misses[k] >= DECK_MISS_LIMIT {
+                        self.deck[k] = None;
+                        self.deck_stuck[k] = true;
+                    }
+                }
                 ctx.world.set_magnet(agent, false)?;
                 ctx.world.command_drive(agent, 0.0, 0.0)?;
                 ctx.world.command_arm_joints(agent, HOME_RAD)?;
