@@ -376,8 +376,15 @@ impl GroundStation {
                     let held = self.escapes.get(&agent).copied();
                     let at = held.unwrap_or(track.position_m);
                     if !self.clear_of(at, &movers, &agent, &params) {
+                        // From where it is and how fast it still moves (the track is the one
+                        // it would fly if resumed, at cruise along its leg: toward the traffic).
+                        let (position_m, velocity_mps) = record
+                            .telemetry
+                            .as_ref()
+                            .map_or((at, DVec3::ZERO), |t| (t.position_m, t.velocity_mps));
                         let from = Track {
-                            position_m: at,
+                            position_m,
+                            velocity_mps,
                             ..track.clone()
                         };
                         let hold_at_m = self.escape(&from, &movers, &params);
@@ -533,24 +540,27 @@ impl GroundStation {
         let cost = |q: &DVec3| q.truncate().distance(p.truncate()) + 3.0 * (q.z - p.z).abs();
         // Cheapest first, so that only the points up to the first clear one are checked.
         candidates.sort_by(|a, b| cost(a).total_cmp(&cost(b)));
-        // A change of height must not climb or sink through another UAV standing near the way
-        // (one that waits is no mover, and the movers' heights were seen to above).
+        // The way there, from where it is now (a waiting point moved is flown to from the
+        // old one's neighbourhood), must not pass through another UAV or where one waits: one
+        // that waits is no mover, and a waiting point clear at its end can still lie beyond it.
+        let from = self
+            .agents
+            .get(&track.agent)
+            .and_then(|a| a.telemetry.as_ref())
+            .map_or(track.position_m, |t| t.position_m);
         let others: Vec<DVec3> = self
             .agents
             .values()
             .filter(|a| a.is_uav && a.id != track.agent && a.link == Link::Up)
             .filter_map(|a| a.telemetry.as_ref().map(|t| t.position_m))
+            .chain(
+                self.escapes
+                    .iter()
+                    .filter(|(a, _)| **a != track.agent)
+                    .map(|(_, p)| *p),
+            )
             .collect();
-        let through = |q: &DVec3| {
-            (q.z - p.z).abs() > 0.5
-                && others.iter().any(|o| {
-                    let (lo, hi) = (p.z.min(q.z), p.z.max(q.z));
-                    crate::geometry::point_segment_distance(o.truncate(), p.truncate(), q.truncate())
-                        < params.min_horizontal_m
-                        && o.z > lo - params.min_vertical_m
-                        && o.z < hi + params.min_vertical_m
-                })
-        };
+        let through = |q: &DVec3| others.iter().any(|o| passes_through(from, *q, *o, params));
         candidates
             .into_iter()
             .find(|q| inside(*q) && !through(q) && self.clear_of(*q, movers, &track.agent, params))
@@ -602,6 +612,19 @@ impl GroundStation {
                 + 2 * i64::from(placing),
         }
     }
+}
+
+/// Whether flying straight from `from` to `to` comes into the separation box around `o` nearer
+/// than it starts (a UAV already too near may still move away).
+fn passes_through(from: DVec3, to: DVec3, o: DVec3, params: &SeparationParams) -> bool {
+    let start = from.distance(o);
+    let n = (from.distance(to) / 0.25).ceil().max(1.0) as usize;
+    (1..=n).any(|k| {
+        let s = from.lerp(to, k as f64 / n as f64);
+        s.truncate().distance(o.truncate()) < params.min_horizontal_m
+            && (s.z - o.z).abs() < params.min_vertical_m
+            && s.distance(o) < start - 0.05
+    })
 }
 
 /// Whether `q` and `p` are more than the separation box apart, with the waiting point's spare.
