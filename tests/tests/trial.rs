@@ -275,11 +275,11 @@ fn whole_trial(seed: u64) -> (mason_sim::TrialReport, f64) {
     (report, closest_low)
 }
 
-/// On `seed` the UAVs lay their whole wall in the 30 minutes, and low at the piles and walls,
-/// where each works in the column of air the station reserved for it, no two come closer than
-/// the rule; with `everywhere`, nowhere else either. (In transit, 4 of 16 seeds still lose the
-/// rule for a moment, seed 1 among them; see the README.)
-fn whole_wall_and_the_rule(seed: u64, everywhere: bool) {
+/// On `seed` the UAVs lay their whole wall in the 30 minutes, and no two flying UAVs come closer
+/// than the rule: low at the piles and walls, where each works in the column of air the station
+/// reserved for it, nor anywhere else. (In transit 4 of 48 seeds still lose the rule for a
+/// moment, seed 1 among them, by 0.01 to 0.12 m; see the README.)
+fn whole_wall_and_the_rule(seed: u64) {
     let rule = Mission::embedded_default().unwrap().rules.min_uav_separation_m;
     let (report, closest_low) = whole_trial(seed);
     assert!(
@@ -289,27 +289,35 @@ fn whole_wall_and_the_rule(seed: u64, everywhere: bool) {
     );
     // The closest approach anywhere is measured and reported.
     assert!(report.min_uav_separation_m.is_finite() && report.closest_approach.is_some());
-    if everywhere {
-        assert!(
-            report.min_uav_separation_m >= rule,
-            "seed {seed}: two flying UAVs came {:.2} m apart: {:?}",
-            report.min_uav_separation_m,
-            report.closest_approach
-        );
-    }
+    assert!(
+        report.min_uav_separation_m >= rule,
+        "seed {seed}: two flying UAVs came {:.2} m apart: {:?}",
+        report.min_uav_separation_m,
+        report.closest_approach
+    );
 }
 
 #[test]
 fn uavs_lay_their_whole_wall_and_keep_the_rule_default_seed() {
-    whole_wall_and_the_rule(Mission::embedded_default().unwrap().seed, true);
-}
-
-#[test]
-fn uavs_lay_their_whole_wall_and_keep_the_rule_low_seed_1() {
-    whole_wall_and_the_rule(1, false);
+    whole_wall_and_the_rule(Mission::embedded_default().unwrap().seed);
 }
 
 #[test]
 fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_2() {
-    whole_wall_and_the_rule(2, true);
+    whole_wall_and_the_rule(2);
+}
+
+/// Seed 4 lost the rule at 1.61 m when a UAV sent to a new waiting point flew past another at
+/// rest on the way; with only that fixed, at 1.31 m when a UAV told to wait elsewhere was sent
+/// on toward the traffic (its new point chosen from the track it would resume).
+#[test]
+fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_4() {
+    whole_wall_and_the_rule(4);
+}
+
+/// Seed 36 once stalled the UAVs from 358 s to the end (13 of 46 laid): two UAVs giving way,
+/// each beside the other's column, each just inside the wider margin a stopped UAV keeps.
+#[test]
+fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_36() {
+    whole_wall_and_the_rule(36);
 }

@@ -324,11 +324,14 @@ impl GroundStation {
                 if !is_uav(&track.agent) {
                     return None;
                 }
+                // Without the hysteresis: a column stands still, so a waiting UAV's way past it
+                // never flickers between clear and not; and with it, two UAVs each waiting
+                // beside the other's column, each just inside the wider margin, wait for ever.
                 self.columns
                     .iter()
                     .filter(|c| c.agent != track.agent)
                     .find_map(|c| {
-                        c.first_conflict(track, &margin)
+                        c.first_conflict(track, &params)
                             .map(|(t, h, v)| (c.agent.clone(), t, h, v))
                     })
             });
@@ -631,4 +634,30 @@ fn passes_through(from: DVec3, to: DVec3, o: DVec3, params: &SeparationParams) -
 fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
     q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
         || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_way_to_a_waiting_point_may_not_pass_through_another_uav() {
+        let params = SeparationParams::default();
+        let from = DVec3::new(10.0, 10.0, 3.0);
+        let to = DVec3::new(20.0, 10.0, 3.0);
+        // Beside the way, half a metre off it and a little higher: through.
+        assert!(passes_through(from, to, DVec3::new(15.0, 10.5, 3.3), &params));
+        // A whole box aside in plan, or above it: clear.
+        assert!(!passes_through(from, to, DVec3::new(15.0, 14.0, 3.0), &params));
+        assert!(!passes_through(from, to, DVec3::new(15.0, 10.0, 6.0), &params));
+        // Beyond the waiting point: the way stops short of it.
+        assert!(!passes_through(from, to, DVec3::new(24.0, 10.0, 3.0), &params));
+        // Climbing through one standing above.
+        let up = DVec3::new(10.0, 10.0, 8.0);
+        assert!(passes_through(from, up, DVec3::new(10.5, 10.0, 5.5), &params));
+        // Already too near one: moving away is allowed, moving past it is not.
+        let near = DVec3::new(11.0, 10.0, 3.0);
+        assert!(!passes_through(from, DVec3::new(4.0, 10.0, 3.0), near, &params));
+        assert!(passes_through(from, DVec3::new(14.0, 10.0, 3.0), near, &params));
+    }
 }
