@@ -161,18 +161,23 @@ fn a_uav_picks_with_the_pd_laws_and_places_by_the_channel() {
     }
 }
 
-fn ugv_pick_and_place(colour: Colour) {
-    let mut world = World::new(&Mission::default()).unwrap();
-    let mut oracle = Oracle::new(&world);
-    let agent = AgentId::new("ugv1");
-    let mut m = M::Ugv(ugv(&world));
-    let first = world
+/// The UGV wall's first slot of `colour` on the ground layer.
+fn first_ugv_slot(world: &World, colour: Colour) -> mason_planner::layout::Slot {
+    world
         .layout()
         .slots
         .iter()
         .find(|s| s.wall == WallKind::Ugv && s.colour == colour && s.layer == 1)
         .unwrap()
-        .clone();
+        .clone()
+}
+
+fn ugv_pick_and_place(colour: Colour) {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("ugv1");
+    let mut m = M::Ugv(ugv(&world));
+    let first = first_ugv_slot(&world, colour);
     let pick = pick_task(&world, WallKind::Ugv, first.colour);
     let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 200.0);
     eprintln!("pick: {r:?} after {t:.1} s; balance {:?}", world.balance());
@@ -389,13 +394,7 @@ fn a_deck_brick_the_magnet_cannot_take_twice_is_written_off() {
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("ugv1");
     let mut m = M::Ugv(ugv(&world));
-    let first = world
-        .layout()
-        .slots
-        .iter()
-        .find(|s| s.wall == WallKind::Ugv && s.colour == Colour::Red && s.layer == 1)
-        .unwrap()
-        .clone();
+    let first = first_ugv_slot(&world, Colour::Red);
     let pick = pick_task(&world, WallKind::Ugv, Colour::Red);
     let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 200.0);
     assert_eq!(r, StageResult::Done);
