@@ -181,7 +181,7 @@ impl UgvMachine {
     pub fn new(model: UgvModel) -> Self {
         let fixtures = model.deck_capacity as usize;
         Self {
-            deck: vec![None; model.deck_capacity as usize],
+            deck: vec![None; fixtures],
             pd_yaw: Pd::new(model.front_pd.yaw),
             model,
             stages: VecDeque::new(),
@@ -201,12 +201,11 @@ impl UgvMachine {
         }
     }
 
-    /// No deck fixture is free for another brick.
-    fn deck_full(&self) -> bool {
-        self.deck
-            .iter()
-            .zip(&self.deck_stuck)
-            .all(|(d, stuck)| d.is_some() || *stuck)
+    /// The first deck fixture free for another brick: empty and not written off.
+    fn free_fixture(&self) -> Option<u32> {
+        (0..self.deck.len())
+            .find(|k| self.deck[*k].is_none() && !self.deck_stuck[*k])
+            .map(|k| k as u32)
     }
 
     pub fn carrying(&self) -> Vec<Colour> {
@@ -305,13 +304,10 @@ impl UgvMachine {
                     .unwrap_or(0.0);
                 let expected = (pose.xy() + axis * plate).extend(pose.p_m.z + t.height_m / 2.0);
                 // No usable fixture free (one written off): the pick is not started.
-                let Some(slot) =
-                    (0..self.deck.len()).find(|k| self.deck[*k].is_none() && !self.deck_stuck[*k])
-                else {
+                let Some(slot) = self.free_fixture() else {
                     self.stages.clear();
                     return Ok(());
                 };
-                let slot = slot as u32;
                 self.stages.extend([
                     Stage::LookPick {
                         colour: *colour,
@@ -435,7 +431,9 @@ impl UgvMachine {
             return Ok(match kind {
                 TaskKind::Place { .. } => StageResult::Failed(FailReason::PlaceAborted),
                 // A full deck, not a missing brick (that is found out on the way).
-                TaskKind::Pick { .. } if self.deck_full() => StageResult::Failed(FailReason::Aborted),
+                TaskKind::Pick { .. } if self.free_fixture().is_none() => {
+                    StageResult::Failed(FailReason::Aborted)
+                }
                 TaskKind::Pick { .. } => StageResult::Failed(FailReason::NotFound),
                 _ => StageResult::Done,
             });
