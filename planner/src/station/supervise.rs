@@ -543,14 +543,10 @@ impl GroundStation {
         let cost = |q: &DVec3| q.truncate().distance(p.truncate()) + 3.0 * (q.z - p.z).abs();
         // Cheapest first, so that only the points up to the first clear one are checked.
         candidates.sort_by(|a, b| cost(a).total_cmp(&cost(b)));
-        // The way there, from where it is now (a waiting point moved is flown to from the
-        // old one's neighbourhood), must not pass through another UAV or where one waits: one
-        // that waits is no mover, and a waiting point clear at its end can still lie beyond it.
-        let from = self
-            .agents
-            .get(&track.agent)
-            .and_then(|a| a.telemetry.as_ref())
-            .map_or(track.position_m, |t| t.position_m);
+        // The way there, from where it is now (both callers pass its reported position), must
+        // not pass through another UAV or where one waits: one that waits is no mover, and a
+        // waiting point clear at its end can still lie beyond it.
+        let from = track.position_m;
         let others: Vec<DVec3> = self
             .agents
             .values()
