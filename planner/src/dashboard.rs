@@ -68,6 +68,9 @@ pub enum SlotStatus {
 /// Falls from one slot after which the station gives it up: every fall costs a brick of its
 /// colour, and the slots after it in its layer wait for it.
 pub const FALLS_BEFORE_GIVING_UP: u32 = 2;
+/// Places given up over one slot after which the station gives it up: the vehicle keeps the
+/// brick, but each try costs it the drive there and back, and the slots after it wait.
+pub const ABORTS_BEFORE_GIVING_UP: u32 = 2;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SlotRecord {
@@ -82,6 +85,9 @@ pub struct SlotRecord {
     pub status: SlotStatus,
     /// Bricks let go over it that were seen to fall off the wall.
     pub falls: u32,
+    /// Places over it that the vehicle gave up before letting go ([`crate::messages::FailReason::PlaceAborted`]:
+    /// out of its arm's reach from where it stood).
+    pub aborts: u32,
 }
 
 /// Where a brick is, as far as the ground station knows.
@@ -285,5 +291,6 @@ fn slot_record(slot: &Slot) -> SlotRecord {
         pose: slot.pose,
         status: SlotStatus::Open,
         falls: 0,
+        aborts: 0,
     }
 }

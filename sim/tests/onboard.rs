@@ -5,7 +5,7 @@
 
 use mason_planner::colour::{Colour, WallKind};
 use mason_planner::geometry::Pose3;
-use mason_planner::layout::SlotId;
+use mason_planner::layout::{Layout, SlotId};
 use mason_planner::messages::{FailReason, PlaceReference, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_sim::onboard::{ControlSample, Ctx, StageResult, uav::UavMachine, ugv::UgvMachine};
@@ -24,11 +24,24 @@ fn run(
     kind: &TaskKind,
     limit: f64,
 ) -> (StageResult, f64) {
+    let layout = world.layout().clone();
+    run_with(world, oracle, m, agent, kind, limit, &layout)
+}
+
+/// As [`run`], with the vehicle given `layout` for the wall (the world keeps its own).
+fn run_with(
+    world: &mut World,
+    oracle: &mut Oracle,
+    m: &mut M,
+    agent: &AgentId,
+    kind: &TaskKind,
+    limit: f64,
+    layout: &Layout,
+) -> (StageResult, f64) {
     match m {
         M::Uav(u) => u.start(world, agent, kind).unwrap(),
         M::Ugv(u) => u.start(world, agent, kind).unwrap(),
     }
-    let layout = world.layout().clone();
     let start = world.time_secs();
     let mut control = ControlSample::default();
     loop {
@@ -40,7 +53,7 @@ fn run(
             dt,
             world,
             perception: oracle,
-            layout: &layout,
+            layout,
             out: &mut out,
         };
         let r = match m {
@@ -423,4 +436,43 @@ fn a_deck_brick_the_magnet_cannot_take_twice_is_written_off() {
     // A place of that colour now has nothing to take.
     let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
     assert_eq!(r, StageResult::Failed(FailReason::PlaceAborted));
+}
+
+#[test]
+fn a_place_given_up_with_the_brick_in_the_gripper_puts_it_back_on_the_deck() {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("ugv1");
+    let mut m = M::Ugv(ugv(&world));
+    let first = first_ugv_slot(&world, Colour::Red);
+    let pick = pick_task(&world, WallKind::Ugv, Colour::Red);
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 200.0);
+    assert_eq!(r, StageResult::Done);
+    // The vehicle believes the slot a metre higher than it is: it drives to the base pose and
+    // takes the brick off its deck, but the arm cannot reach the drop.
+    let mut layout = world.layout().clone();
+    layout.slots[first.id.0 as usize].pose.p_m.z += 1.0;
+    let place = place_task(&world, first.id, None);
+    let (r, _) = run_with(&mut world, &mut oracle, &mut m, &agent, &place, 200.0, &layout);
+    assert_eq!(r, StageResult::Failed(FailReason::PlaceAborted));
+    let M::Ugv(u) = &m else { unreachable!() };
+    assert_eq!(u.carrying(), vec![Colour::Red]);
+    let states: Vec<_> = world.bricks().iter().map(|b| b.state.clone()).collect();
+    assert_eq!(
+        states
+            .iter()
+            .filter(|s| matches!(s, BrickState::OnDeck { agent: a, .. } if *a == agent))
+            .count(),
+        1,
+        "{states:?}"
+    );
+    assert!(
+        !states
+            .iter()
+            .any(|s| matches!(s, BrickState::Dropped { .. } | BrickState::Gripped { .. })),
+        "{states:?}"
+    );
+    // The slot as it is: the brick kept is laid.
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
+    assert_eq!(r, StageResult::Done);
 }

@@ -3,7 +3,7 @@
 //! (task, slot, channel block, score-matrix selection) so the trial goes on.
 
 use super::{GroundStation, Link, Mode};
-use crate::dashboard::{BrickState, SlotStatus, SpotStatus};
+use crate::dashboard::{ABORTS_BEFORE_GIVING_UP, BrickState, SlotStatus, SpotStatus};
 use crate::messages::{
     Command, Envelope, FailReason, HoldReason, OperatorCommand, TaskId, TaskKind, ToVehicle,
 };
@@ -118,6 +118,16 @@ impl GroundStation {
                 self.release(now, agent, &kind);
                 let slot = *slot;
                 self.log(now, Some(agent), EventKind::PlaceFailed { task, slot, reason });
+                if reason == FailReason::PlaceAborted {
+                    let record = self.dashboard.slot_mut(slot);
+                    record.aborts += 1;
+                    if record.aborts >= ABORTS_BEFORE_GIVING_UP
+                        && matches!(record.status, SlotStatus::Open | SlotStatus::Reserved { .. })
+                    {
+                        record.status = SlotStatus::GivenUp;
+                        self.log(now, None, EventKind::SlotGivenUp { slot });
+                    }
+                }
                 if let FailReason::BrickSlipped { dropped_at_m, intact } = reason
                     && let Some(brick) = self.take_carried(agent, *colour)
                 {

@@ -700,3 +700,54 @@ fn a_brick_gone_while_the_link_was_down_far_from_its_slot_was_dropped() {
             .any(|e| matches!(e.kind, EventKind::BrickDropped { .. }))
     );
 }
+
+#[test]
+fn a_slot_out_of_reach_twice_is_given_up_and_the_brick_kept_goes_elsewhere() {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    assert!(matches!(
+        do_next_task(&mut s, 1.0, &a, None),
+        TaskKind::Pick { .. }
+    ));
+    let abort = |s: &mut GroundStation, now: f64| {
+        let out = s.handle(now, ToStation::TaskQuery { agent: a.clone() });
+        let Some(ToVehicle::Assign {
+            task,
+            kind: TaskKind::Place { slot, .. },
+        }) = out.first().map(|e| e.message.clone())
+        else {
+            panic!("a place follows a pick: {out:?}")
+        };
+        for status in [
+            ReportedStatus::Engaged,
+            ReportedStatus::Failed(FailReason::PlaceAborted),
+        ] {
+            s.handle(
+                now + 1.0,
+                ToStation::TaskStatus {
+                    agent: a.clone(),
+                    task,
+                    status,
+                },
+            );
+        }
+        slot
+    };
+    let first = abort(&mut s, 5.0);
+    // Once: the slot is open again, and the brick still carried goes back to it.
+    assert_eq!(s.dashboard().slot(first).status, SlotStatus::Open);
+    assert_eq!(s.dashboard().slot(first).aborts, 1);
+    let again = abort(&mut s, 10.0);
+    assert_eq!(again, first);
+    assert_eq!(s.dashboard().slot(first).status, SlotStatus::GivenUp);
+    assert!(
+        s.events()
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::SlotGivenUp { slot } if slot == first))
+    );
+    // The wall goes on without it, with the same brick.
+    let TaskKind::Place { slot: next, .. } = do_next_task(&mut s, 15.0, &a, on_wall(0.01)) else {
+        panic!("the brick kept is placed")
+    };
+    assert_ne!(next, first);
+}

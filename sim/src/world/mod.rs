@@ -4,8 +4,9 @@
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use glam::{DQuat, DVec3, Vec3};
+use glam::{DQuat, DVec2, DVec3, Vec3};
 use mason_planner::colour::WallKind;
+use mason_planner::geometry::Rect;
 use mason_planner::layout::{Layout, SlotId};
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_planner::rng::{RunRng, subsystem_rng};
@@ -13,6 +14,11 @@ use mason_planner::validate::{self, Diagnostic};
 use rapier3d::prelude::*;
 use serde::Serialize;
 
+mod arm_path;
+pub use arm_path::{ARM_DETOUR_RADIUS_M, ARM_HELD_CLEARANCE_M, ARM_SWEEP_RADIUS_M};
+use arm_path::{
+    ARM_LIFT_STEP_M, ARM_LIFTS, ARM_RAMP_STEP_M, ARM_VIA_RADIUS_M, HeldSweep, Obstacle, arc_round_axis,
+};
 mod grip;
 
 use crate::bricks::{self, Balance, Brick, BrickId, BrickState, Holdings, LedgerError};
@@ -30,8 +36,6 @@ pub const DECK_CAPTURE_M: f64 = 0.06;
 pub const BRICK_FRICTION: f32 = 0.7;
 /// Steps between full ledger checks when no brick changed hands (10 Hz at the default 200 Hz).
 pub const LEDGER_CHECK_STEPS: u64 = 20;
-/// How far from the arm's base axis a detour goes when a straight line passes too near it.
-pub const ARM_DETOUR_RADIUS_M: f64 = 0.4;
 /// Spacing of the joint-space steps of a straight-line arm move.
 pub const ARM_LINE_STEP_M: f64 = 0.04;
 /// Fastest a held brick's far corner may move from the arm's rotation.
@@ -484,56 +488,155 @@ impl World {
         Ok(q)
     }
 
-    /// The gripper face along a straight line to `face_m` (chassis frame), pointing down.
+    /// The gripper face to `face_m` (chassis frame), pointing down. The ways tried, in turn: up
+    /// to the higher of the two heights, across, then down, so that a held brick never dips on
+    /// the way over something it is carried across; the same round the arm's base axis, through
+    /// a point pushed out from it or along an arc (a line from one side of the base to the other
+    /// passes through the axis, where no pose points the face down), or rising on the way to
+    /// that point; then straight to a point over the target, from as
+    /// high as the arm can to the target itself, and down; then up, across and down again, up to
+    /// 0.3 m higher. A held brick is never carried through a brick laid on a wall; through the
+    /// chassis or a brick on its deck or in a pile only when no other way is in reach, and never
+    /// when `strict`.
     pub fn command_arm_line_chassis(
         &mut self,
         agent: &AgentId,
         face_m: DVec3,
         yaw_rad: f64,
+        strict: bool,
     ) -> Result<(), SimError> {
         self.limit_arm_speed(agent)?;
+        let sweep = self.held_sweep(agent)?;
         let u = self.ugv_mut(agent)?;
         let base = u.arm_base(&Frame::IDENTITY);
         let local = base.inverse_transform_point(face_m);
         let yaw = yaw_rad - crate::bricks::brick_yaw(&base);
-        // Up first, across at the higher height, then down: a held brick never dips on the way
-        // over something it is being carried across.
-        let from = u.arm.tool().w_axis.truncate();
-        let top = from.z.max(local.z);
         let tool = u.arm.tool();
+        let from = tool.w_axis.truncate();
         let from_yaw = tool.x_axis.y.atan2(tool.x_axis.x);
-        let mut points = Vec::new();
-        if from.z < top - 1e-3 {
-            points.push((from.truncate().extend(top), from_yaw));
-        }
-        if local.z < top - 1e-3 {
-            points.push((local.truncate().extend(top), yaw));
-        }
-        points.push((local, yaw));
-        // The way across may leave the arm's reach (it passes too near the base): then round,
-        // through a point pushed out from the base axis at the higher of the two heights; and
-        // failing both, the plain straight line.
-        let mid = (from + local) / 2.0;
-        let r = mid.truncate().length();
-        let out = if r > 1e-6 {
-            mid.truncate() / r
-        } else {
-            glam::DVec2::Y
+        let top = from.z.max(local.z);
+        // Up, across at `z`, down: straight across, or round the base axis.
+        let over = |z: f64| {
+            let up = (from.z < z - 1e-3).then_some((from.truncate().extend(z), from_yaw));
+            let mut down = Vec::new();
+            if local.z < z - 1e-3 {
+                down.push((local.truncate().extend(z), yaw));
+            }
+            down.push((local, yaw));
+            let straight: Vec<_> = up.into_iter().chain(down.iter().copied()).collect();
+            // Round the base through one point pushed out from its axis, or along an arc.
+            let mid = ((from + local) / 2.0).truncate();
+            let out = if mid.length() > 1e-6 {
+                mid.normalize()
+            } else {
+                DVec2::Y
+            };
+            let via = (out * mid.length().max(ARM_VIA_RADIUS_M)).extend(z);
+            let via_yaw = from_yaw + mason_planner::geometry::wrap_angle(yaw - from_yaw) / 2.0;
+            let detour: Vec<_> = up
+                .into_iter()
+                .chain([(via, via_yaw)])
+                .chain(down.iter().copied())
+                .collect();
+            // The same, rising on the way to the point pushed out: from the edge of the reach,
+            // where the arm cannot go straight up.
+            let rising: Vec<_> = [(via, via_yaw)].into_iter().chain(down.iter().copied()).collect();
+            let arc: Vec<_> = up
+                .into_iter()
+                .chain(arc_round_axis(
+                    from.truncate(),
+                    from_yaw,
+                    local.truncate(),
+                    yaw,
+                    z,
+                ))
+                .chain(down)
+                .collect();
+            [straight, detour, arc, rising]
         };
-        let via = (out * r.max(ARM_DETOUR_RADIUS_M)).extend(top);
-        let via_yaw = from_yaw + mason_planner::geometry::wrap_angle(yaw - from_yaw) / 2.0;
-        let detour = vec![(via, via_yaw), (local.truncate().extend(top), yaw), (local, yaw)];
+        let mut paths: Vec<Vec<(DVec3, f64)>> = over(top).into();
+        let mut z = top - ARM_RAMP_STEP_M;
+        while z > local.z + 1e-3 {
+            paths.push(vec![(local.truncate().extend(z), yaw), (local, yaw)]);
+            z -= ARM_RAMP_STEP_M;
+        }
+        paths.push(vec![(local, yaw)]);
+        // Higher across, over what stands between (a held brick carried to the wall passes
+        // over the layers already laid).
+        for k in 1..=ARM_LIFTS {
+            paths.extend(over(top + ARM_LIFT_STEP_M * f64::from(k)));
+        }
+        // Ways that keep a held brick clear first; failing all of them (and unless `strict`), the
+        // first the arm can take that keeps it clear of the walls: a brick lifted off a pile at
+        // the edge of the arm's reach cannot rise over the deck before it comes in, and the
+        // bricks may then touch.
         let mut last = None;
-        for path in [points, detour, vec![(local, yaw)]] {
-            match u.arm.move_face_down_path(&path, ARM_LINE_STEP_M) {
-                Ok(()) => return Ok(()),
-                Err(e) => last = Some(e),
+        for soft in [true, false] {
+            for path in &paths {
+                if let Some(sweep) = &sweep
+                    && !sweep.clear(&base, from, from_yaw, path, soft)
+                {
+                    continue;
+                }
+                match u.arm.move_face_down_path(path, ARM_LINE_STEP_M) {
+                    Ok(()) => return Ok(()),
+                    Err(e) => last = Some(e),
+                }
+            }
+            if sweep.is_none() || strict {
+                break;
             }
         }
         Err(SimError::Arm {
             agent: agent.clone(),
             source: last.unwrap_or(ArmError::Unreachable { target_m: local }),
         })
+    }
+
+    /// What a brick held by `agent`'s arm must keep out of, if it holds one: the chassis and
+    /// every other brick within [`ARM_SWEEP_RADIUS_M`], each as a column from the ground (the
+    /// deck for the deck's) to its top.
+    fn held_sweep(&self, agent: &AgentId) -> Result<Option<HeldSweep>, SimError> {
+        let u = self.ugv(agent)?;
+        let Some(held) = &u.magnet.held else {
+            return Ok(None);
+        };
+        let chassis = self.vehicle_frame(agent)?;
+        let to_chassis = chassis.inverse();
+        let size = u.model.size_m;
+        let mut obstacles = vec![Obstacle {
+            footprint: Rect::new(DVec2::ZERO, size.truncate(), 0.0),
+            top_m: size.z,
+            hard: false,
+        }];
+        for b in &self.bricks {
+            if b.id == held.brick {
+                continue;
+            }
+            let f = to_chassis.compose(&self.brick_frame(b.id));
+            if f.p_m.truncate().length() > ARM_SWEEP_RADIUS_M {
+                continue;
+            }
+            // Half the brick's extent in height, tilted or not.
+            let half = b.size_m / 2.0;
+            let rows = glam::DMat3::from_quat(f.q);
+            let up =
+                rows.x_axis.z.abs() * half.x + rows.y_axis.z.abs() * half.y + rows.z_axis.z.abs() * half.z;
+            obstacles.push(Obstacle {
+                footprint: Rect::new(
+                    f.p_m.truncate(),
+                    b.size_m.truncate(),
+                    crate::bricks::brick_yaw(&f),
+                ),
+                top_m: f.p_m.z + up,
+                hard: matches!(b.state, BrickState::Placed { .. }),
+            });
+        }
+        Ok(Some(HeldSweep {
+            local: held.local,
+            size_m: self.bricks[held.brick.0 as usize].size_m,
+            obstacles,
+        }))
     }
 
     /// While the magnet holds a brick, the joints slow so that no point of the brick moves

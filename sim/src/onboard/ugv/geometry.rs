@@ -18,6 +18,10 @@ use crate::world::{SimError, World};
 
 /// Space between the chassis' side and the wall's base when placing from alongside.
 pub const ALONGSIDE_CLEARANCE_M: f64 = 0.05;
+/// Spacing of the alongside base poses tried along the run, from 1 m short of the slot.
+const ALONGSIDE_SHIFT_STEP_M: f64 = 0.1;
+/// How many steps of [`ALONGSIDE_SHIFT_STEP_M`] past the first the alongside search goes.
+const ALONGSIDE_SHIFTS: u32 = 20;
 
 impl UgvMachine {
     pub(super) fn grid(&mut self, world: &World) -> &Grid {
@@ -206,19 +210,71 @@ pub fn base_pose(
         return None;
     }
     // Alongside, heading back towards the run's start, the arm beside one end plate; near a
-    // corner, a little further out, to keep clear of the run it meets.
+    // corner, a little further out, to keep clear of the run it meets. Of the shifts along the run
+    // from which the arm reaches, the middle of the longest stretch: the first one found is at
+    // the edge of the reach, and the GPS error of the pose driven to then puts the slot out of it.
     for sign in [outer, -outer] {
-        for (k, extra) in (0..=20).flat_map(|k| [0.0, 0.05, 0.1].map(|extra| (k, extra))) {
+        for extra in [0.0, 0.05, 0.1] {
             let lateral = run.width_m / 2.0 + ALONGSIDE_CLEARANCE_M + extra + model.size_m.y / 2.0;
-            let shift = -1.0 + 0.1 * f64::from(k);
-            let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * lateral);
-            let chassis = Pose2::new(p, (-run.dir).to_angle());
+            let at = |k: u32| {
+                let shift = -1.0 + ALONGSIDE_SHIFT_STEP_M * f64::from(k);
+                let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * lateral);
+                (shift, Pose2::new(p, (-run.dir).to_angle()))
+            };
             let ends = [top + axis * grip_offset_m, top - axis * grip_offset_m];
-            if ends.iter().any(|e| reaches(&chassis, *e)) {
+            let reached: Vec<bool> = (0..=ALONGSIDE_SHIFTS)
+                .map(|k| ends.iter().any(|e| reaches(&at(k).1, *e)))
+                .collect();
+            if let Some(k) = middle_of_longest_stretch(&reached) {
+                let (shift, chassis) = at(k);
                 let beyond = run.length_m - (along + shift) + 2.0;
-                return Some((chassis, p + run.dir * beyond));
+                return Some((chassis, chassis.p_m + run.dir * beyond));
             }
         }
     }
     None
+}
+
+/// The index in the middle of the longest run of `true` in `flags` (the first such run when two
+/// are as long).
+fn middle_of_longest_stretch(flags: &[bool]) -> Option<u32> {
+    let mut best: Option<(usize, usize)> = None;
+    let mut start = None;
+    for (k, f) in flags.iter().chain([&false]).enumerate() {
+        match (f, start) {
+            (true, None) => start = Some(k),
+            (false, Some(a)) => {
+                if best.is_none_or(|(b0, b1)| k - a > b1 - b0) {
+                    best = Some((a, k));
+                }
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    best.map(|(a, b)| ((a + b - 1) / 2) as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::middle_of_longest_stretch;
+
+    #[test]
+    fn the_alongside_pose_is_taken_from_the_middle_of_the_reach() {
+        assert_eq!(middle_of_longest_stretch(&[]), None);
+        assert_eq!(middle_of_longest_stretch(&[false, false]), None);
+        assert_eq!(middle_of_longest_stretch(&[false, true, false]), Some(1));
+        // The longer stretch wins, and its middle (rounded down) is taken.
+        assert_eq!(
+            middle_of_longest_stretch(&[true, false, true, true, true, true, false]),
+            Some(3)
+        );
+        // A stretch that runs to the end.
+        assert_eq!(middle_of_longest_stretch(&[false, true, true, true]), Some(2));
+        // Two as long: the first.
+        assert_eq!(
+            middle_of_longest_stretch(&[true, true, false, true, true]),
+            Some(0)
+        );
+    }
 }

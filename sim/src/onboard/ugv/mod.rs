@@ -42,10 +42,18 @@ pub const LOOK_CLEAR_RADIUS_M: f64 = 0.3;
 /// A deck fixture whose brick the magnet failed to take this many times in a row is written off:
 /// the brick stays clamped there, no longer counted as carried, and the fixture is not used again.
 pub const DECK_MISS_LIMIT: u32 = 2;
+/// The lowest the arm comes over a drop before it goes straight down, when it cannot reach
+/// higher.
+pub const DROP_APPROACH_FLOOR_M: f64 = 0.05;
 /// A drive that has not arrived after this long is given up.
 pub const DRIVE_TIMEOUT_SECS: f64 = 240.0;
-/// How far the UGV backs out of a stand-off before it routes anywhere.
+/// How far the UGV backs out of a stand-off before it routes anywhere, at least.
 pub const BACK_OUT_M: f64 = 1.2;
+/// The farthest it backs out: on from [`BACK_OUT_M`] until it is clear of every run and pile
+/// by the routes' clearance, or this far.
+pub const BACK_OUT_MAX_M: f64 = 6.0;
+/// The longest it backs out for (at 0.5 m/s).
+pub const REVERSE_TIMEOUT_SECS: f64 = 16.0;
 /// Clearance kept around obstacles by routes: the chassis' half diagonal and a margin.
 pub const ROUTE_CLEARANCE_M: f64 = 0.75;
 
@@ -64,7 +72,7 @@ enum Stage {
         final_yaw: Option<f64>,
         elapsed: f64,
     },
-    /// Straight back out of a stand-off, the way it came in.
+    /// Straight back out of a stand-off, the way it came in, until clear.
     Reverse {
         from: DVec2,
         distance_m: f64,
@@ -175,6 +183,9 @@ pub struct UgvMachine {
     deck_stuck: Vec<bool>,
     /// The fixture the place under way takes its brick from.
     placing_from: Option<u32>,
+    /// A place that failed with its brick in the gripper: the reason, reported once the brick
+    /// is back on the deck.
+    failing: Option<FailReason>,
 }
 
 impl UgvMachine {
@@ -198,6 +209,7 @@ impl UgvMachine {
             deck_misses: vec![0; fixtures],
             deck_stuck: vec![false; fixtures],
             placing_from: None,
+            failing: None,
         }
     }
 
@@ -218,6 +230,7 @@ impl UgvMachine {
 
     pub fn reset(&mut self, world: &mut World, agent: &AgentId, home_m: DVec2) -> Result<(), SimError> {
         self.stages.clear();
+        self.failing = None;
         world.command_drive(agent, 0.0, 0.0)?;
         if let Some(brick) = world.release_now(agent)? {
             world.teleport_brick(
@@ -257,17 +270,25 @@ impl UgvMachine {
         self.slipped = None;
         self.look = None;
         self.placing_from = None;
+        self.failing = None;
         let est = Self::estimate(world, agent)?;
         let mut here = est.p_m.truncate();
-        // Close to a pile or a wall (after a pick or a place), back out before routing.
+        // Close to a pile or a wall (after a pick or a place), back out before routing: at
+        // least `BACK_OUT_M`, and on until the routes' clearance round every run and pile, for a
+        // turn on the spot nearer than that sweeps the chassis' corners into what it backed away
+        // from (alongside a run, the end of a long brick just laid).
         if !self.grid(world).is_free(here) {
-            let back = BACK_OUT_M;
+            let behind = -DVec2::from_angle(crate::bricks::brick_yaw(&est));
+            let mut back = BACK_OUT_M;
+            while back < BACK_OUT_MAX_M && !self.grid(world).is_free(here + behind * back) {
+                back += 0.1;
+            }
             self.stages.push_back(Stage::Reverse {
                 from: here,
                 distance_m: back,
                 elapsed: 0.0,
             });
-            here -= DVec2::from_angle(crate::bricks::brick_yaw(&est)) * back;
+            here += behind * back;
         }
         match kind {
             TaskKind::Pick { colour, pose, .. } => {
@@ -496,7 +517,7 @@ impl UgvMachine {
                 elapsed,
             } => {
                 *elapsed += dt;
-                if est.p_m.truncate().distance(*from) >= *distance_m || *elapsed > 10.0 {
+                if est.p_m.truncate().distance(*from) >= *distance_m || *elapsed > REVERSE_TIMEOUT_SECS {
                     ctx.world.command_drive(agent, 0.0, 0.0)?;
                     StageResult::Done
                 } else {
@@ -574,18 +595,29 @@ impl UgvMachine {
                         self.slipped = Some(at);
                     }
                     // A straight line (round the base if need be); a height the arm cannot reach
-                    // is lowered, 5 cm at a time, down to 15 cm (or the height asked, if lower).
+                    // is lowered, 5 cm at a time, down to 15 cm over a pile or the deck (where it
+                    // clears the bricks beside), 5 cm over the drop (the wall's top is level), or
+                    // the height asked, if lower.
+                    let floor = match to {
+                        Target::Drop => DROP_APPROACH_FLOOR_M,
+                        Target::Looked | Target::Deck(_) => 0.15,
+                    }
+                    .min(up);
+                    // Ways that keep a held brick clear of what stands near first, at any of
+                    // those heights; then any way.
                     let mut result = StageResult::Failed(FailReason::PlaceAborted);
-                    let mut h = up;
-                    while let Some((p, yaw)) = self.face_target(ctx.world, agent, to, h)? {
-                        match ctx.world.command_arm_line_chassis(agent, p, yaw) {
-                            Ok(()) => {
-                                result = StageResult::Running;
-                                break;
+                    'ways: for strict in [true, false] {
+                        let mut h = up;
+                        while let Some((p, yaw)) = self.face_target(ctx.world, agent, to, h)? {
+                            match ctx.world.command_arm_line_chassis(agent, p, yaw, strict) {
+                                Ok(()) => {
+                                    result = StageResult::Running;
+                                    break 'ways;
+                                }
+                                Err(SimError::Arm { .. }) if h - 0.05 >= floor - 1e-9 => h -= 0.05,
+                                Err(SimError::Arm { .. }) => break,
+                                Err(e) => return Err(e),
                             }
-                            Err(SimError::Arm { .. }) if h - 0.05 >= 0.15_f64.min(up) - 1e-9 => h -= 0.05,
-                            Err(SimError::Arm { .. }) => break,
-                            Err(e) => return Err(e),
                         }
                     }
                     result
@@ -666,14 +698,14 @@ impl UgvMachine {
                     let clear_up =
                         wall_top_near(ctx.world, ctx.layout, &self.laid, near, LOOK_CLEAR_RADIUS_M)
                             .map_or(0.0, |top| top + LOOK_CLEARANCE_M - nominal_ref.z);
-                    let reached = [clear_up.max(LOOK_HEIGHT_M), LOOK_HEIGHT_M, 0.28, 0.22, 0.16]
-                        .iter()
-                        .filter(|h| **h >= clear_up)
-                        .any(|h| {
+                    let heights = [clear_up.max(LOOK_HEIGHT_M), LOOK_HEIGHT_M, 0.28, 0.22, 0.16];
+                    let reached = [true, false].into_iter().any(|strict| {
+                        heights.iter().filter(|h| **h >= clear_up).any(|h| {
                             ctx.world
-                                .command_arm_line_chassis(agent, at + DVec3::Z * *h, yaw)
+                                .command_arm_line_chassis(agent, at + DVec3::Z * *h, yaw, strict)
                                 .is_ok()
-                        });
+                        })
+                    });
                     if !reached {
                         // Out of reach to look: place by the layout and the GPS alone.
                         *elapsed = 1e9;
@@ -817,14 +849,38 @@ impl UgvMachine {
                         intact: true,
                     }));
                 }
-                Ok(if self.stages.is_empty() {
-                    StageResult::Done
-                } else {
-                    StageResult::Running
+                Ok(match (self.stages.is_empty(), self.failing) {
+                    (false, _) => StageResult::Running,
+                    (true, Some(reason)) => {
+                        self.failing = None;
+                        StageResult::Failed(reason)
+                    }
+                    (true, None) => StageResult::Done,
                 })
             }
             StageResult::Failed(reason) => {
                 self.stages.clear();
+                let held = matches!(ctx.world.magnet_status(agent)?, MagnetStatus::Holding { .. });
+                if let Some(k) = self.placing_from
+                    && let Some(colour) = self.holding
+                    && held
+                    && self.failing.is_none()
+                    && self.deck[k as usize].is_none()
+                {
+                    // A place given up with the brick in the gripper: it goes back to its
+                    // fixture first (the arm is over the wall or beside the chassis, and let go
+                    // there it would fall).
+                    self.failing = Some(reason);
+                    self.stages.extend([
+                        Stage::arm(Target::Deck(k), 0.3),
+                        Stage::arm(Target::Deck(k), 0.01),
+                        Stage::magnet(false),
+                        Stage::Home { started: false },
+                        Stage::CheckStowed { slot: k, colour },
+                    ]);
+                    return Ok(StageResult::Running);
+                }
+                let reason = self.failing.take().unwrap_or(reason);
                 if reason == FailReason::AttachFailed
                     && let Some(k) = self.placing_from.map(|k| k as usize)
                     && self.deck[k].is_some()

@@ -1,0 +1,246 @@
+//! The ways the UGV's arm takes between two gripper poses: an arc round its base axis, and the
+//! check that a held brick keeps clear of the chassis and the bricks on its deck.
+
+use glam::{DQuat, DVec2, DVec3};
+use mason_planner::geometry::{Rect, wrap_angle};
+
+use crate::convert::Frame;
+
+/// How far from the arm's base axis the point a move goes round it through is pushed.
+pub const ARM_VIA_RADIUS_M: f64 = 0.4;
+/// The arc an arm move takes round its base axis keeps at least this far from it.
+pub const ARM_DETOUR_RADIUS_M: f64 = 0.3;
+/// Largest turn about the base axis between the points of that arc.
+const ARM_ARC_STEP_RAD: f64 = 0.15;
+/// Steps down in height of the points over a target that an arm move tries to go straight to.
+pub const ARM_RAMP_STEP_M: f64 = 0.05;
+/// Steps up in height of the higher ways across an arm move tries, and how many.
+pub const ARM_LIFT_STEP_M: f64 = 0.1;
+pub const ARM_LIFTS: u32 = 3;
+/// Height a held brick keeps above the chassis and the bricks near it while it moves across
+/// them.
+pub const ARM_HELD_CLEARANCE_M: f64 = 0.02;
+/// Bricks whose centre is within this distance of the chassis centre in plan are obstacles to
+/// a held brick: the arm's reach and the longest brick's length.
+pub const ARM_SWEEP_RADIUS_M: f64 = 3.0;
+
+/// The points of an arc at height `z_m` round the arm's base axis, from `from` (face yaw
+/// `from_yaw`) to `to` (face yaw `to_yaw`), both in the base frame: the angle about the axis, the
+/// distance from it (never under [`ARM_DETOUR_RADIUS_M`]) and the face's yaw change evenly. The
+/// first point is past `from`; the last is over `to`.
+pub(super) fn arc_round_axis(
+    from: DVec2,
+    from_yaw: f64,
+    to: DVec2,
+    to_yaw: f64,
+    z_m: f64,
+) -> Vec<(DVec3, f64)> {
+    let (a0, a1) = (from.to_angle(), to.to_angle());
+    let turn = wrap_angle(a1 - a0);
+    let dyaw = wrap_angle(to_yaw - from_yaw);
+    let (r0, r1) = (from.length(), to.length());
+    let n = ((turn.abs() / ARM_ARC_STEP_RAD).ceil() as usize).max(1);
+    (1..=n)
+        .map(|k| {
+            let t = k as f64 / n as f64;
+            let r = if k == n {
+                r1
+            } else {
+                (r0 + (r1 - r0) * t).max(ARM_DETOUR_RADIUS_M)
+            };
+            (
+                (DVec2::from_angle(a0 + turn * t) * r).extend(z_m),
+                from_yaw + dyaw * t,
+            )
+        })
+        .collect()
+}
+
+/// A brick held by the UGV's arm, and what it must keep above, in the chassis frame: the chassis
+/// body and the bricks near it, each a footprint and the height of its top (every one taken as
+/// standing on what is below it).
+pub(super) struct HeldSweep {
+    /// The brick in the tool frame.
+    pub(super) local: Frame,
+    pub(super) size_m: DVec3,
+    pub(super) obstacles: Vec<Obstacle>,
+}
+
+/// Something a held brick is not carried through.
+pub(super) struct Obstacle {
+    pub(super) footprint: Rect,
+    pub(super) top_m: f64,
+    /// A brick laid on a wall, which a touch knocks off: never passed through. The chassis and
+    /// the bricks on the deck or in a pile may be, when no other way is in reach.
+    pub(super) hard: bool,
+}
+
+impl HeldSweep {
+    /// Whether the brick stays above every obstacle it passes over (the hard ones only, unless
+    /// `soft`) while the face goes from `from` (yaw `from_yaw`) through `path`, both in the arm's
+    /// base frame `base` (chassis frame), as [`crate::ugv::Arm::move_face_down_path`] moves it.
+    /// Straight up or down over one point is not checked: that is how a brick goes onto and off
+    /// its deck fixture or the wall. An obstacle the brick is already on or beside at `from` may
+    /// be passed over at that height, not lower.
+    pub(super) fn clear(
+        &self,
+        base: &Frame,
+        from: DVec3,
+        from_yaw: f64,
+        path: &[(DVec3, f64)],
+        soft: bool,
+    ) -> bool {
+        let start = self.at(base, from, from_yaw);
+        let floors: Vec<f64> = self
+            .obstacles
+            .iter()
+            .map(|o| {
+                let below = if start.1 < o.top_m + ARM_HELD_CLEARANCE_M && o.footprint.overlaps(&start.0) {
+                    start.1 - 1e-3
+                } else {
+                    o.top_m + ARM_HELD_CLEARANCE_M
+                };
+                if o.hard || soft { below } else { f64::NEG_INFINITY }
+            })
+            .collect();
+        let (mut p0, mut y0) = (from, from_yaw);
+        for &(p1, yaw) in path {
+            let dyaw = wrap_angle(yaw - y0);
+            let vertical = p0.truncate().distance(p1.truncate()) < 0.01 && dyaw.abs() < 0.01;
+            if !vertical {
+                let n = ((p1.distance(p0) / super::ARM_LINE_STEP_M).ceil() as usize).max(1);
+                for k in 1..=n {
+                    let t = k as f64 / n as f64;
+                    let (footprint, bottom) = self.at(base, p0.lerp(p1, t), y0 + dyaw * t);
+                    if self
+                        .obstacles
+                        .iter()
+                        .zip(&floors)
+                        .any(|(o, floor)| bottom < *floor && o.footprint.overlaps(&footprint))
+                    {
+                        return false;
+                    }
+                }
+            }
+            (p0, y0) = (p1, y0 + dyaw);
+        }
+        true
+    }
+
+    /// The brick's footprint and the height of its bottom with the face at `face` (yaw `yaw`)
+    /// in the arm's base frame `base`.
+    fn at(&self, base: &Frame, face: DVec3, yaw: f64) -> (Rect, f64) {
+        let face = base.compose(&Frame::new(
+            face,
+            DQuat::from_rotation_z(yaw) * DQuat::from_rotation_x(std::f64::consts::PI),
+        ));
+        let brick = face.compose(&self.local);
+        (
+            Rect::new(
+                brick.p_m.truncate(),
+                self.size_m.truncate(),
+                crate::bricks::brick_yaw(&brick),
+            ),
+            brick.p_m.z - self.size_m.z / 2.0,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_arc_goes_round_the_base_axis_not_through_it() {
+        // From one side of the base to the other: a straight line would pass over the axis.
+        let (from, to) = (DVec2::new(0.0, -0.23), DVec2::new(0.05, 0.6));
+        let arc = arc_round_axis(from, 0.0, to, 1.0, 0.5);
+        assert!(arc.len() > 5, "{}", arc.len());
+        for (p, _) in &arc[..arc.len() - 1] {
+            assert!(p.truncate().length() >= ARM_DETOUR_RADIUS_M - 1e-9, "{p}");
+            assert!((p.z - 0.5).abs() < 1e-12);
+        }
+        let (last, yaw) = arc[arc.len() - 1];
+        assert!(last.truncate().distance(to) < 1e-9, "{last}");
+        assert!((yaw - 1.0).abs() < 1e-9);
+        // Every step turns the same way about the axis (the shorter way: 175 degrees
+        // anticlockwise, by the front), by no more than the step.
+        for w in arc.windows(2) {
+            let turn = wrap_angle(w[1].0.truncate().to_angle() - w[0].0.truncate().to_angle());
+            assert!(turn > 0.0 && turn <= ARM_ARC_STEP_RAD + 1e-9, "{turn}");
+        }
+        assert!(
+            arc.iter()
+                .any(|(p, _)| p.x > ARM_DETOUR_RADIUS_M - 1e-9 && p.y.abs() < 0.1)
+        );
+    }
+
+    fn sweep() -> HeldSweep {
+        // A 1.2 m brick held by its centre under a face-down tool (the tool's z points out of
+        // the face, down); a 1 m by 0.7 m chassis 0.4 m high, with a brick on its deck.
+        HeldSweep {
+            local: Frame::new(DVec3::new(0.0, 0.0, 0.1), DQuat::IDENTITY),
+            size_m: DVec3::new(1.2, 0.2, 0.2),
+            obstacles: vec![
+                Obstacle {
+                    footprint: Rect::new(DVec2::ZERO, DVec2::new(1.0, 0.7), 0.0),
+                    top_m: 0.4,
+                    hard: false,
+                },
+                Obstacle {
+                    footprint: Rect::new(DVec2::new(0.3, 0.23), DVec2::new(0.3, 0.2), 0.0),
+                    top_m: 0.6,
+                    hard: false,
+                },
+                // A wall's run beside the chassis, two layers high.
+                Obstacle {
+                    footprint: Rect::new(DVec2::new(1.2, -1.0), DVec2::new(0.2, 1.0), 0.0),
+                    top_m: 0.4,
+                    hard: true,
+                },
+            ],
+        }
+    }
+
+    #[test]
+    fn a_held_brick_is_carried_over_the_chassis_its_deck_and_the_wall_not_through_them() {
+        let s = sweep();
+        let base = Frame::IDENTITY;
+        let clear = |from: DVec3, path: &[(DVec3, f64)], soft: bool| s.clear(&base, from, 0.0, path, soft);
+        // Out in front at 0.5 m (the brick's bottom at 0.3 m), back over the deck at 1 m.
+        let front = DVec3::new(1.3, 0.0, 0.5);
+        let over_deck = DVec3::new(0.0, 0.0, 1.0);
+        // Straight there: the brick comes over the chassis before it is higher than the deck.
+        assert!(!clear(front, &[(over_deck, 0.0)], true));
+        // The chassis is soft: passable when nothing else is.
+        assert!(clear(front, &[(over_deck, 0.0)], false));
+        // Up first, then across: clear.
+        assert!(clear(
+            front,
+            &[(front.truncate().extend(1.0), 0.0), (over_deck, 0.0)],
+            true
+        ));
+        // Low beside the chassis, wholly outside it: clear.
+        let beside = DVec3::new(0.0, 1.0, 0.3);
+        assert!(clear(beside, &[(DVec3::new(0.5, 1.0, 0.3), 0.0)], true));
+        // Along the chassis over the deck brick: clear just above its top, not just below.
+        let along = |z: f64| (DVec3::new(-0.5, 0.23, z), [(DVec3::new(0.5, 0.23, z), 0.0)]);
+        let (from, path) = along(0.85);
+        assert!(clear(from, &path, true));
+        let (from, path) = along(0.8);
+        assert!(!clear(from, &path, true));
+        // Straight down onto a fixture is how a brick is stowed: not checked.
+        assert!(clear(over_deck, &[(DVec3::new(0.0, 0.0, 0.6), 0.0)], true));
+        // Across the wall's run below its top: never, soft or not; above it: clear.
+        let across = |z: f64| (DVec3::new(1.2, 0.5, z), [(DVec3::new(1.2, -1.0, z), 0.0)]);
+        let (from, path) = across(0.5);
+        assert!(!clear(from, &path, false));
+        let (from, path) = across(0.7);
+        assert!(clear(from, &path, true));
+        // Resting on the run's top already (a brick just laid beside it): along it at that
+        // height, yes; lower, no.
+        let on_top = DVec3::new(1.2, -1.0, 0.6);
+        assert!(clear(on_top, &[(DVec3::new(1.2, -0.5, 0.6), 0.0)], true));
+        assert!(!clear(on_top, &[(DVec3::new(1.2, -0.5, 0.55), 0.0)], true));
+    }
+}
