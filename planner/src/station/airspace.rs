@@ -16,7 +16,7 @@
 
 use glam::{DVec2, DVec3};
 
-use super::{GroundStation, Link};
+use super::{GroundStation, Link, Mode};
 use crate::messages::TaskKind;
 use crate::mission::{AgentId, SeparationParams};
 use crate::separation::Track;
@@ -100,6 +100,34 @@ impl GroundStation {
     /// The corridor a UAV will climb to from where it is: that of its live task's leg.
     fn climb_to(&self, agent: &AgentId) -> Option<f64> {
         self.agents.get(agent)?.leg.map(|l| l.altitude_m)
+    }
+
+    /// Another UAV in `column`, on its way in within 2 s, or told to wait there. On its way:
+    /// at the speed it flies now, and, for one going about its task, at its cruise speed along
+    /// its leg too (a UAV that has just set off again is still slow).
+    fn intruder(&self, column: &Column, agent: &AgentId, params: &SeparationParams) -> Option<AgentId> {
+        self.agents
+            .values()
+            .filter(|a| a.is_uav && a.id != *agent)
+            .find(|a| {
+                let Some(t) = a.telemetry.as_ref() else {
+                    return false;
+                };
+                let at = |k: u32| f64::from(k) * 0.25;
+                let ahead = (0..=8).map(|k| t.position_m + t.velocity_mps * at(k));
+                let cruise = a.leg.filter(|_| a.mode == Mode::Active).map(|leg| {
+                    let to = leg.to_m.extend(t.position_m.z);
+                    let left = to.distance(t.position_m);
+                    let dir = (to - t.position_m).normalize_or_zero();
+                    (0..=8).map(move |k| t.position_m + dir * (a.cruise_speed_mps * at(k)).min(left))
+                });
+                let waits = self.escapes.get(&a.id).copied();
+                ahead
+                    .chain(cruise.into_iter().flatten())
+                    .chain(waits)
+                    .any(|q| !column.clear_of(q, params, 0.0))
+            })
+            .map(|a| a.id.clone())
     }
 
     /// Where a UAV that gives way was told to wait.
@@ -238,25 +266,33 @@ impl GroundStation {
             }
             // Held, but somebody else is in it, or on the way in, or waits there: wait until
             // they are out.
-            let intruder = self
-                .agents
-                .values()
-                .filter(|a| a.is_uav && a.id != agent)
-                .find(|a| {
-                    let Some(t) = a.telemetry.as_ref() else {
-                        return false;
-                    };
-                    let ahead = (0..=8).map(|k| t.position_m + t.velocity_mps * (f64::from(k) * 0.25));
-                    let waits = self.escapes.get(&a.id).copied();
-                    ahead.chain(waits).any(|q| !column.clear_of(q, &params, 0.0))
-                });
-            if let Some(other) = intruder {
-                gates.push((
-                    agent,
-                    Gate {
-                        blocker: other.id.clone(),
-                    },
-                ));
+            if let Some(other) = self.intruder(&column, &agent, &params) {
+                gates.push((agent, Gate { blocker: other }));
+            }
+        }
+        // A UAV climbing out of a column it was granted low, where it waited idle, is gated
+        // until it is out of the low air, not only when the column is granted: a UAV on its
+        // way there a moment later (a second after it gave way to the column, say) would meet
+        // it coming up.
+        let climbing: Vec<(AgentId, Column)> = self
+            .columns
+            .iter()
+            .filter(|c| {
+                let over_work = targets
+                    .iter()
+                    .find(|(a, _)| *a == c.agent)
+                    .and_then(|(_, t)| *t)
+                    .is_some_and(|(xy, _)| xy.distance(c.centre_m) < 1e-6);
+                !over_work
+                    && self.climb_to(&c.agent).is_some()
+                    && position(&c.agent).is_some_and(|p| p.z < CLIMB_OUT_BELOW_M)
+                    && !gates.iter().any(|(a, _)| *a == c.agent)
+            })
+            .map(|c| (c.agent.clone(), c.clone()))
+            .collect();
+        for (agent, column) in climbing {
+            if let Some(other) = self.intruder(&column, &agent, &params) {
+                gates.push((agent, Gate { blocker: other }));
             }
         }
         gates

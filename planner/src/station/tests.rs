@@ -751,3 +751,75 @@ fn a_slot_out_of_reach_twice_is_given_up_and_the_brick_kept_goes_elsewhere() {
     };
     assert_ne!(next, first);
 }
+
+#[test]
+fn a_uav_climbing_out_low_waits_while_another_is_on_its_way_there_however_slowly() {
+    let mut s = station();
+    let (low, flier) = (AgentId::new("uav2"), AgentId::new("uav1"));
+    let assign = |s: &mut GroundStation, agent: &AgentId| {
+        let out = s.handle(1.0, ToStation::TaskQuery { agent: agent.clone() });
+        let Some(ToVehicle::Assign { task, kind }) = out.first().map(|e| e.message.clone()) else {
+            panic!("{out:?}")
+        };
+        s.handle(
+            1.0,
+            ToStation::TaskStatus {
+                agent: agent.clone(),
+                task,
+                status: ReportedStatus::Engaged,
+            },
+        );
+        kind
+    };
+    let report = |name: &AgentId, p: DVec3, v: DVec3| ToStation::Telemetry {
+        agent: name.clone(),
+        telemetry: Telemetry {
+            position_m: p,
+            velocity_mps: v,
+            yaw_rad: 0.0,
+            carrying: Vec::new(),
+            stopped: false,
+        },
+    };
+    let TaskKind::Pick { pose, .. } = assign(&mut s, &flier) else {
+        panic!("a pick first")
+    };
+    assign(&mut s, &low);
+    // The flier 15.5 m short of its pick, in the 3 m corridor, just setting off again
+    // (0.5 m/s: in 2 s at that speed it would still be clear); the other low, 6 m along the
+    // flier's way, with work elsewhere, and far enough from the flier's pick for a column.
+    let dir = glam::DVec2::new(1.0, 0.0);
+    let from = pose.xy() - dir * 15.5;
+    let there = from + dir * 6.0;
+    let gated = |out: &[Envelope]| {
+        out.iter().any(|e| {
+            e.to == low && matches!(&e.message, ToVehicle::Command(Command::Yield { to, .. }) if *to == flier)
+        })
+    };
+    s.handle(2.0, report(&flier, from.extend(3.0), (dir * 0.5).extend(0.0)));
+    s.handle(2.0, report(&low, there.extend(0.5), DVec3::ZERO));
+    let out = s.tick(2.0);
+    assert!(gated(&out), "the low UAV waits for the flier: {out:?}");
+    assert!(s.columns().iter().any(|c| c.agent == low), "{:?}", s.columns());
+    // A moment later, inside the column it was granted, it still waits: the flier is nearer.
+    s.handle(
+        2.5,
+        report(&flier, (from + dir * 0.5).extend(3.0), (dir * 1.0).extend(0.0)),
+    );
+    s.handle(2.5, report(&low, there.extend(0.5), DVec3::ZERO));
+    let out = s.tick(2.5);
+    assert!(
+        !out.iter()
+            .any(|e| e.to == low && matches!(e.message, ToVehicle::Command(Command::Resume))),
+        "{out:?}"
+    );
+    // The flier gone by, beyond: the low UAV climbs out.
+    s.handle(3.0, report(&flier, (there + dir * 5.0).extend(3.0), DVec3::ZERO));
+    s.handle(3.0, report(&low, there.extend(0.5), DVec3::ZERO));
+    let out = s.tick(3.0);
+    assert!(
+        out.iter()
+            .any(|e| e.to == low && matches!(e.message, ToVehicle::Command(Command::Resume))),
+        "{out:?}"
+    );
+}
