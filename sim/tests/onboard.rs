@@ -401,8 +401,9 @@ fn every_ugv_base_pose_keeps_the_chassis_off_the_walls_other_runs() {
     assert!(checked > 45, "{checked}");
 }
 
-#[test]
-fn a_deck_brick_the_magnet_cannot_take_twice_is_written_off() {
+/// The default world with the UGV's first red brick picked onto its deck, and the first red
+/// slot of the UGV wall.
+fn ugv_with_a_red_brick() -> (World, Oracle, AgentId, M, mason_planner::layout::Slot) {
     let mut world = World::new(&Mission::default()).unwrap();
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("ugv1");
@@ -411,6 +412,12 @@ fn a_deck_brick_the_magnet_cannot_take_twice_is_written_off() {
     let pick = pick_task(&world, WallKind::Ugv, Colour::Red);
     let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 200.0);
     assert_eq!(r, StageResult::Done);
+    (world, oracle, agent, m, first)
+}
+
+#[test]
+fn a_deck_brick_the_magnet_cannot_take_twice_is_written_off() {
+    let (mut world, mut oracle, agent, mut m, first) = ugv_with_a_red_brick();
     let carrying = |m: &M| match m {
         M::Ugv(u) => u.carrying(),
         M::Uav(_) => unreachable!(),
@@ -440,14 +447,7 @@ fn a_deck_brick_the_magnet_cannot_take_twice_is_written_off() {
 
 #[test]
 fn a_place_given_up_with_the_brick_in_the_gripper_puts_it_back_on_the_deck() {
-    let mut world = World::new(&Mission::default()).unwrap();
-    let mut oracle = Oracle::new(&world);
-    let agent = AgentId::new("ugv1");
-    let mut m = M::Ugv(ugv(&world));
-    let first = first_ugv_slot(&world, Colour::Red);
-    let pick = pick_task(&world, WallKind::Ugv, Colour::Red);
-    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 200.0);
-    assert_eq!(r, StageResult::Done);
+    let (mut world, mut oracle, agent, mut m, first) = ugv_with_a_red_brick();
     // The vehicle believes the slot a metre higher than it is: it drives to the base pose and
     // takes the brick off its deck, but the arm cannot reach the drop.
     let mut layout = world.layout().clone();
