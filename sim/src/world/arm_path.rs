@@ -20,6 +20,9 @@ pub const ARM_LIFTS: u32 = 3;
 /// Height a held brick keeps above the chassis and the bricks near it while it moves across
 /// them.
 pub const ARM_HELD_CLEARANCE_M: f64 = 0.02;
+/// How much of a held brick's footprint, on every side, may pass over a neighbour lower than
+/// it should: a brick let go beside another within the GPS error.
+pub const ARM_HELD_SIDE_SLACK_M: f64 = 0.03;
 /// Bricks whose centre is within this distance of the chassis centre in plan are obstacles to
 /// a held brick: the arm's reach and the longest brick's length.
 pub const ARM_SWEEP_RADIUS_M: f64 = 3.0;
@@ -79,8 +82,10 @@ impl HeldSweep {
     /// Whether the brick stays above every obstacle it passes over (the hard ones only, unless
     /// `soft`) while the face goes from `from` (yaw `from_yaw`) through `path`, both in the arm's
     /// base frame `base` (chassis frame), as [`crate::ugv::Arm::move_face_down_path`] moves it.
-    /// Straight up or down over one point is not checked: that is how a brick goes onto and off
-    /// its deck fixture or the wall. An obstacle the brick is already on or beside at `from` may
+    /// A move only straight up or down over one point is not checked: that is how a brick goes
+    /// onto and off its deck fixture or the wall. The brick's footprint is taken
+    /// [`ARM_HELD_SIDE_SLACK_M`] short on every side, so that a neighbour in its layer a few
+    /// centimetres off does not bar the way down beside it. An obstacle the brick is already on or beside at `from` may
     /// be passed over at that height, not lower.
     pub(super) fn clear(
         &self,
@@ -103,11 +108,18 @@ impl HeldSweep {
                 if o.hard || soft { below } else { f64::NEG_INFINITY }
             })
             .collect();
+        // A move that is only straight down or up over one point: onto or off a fixture or
+        // the wall.
+        let only_vertical = match path {
+            [(p1, yaw)] => {
+                p1.truncate().distance(from.truncate()) < 0.01 && wrap_angle(yaw - from_yaw).abs() < 0.01
+            }
+            _ => false,
+        };
         let (mut p0, mut y0) = (from, from_yaw);
         for &(p1, yaw) in path {
             let dyaw = wrap_angle(yaw - y0);
-            let vertical = p0.truncate().distance(p1.truncate()) < 0.01 && dyaw.abs() < 0.01;
-            if !vertical {
+            if !only_vertical {
                 let n = ((p1.distance(p0) / super::ARM_LINE_STEP_M).ceil() as usize).max(1);
                 for k in 1..=n {
                     let t = k as f64 / n as f64;
@@ -138,7 +150,7 @@ impl HeldSweep {
         (
             Rect::new(
                 brick.p_m.truncate(),
-                self.size_m.truncate(),
+                self.size_m.truncate() - DVec2::splat(2.0 * ARM_HELD_SIDE_SLACK_M),
                 crate::bricks::brick_yaw(&brick),
             ),
             brick.p_m.z - self.size_m.z / 2.0,
@@ -229,6 +241,13 @@ mod tests {
         assert!(clear(from, &path, true));
         let (from, path) = along(0.8);
         assert!(!clear(from, &path, true));
+        // Across above the wall's run, then down into it: the way down is checked too.
+        let high = DVec3::new(1.2, 0.5, 1.0);
+        let into = [
+            (DVec3::new(1.2, -1.0, 1.0), 0.0),
+            (DVec3::new(1.2, -1.0, 0.5), 0.0),
+        ];
+        assert!(!clear(high, &into, false));
         // Straight down onto a fixture is how a brick is stowed: not checked.
         assert!(clear(over_deck, &[(DVec3::new(0.0, 0.0, 0.6), 0.0)], true));
         // Across the wall's run below its top: never, soft or not; above it: clear.
