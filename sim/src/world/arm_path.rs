@@ -78,6 +78,25 @@ pub(super) struct Obstacle {
     pub(super) hard: bool,
 }
 
+impl Obstacle {
+    /// A brick of `size_m` at `frame` (chassis frame), tilted or not: its footprint, and its
+    /// top from the highest of its corners.
+    pub(super) fn brick(frame: &Frame, size_m: DVec3, hard: bool) -> Self {
+        let half = size_m / 2.0;
+        let axes = glam::DMat3::from_quat(frame.q);
+        let up = axes.x_axis.z.abs() * half.x + axes.y_axis.z.abs() * half.y + axes.z_axis.z.abs() * half.z;
+        Self {
+            footprint: Rect::new(
+                frame.p_m.truncate(),
+                size_m.truncate(),
+                crate::bricks::brick_yaw(frame),
+            ),
+            top_m: frame.p_m.z + up,
+            hard,
+        }
+    }
+}
+
 impl HeldSweep {
     /// Whether the brick stays above every obstacle it passes over (the hard ones only, unless
     /// `soft`) while the face goes from `from` (yaw `from_yaw`) through `path`, both in the arm's
@@ -185,6 +204,24 @@ mod tests {
             arc.iter()
                 .any(|(p, _)| p.x > ARM_DETOUR_RADIUS_M - 1e-9 && p.y.abs() < 0.1)
         );
+    }
+
+    #[test]
+    fn a_brick_standing_on_end_reaches_higher_than_one_lying() {
+        let size = DVec3::new(1.2, 0.2, 0.2);
+        let lying = Obstacle::brick(
+            &Frame::new(DVec3::new(1.0, 0.0, 0.1), DQuat::IDENTITY),
+            size,
+            true,
+        );
+        assert!((lying.top_m - 0.2).abs() < 1e-9, "{}", lying.top_m);
+        let on_end = Frame::new(
+            DVec3::new(1.0, 0.0, 0.6),
+            DQuat::from_rotation_y(std::f64::consts::FRAC_PI_2),
+        );
+        let standing = Obstacle::brick(&on_end, size, false);
+        assert!((standing.top_m - 1.2).abs() < 1e-9, "{}", standing.top_m);
+        assert!(!standing.hard && lying.hard);
     }
 
     fn sweep() -> HeldSweep {

@@ -493,9 +493,8 @@ impl World {
     /// the way over something it is carried across; the same round the arm's base axis, through
     /// a point pushed out from it or along an arc (a line from one side of the base to the other
     /// passes through the axis, where no pose points the face down), or rising on the way to
-    /// that point; then straight to a point over the target, from as
-    /// high as the arm can to the target itself, and down; then up, across and down again, up to
-    /// 0.3 m higher. A held brick is never carried through a brick laid on a wall; through the
+    /// that point; then straight to a point over the target, from as high as the arm can to the
+    /// target itself, and down; then up, across and down again, up to 0.3 m higher. A held brick is never carried through a brick laid on a wall; through the
     /// chassis or a brick on its deck or in a pile only when no other way is in reach, and never
     /// when `strict`.
     pub fn command_arm_line_chassis(
@@ -617,20 +616,11 @@ impl World {
             if f.p_m.truncate().length() > ARM_SWEEP_RADIUS_M {
                 continue;
             }
-            // Half the brick's extent in height, tilted or not.
-            let half = b.size_m / 2.0;
-            let rows = glam::DMat3::from_quat(f.q);
-            let up =
-                rows.x_axis.z.abs() * half.x + rows.y_axis.z.abs() * half.y + rows.z_axis.z.abs() * half.z;
-            obstacles.push(Obstacle {
-                footprint: Rect::new(
-                    f.p_m.truncate(),
-                    b.size_m.truncate(),
-                    crate::bricks::brick_yaw(&f),
-                ),
-                top_m: f.p_m.z + up,
-                hard: matches!(b.state, BrickState::Placed { .. }),
-            });
+            obstacles.push(Obstacle::brick(
+                &f,
+                b.size_m,
+                matches!(b.state, BrickState::Placed { .. }),
+            ));
         }
         Ok(Some(HeldSweep {
             local: held.local,

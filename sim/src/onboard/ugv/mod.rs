@@ -594,17 +594,17 @@ impl UgvMachine {
                         let at = est.transform_point(self.drop.map_or(DVec3::ZERO, |d| d.0));
                         self.slipped = Some(at);
                     }
-                    // A straight line (round the base if need be); a height the arm cannot reach
-                    // is lowered, 5 cm at a time, down to 15 cm over a pile or the deck (where it
-                    // clears the bricks beside), 5 cm over the drop (the wall's top is level), or
-                    // the height asked, if lower.
+                    // One of the arm's ways there (`World::command_arm_line_chassis`); a height
+                    // the arm cannot reach is lowered, 5 cm at a time, down to 15 cm over a pile
+                    // or the deck (where it clears the bricks beside), 5 cm over the drop (the
+                    // wall's top is level), or the height asked, if lower.
                     let floor = match to {
                         Target::Drop => DROP_APPROACH_FLOOR_M,
                         Target::Looked | Target::Deck(_) => 0.15,
                     }
                     .min(up);
-                    // Ways that keep a held brick clear of what stands near first, at any of
-                    // those heights; then any way.
+                    // Ways that keep a held brick clear of all that stands near first, at any
+                    // of those heights; then ways that keep it clear of the walls only.
                     let mut result = StageResult::Failed(FailReason::PlaceAborted);
                     'ways: for strict in [true, false] {
                         let mut h = up;
