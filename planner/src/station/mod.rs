@@ -350,7 +350,8 @@ impl GroundStation {
         }
     }
 
-    /// The bricks wanted next and what is already on its way to them.
+    /// The bricks wanted next and what is already on its way to them. A run's look-ahead passes
+    /// a given-up slot, as precedence does, and ends at an unfillable one.
     pub fn demand(&self) -> Demand {
         let mut lookahead: BTreeMap<WallKind, usize> = BTreeMap::new();
         for a in self.agents.values() {
@@ -368,7 +369,9 @@ impl GroundStation {
                 .filter(|s| {
                     !matches!(
                         s.status,
-                        SlotStatus::Completed { .. } | SlotStatus::Reserved { .. }
+                        SlotStatus::Completed { .. }
+                            | SlotStatus::Reserved { .. }
+                            | SlotStatus::GivenUp
                     )
                 })
                 .collect::<Vec<_>>();
@@ -691,7 +694,12 @@ impl GroundStation {
             .slots
             .iter()
             .filter(|s| s.wall == wall)
-            .all(|s| matches!(s.status, SlotStatus::Completed { .. } | SlotStatus::Unfillable))
+            .all(|s| {
+                matches!(
+                    s.status,
+                    SlotStatus::Completed { .. } | SlotStatus::Unfillable | SlotStatus::GivenUp
+                )
+            })
     }
 
     fn reserve_pick(&mut self, agent: &AgentId, spot: crate::layout::SpotId, brick: PileBrickId) {

@@ -745,6 +745,16 @@ fn a_slot_out_of_reach_twice_is_given_up_and_the_brick_kept_goes_elsewhere() {
             .iter()
             .any(|e| matches!(e.kind, EventKind::SlotGivenUp { slot } if slot == first))
     );
+    // Its run still wants bricks: the look-ahead passes a given-up slot as precedence does.
+    let (wall, run) = (s.dashboard().slot(first).wall, s.dashboard().slot(first).run);
+    let wanted = s.demand().wanted;
+    assert!(
+        wanted.iter().any(|w| {
+            let w = s.dashboard().slot(*w);
+            w.wall == wall && w.run == run
+        }),
+        "run {run} wants nothing after its slot was given up: {wanted:?}"
+    );
     // The wall goes on without it, with the same brick.
     let TaskKind::Place { slot: next, .. } = do_next_task(&mut s, 15.0, &a, on_wall(0.01)) else {
         panic!("the brick kept is placed")
