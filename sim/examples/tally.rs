@@ -14,6 +14,10 @@ use mason_sim::Trial;
 fn main() {
     let (limit, mission) = common::limit_and_mission(1800.0);
     let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    // MASON_UGV="FROM TO" prints, every 0.25 s in that window, each UGV's stage, its magnet and
+    // tool, and every brick within 2 m of the tool that moves.
+    let ugv_window = window_var("MASON_UGV");
+    let mut next_ugv = 0.0;
     let mut stood = BTreeMap::new();
     let mut dropped = BTreeMap::new();
     trial
@@ -34,6 +38,11 @@ fn main() {
                 }
             }
             stood = now;
+            if ugv_window.is_some_and(|(a, b)| (a..=b).contains(&w.time_secs())) && w.time_secs() >= next_ugv
+            {
+                next_ugv = w.time_secs() + 0.25;
+                trace_ugvs(t);
+            }
             for b in w.bricks() {
                 if let mason_sim::BrickState::Dropped { at_m } = b.state
                     && dropped
@@ -45,10 +54,7 @@ fn main() {
             }
         })
         .unwrap_or_else(|e| panic!("{e}"));
-    let window: Option<(f64, f64)> = std::env::var("MASON_EVENTS").ok().and_then(|w| {
-        let v: Vec<f64> = w.split_whitespace().filter_map(|x| x.parse().ok()).collect();
-        (v.len() == 2).then(|| (v[0], v[1]))
-    });
+    let window = window_var("MASON_EVENTS");
     for e in trial.station().events() {
         if window.is_some_and(|(a, b)| e.t_secs >= a && e.t_secs <= b) {
             println!("{:7.1} s event: {:?} {:?}", e.t_secs, e.agent, e.kind);
@@ -132,6 +138,55 @@ fn main() {
                 believed.unwrap_or_else(|| format!("{:?}", s.status)),
                 stands.map_or("empty".to_string(), |b| format!("holds {b}"))
             );
+        }
+    }
+}
+
+/// A time window from an environment variable holding "FROM TO".
+fn window_var(name: &str) -> Option<(f64, f64)> {
+    std::env::var(name).ok().and_then(|w| {
+        let v: Vec<f64> = w.split_whitespace().filter_map(|x| x.parse().ok()).collect();
+        (v.len() == 2).then(|| (v[0], v[1]))
+    })
+}
+
+fn trace_ugvs(t: &Trial) {
+    let w = t.world();
+    for o in t.onboard() {
+        let mason_sim::onboard::Machine::Ugv(m) = &o.machine else {
+            continue;
+        };
+        let Ok((chassis, Some(tool))) = w.mount_frames(&o.agent) else {
+            continue;
+        };
+        let magnet = w
+            .magnet_status(&o.agent)
+            .map(|m| format!("{m:?}"))
+            .unwrap_or_default();
+        println!(
+            "{:7.2} s {} chassis {:.2?} tool {:.2?} magnet {magnet} stage {}",
+            w.time_secs(),
+            o.agent,
+            chassis.p_m,
+            tool.p_m,
+            m.stage()
+        );
+        for b in w.bricks() {
+            let f = w.brick_frame(b.id);
+            let v = w.bodies()[b.body].linvel();
+            let speed = (v.x * v.x + v.y * v.y + v.z * v.z).sqrt();
+            if f.p_m.distance(tool.p_m) < 2.0 && speed > 0.02 {
+                let (axis, angle) = f.q.to_axis_angle();
+                println!(
+                    "          {} {:?} at {:.3?} {:.1} deg about {:.2?}, {speed:.2} m/s, {:?}",
+                    b.id,
+                    b.colour,
+                    f.p_m,
+                    angle.to_degrees(),
+                    axis,
+                    b.state
+                );
+            }
         }
     }
 }

@@ -369,9 +369,7 @@ impl GroundStation {
                 .filter(|s| {
                     !matches!(
                         s.status,
-                        SlotStatus::Completed { .. }
-                            | SlotStatus::Reserved { .. }
-                            | SlotStatus::GivenUp
+                        SlotStatus::Completed { .. } | SlotStatus::Reserved { .. } | SlotStatus::GivenUp
                     )
                 })
                 .collect::<Vec<_>>();
@@ -690,16 +688,12 @@ impl GroundStation {
     }
 
     fn wall_done(&self, wall: WallKind) -> bool {
-        self.dashboard
-            .slots
-            .iter()
-            .filter(|s| s.wall == wall)
-            .all(|s| {
-                matches!(
-                    s.status,
-                    SlotStatus::Completed { .. } | SlotStatus::Unfillable | SlotStatus::GivenUp
-                )
-            })
+        self.dashboard.slots.iter().filter(|s| s.wall == wall).all(|s| {
+            matches!(
+                s.status,
+                SlotStatus::Completed { .. } | SlotStatus::Unfillable | SlotStatus::GivenUp
+            )
+        })
     }
 
     fn reserve_pick(&mut self, agent: &AgentId, spot: crate::layout::SpotId, brick: PileBrickId) {

@@ -26,10 +26,17 @@ pub enum ArmError {
         "no inverse-kinematics solution puts the tool at {target_m:?} (in the arm base) within the joint limits"
     )]
     Unreachable { target_m: DVec3 },
+    #[error(
+        "a joint must turn {jump_rad:.2} rad at once to keep the tool on its line at {target_m:?} (in the arm base)"
+    )]
+    Discontinuous { target_m: DVec3, jump_rad: f64 },
 }
 
 /// Largest turn of the gripper about the vertical in one step of a line move.
 pub const MAX_TURN_STEP_RAD: f64 = 0.1;
+/// Largest turn of any joint in one step of a line move: steady steps take under 0.5 rad, a
+/// wrist at its limit unwinding takes a whole turn.
+pub const MAX_JOINT_STEP_RAD: f64 = 1.5;
 
 /// A joint-space move: every joint starts and stops together, on a cubic so velocity is zero at
 /// both ends and peaks at 1.5 times the mean.
@@ -81,6 +88,9 @@ pub struct Arm {
     /// Joint speed used for moves, at most `max_speed_rad_s`: lower while a long brick is held,
     /// so its far end does not whip round (and tear off the magnet).
     pub speed_rad_s: f64,
+    /// The gripper holds nothing: a line move may start by turning the last joint back whole
+    /// turns, so that the wrist does not wind up against its limit over a pick and a place.
+    pub wrist_free: bool,
 }
 
 impl Arm {
@@ -100,6 +110,7 @@ impl Arm {
             max_speed_rad_s: model.joint_speed_deg_s.to_radians(),
             speed_rad_s: model.joint_speed_deg_s.to_radians(),
             tool_length_m: model.tool_length_m,
+            wrist_free: false,
         })
     }
 
@@ -134,6 +145,7 @@ impl Arm {
         let mut from_yaw = tool.x_axis.y.atan2(tool.x_axis.x);
         let mut reference = self.q_rad;
         let mut path = std::collections::VecDeque::new();
+        let mut first = true;
         for &(face_m, yaw_rad) in points {
             let dyaw = wrap_angle(yaw_rad - from_yaw);
             // Steps short in distance and in turn: a long brick held by one end sweeps far.
@@ -143,7 +155,26 @@ impl Arm {
                 .clamp(1, 400);
             for k in 1..=n {
                 let t = k as f64 / n as f64;
-                let q = self.solve_face_down_from(from.lerp(face_m, t), from_yaw + dyaw * t, &reference)?;
+                let mut q =
+                    self.solve_face_down_from(from.lerp(face_m, t), from_yaw + dyaw * t, &reference)?;
+                // An empty gripper may start with the last joint turned back whole turns
+                // towards zero: what follows then has half a turn of room either way.
+                let spin = std::mem::take(&mut first) && self.wrist_free;
+                if spin {
+                    q = centred_wrist(q);
+                }
+                // A joint at its limit turns back a whole turn, or the solution changes branch:
+                // the tool would spin where it stands, and a held brick with it.
+                let joints = if spin { 5 } else { 6 };
+                let jump = (0..joints)
+                    .map(|i| (q[i] - reference[i]).abs())
+                    .fold(0.0, f64::max);
+                if jump > MAX_JOINT_STEP_RAD {
+                    return Err(ArmError::Discontinuous {
+                        target_m: from.lerp(face_m, t),
+                        jump_rad: jump,
+                    });
+                }
                 path.push_back(q);
                 reference = q;
             }
@@ -199,6 +230,12 @@ impl Arm {
         }
         self.q_rate_rad_s = std::array::from_fn(|i| (self.q_rad[i] - before[i]) / dt);
     }
+}
+
+/// `q` with its last joint (the tool's spin) moved by whole turns to lie nearest zero.
+pub fn centred_wrist(mut q: [f64; 6]) -> [f64; 6] {
+    q[5] = wrap_angle(q[5]);
+    q
 }
 
 /// `q` moved by whole turns, joint by joint, to lie nearest `reference`.
@@ -280,6 +317,43 @@ mod tests {
         }
         assert!(worst < 0.005, "strays {worst} m off the line");
         assert!((a.tool().w_axis.truncate() - end).length() < 1e-9);
+    }
+
+    #[test]
+    fn a_wrist_at_its_stop_will_not_spin_round_and_an_empty_one_unwinds_first() {
+        let mut a = arm();
+        let start = DVec3::new(0.5, 0.1, 0.0);
+        // A heading at which the wrist, wound a whole turn, is within 0.5 rad of its stop.
+        let (yaw, q) = (0..64)
+            .map(|i| f64::from(i) * 0.1)
+            .find_map(|yaw| {
+                let mut q = a.solve_face_down(start, yaw).ok()?;
+                q[5] = wrap_angle(q[5]) - std::f64::consts::TAU;
+                (q[5] > -a.limit_rad && q[5] < -a.limit_rad + 0.5).then_some((yaw, q))
+            })
+            .expect("some heading winds the wrist near its stop");
+        a.q_rad = q;
+        let turns = [yaw + 1.0, yaw - 1.0].map(|to| a.clone().move_face_down_line(start, to, 0.05));
+        assert!(
+            turns
+                .iter()
+                .any(|r| matches!(r, Err(ArmError::Discontinuous { .. }))),
+            "one way round passes the stop: {turns:?}"
+        );
+        a.wrist_free = true;
+        for to in [yaw + 1.0, yaw - 1.0] {
+            let mut b = a.clone();
+            b.move_face_down_line(start, to, 0.05).unwrap();
+            while b.moving() {
+                b.step(0.01);
+            }
+            assert!(
+                b.q_rad[5].abs() <= std::f64::consts::PI + 1.0 + 1e-9,
+                "still wound: {:?}",
+                b.q_rad
+            );
+            assert!((b.tool().w_axis.truncate() - start).length() < 1e-9);
+        }
     }
 
     #[test]

@@ -16,7 +16,7 @@ const ARM_ARC_STEP_RAD: f64 = 0.15;
 pub const ARM_RAMP_STEP_M: f64 = 0.05;
 /// Steps up in height of the higher ways across an arm move tries, and how many.
 pub const ARM_LIFT_STEP_M: f64 = 0.1;
-pub const ARM_LIFTS: u32 = 3;
+pub const ARM_LIFTS: u32 = 6;
 /// Height a held brick keeps above the chassis and the bricks near it while it moves across
 /// them.
 pub const ARM_HELD_CLEARANCE_M: f64 = 0.02;

@@ -478,12 +478,15 @@ impl World {
         yaw_rad: f64,
     ) -> Result<[f64; 6], SimError> {
         let u = self.ugv_mut(agent)?;
-        let q = u
+        let mut q = u
             .solve_face_down(&Frame::IDENTITY, face_m, yaw_rad)
             .map_err(|source| SimError::Arm {
                 agent: agent.clone(),
                 source,
             })?;
+        if u.magnet.held.is_none() {
+            q = crate::ugv::arm::centred_wrist(q);
+        }
         u.arm.move_joints(q);
         Ok(q)
     }
@@ -640,6 +643,7 @@ impl World {
             None => 0.0,
         };
         let u = self.ugv_mut(agent)?;
+        u.arm.wrist_free = lever == 0.0;
         let reach = lever + u.model.arm.reach_m;
         u.arm.speed_rad_s = u
             .arm

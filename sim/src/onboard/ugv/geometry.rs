@@ -61,20 +61,32 @@ impl UgvMachine {
         path
     }
 
-    /// The gripper face target for `to`, `up_m` above it, in the chassis frame. The brick's
-    /// centre goes where the target says; the face sits at the plate held, and of the two
-    /// headings that put it there, the one that brings the face nearer the arm is taken.
-    pub(super) fn face_target(
+    /// The gripper face targets for `to`, `up_m` above it, in the chassis frame, best first. The
+    /// brick's centre goes where the target says; the face sits at the plate held, and either of
+    /// two headings puts it there. Best is the one whose face the arm reaches at the target
+    /// itself, then the one that keeps the heading the tool has: turning a long brick held off
+    /// its centre half a turn sweeps its far end round, into the deck or the chassis beside.
+    /// Of two alike, the one that brings the face nearer the arm.
+    pub(super) fn face_targets(
         &self,
         world: &World,
         agent: &AgentId,
         to: Target,
         up_m: f64,
-    ) -> Result<Option<(DVec3, f64)>, SimError> {
+    ) -> Result<Vec<(DVec3, f64)>, SimError> {
         let u = world.ugv(agent)?;
         let arm = u.model.arm.mount_xyz_m.truncate();
+        let base = u.arm_base(&Frame::IDENTITY);
+        let base_yaw = crate::bricks::brick_yaw(&base);
+        let tool = u.arm.tool();
+        let tool_yaw = tool.x_axis.y.atan2(tool.x_axis.x) + base_yaw;
+        let reaches = |face: DVec3, yaw: f64| {
+            u.arm
+                .solve_face_down(base.inverse_transform_point(face), yaw - base_yaw)
+                .is_ok()
+        };
         let centred = |centre: DVec3, yaw: f64, offset: DVec2| {
-            [yaw, yaw + std::f64::consts::PI]
+            let mut both: Vec<(DVec3, f64)> = [yaw, yaw + std::f64::consts::PI]
                 .into_iter()
                 .map(|y| {
                     (
@@ -82,15 +94,32 @@ impl UgvMachine {
                         wrap_angle(y),
                     )
                 })
-                .min_by(|a, b| {
-                    a.0.truncate()
-                        .distance(arm)
-                        .total_cmp(&b.0.truncate().distance(arm))
-                })
+                .collect();
+            if offset.length() < 1e-6 {
+                // Held at its centre: the two are one face, half a turn apart.
+                both.sort_by(|a, b| {
+                    wrap_angle(a.1 - tool_yaw)
+                        .abs()
+                        .total_cmp(&wrap_angle(b.1 - tool_yaw).abs())
+                });
+                both.truncate(1);
+                return both;
+            }
+            both.sort_by_key(|(face, y)| {
+                (
+                    !reaches(*face, *y),
+                    wrap_angle(*y - tool_yaw).abs() > std::f64::consts::FRAC_PI_2,
+                    (face.truncate().distance(arm) * 1e4) as i64,
+                )
+            });
+            both
         };
         let base = match to {
-            Target::Looked => self.looked,
-            Target::Drop => self.drop.and_then(|(c, yaw)| centred(c, yaw, self.grip_offset)),
+            Target::Looked => self.looked.into_iter().collect(),
+            Target::Drop => self
+                .drop
+                .map(|(c, yaw)| centred(c, yaw, self.grip_offset))
+                .unwrap_or_default(),
             Target::Deck(k) => {
                 let colour = self.deck[k as usize].or(self.holding);
                 let t = world.mission().bricks.get(colour.unwrap_or(Colour::Red));
@@ -99,7 +128,31 @@ impl UgvMachine {
                 centred(top, crate::bricks::brick_yaw(&slot), self.grip_offset)
             }
         };
-        Ok(base.map(|(p, yaw)| (p + DVec3::Z * up_m, yaw)))
+        Ok(base
+            .into_iter()
+            .map(|(p, yaw)| (p + DVec3::Z * up_m, yaw))
+            .collect())
+    }
+
+    /// How far round the last joint would be, at `face` along `yaw` (chassis frame), on the
+    /// solution nearest the present joints; `None` out of reach. The wrist stops a whole turn
+    /// either way from zero, and a line move cannot pass a stop: the less it is wound, the more
+    /// room the moves after have.
+    pub(super) fn wrist_wind(
+        world: &World,
+        agent: &AgentId,
+        face: DVec3,
+        yaw: f64,
+    ) -> Result<Option<f64>, SimError> {
+        let u = world.ugv(agent)?;
+        let base = u.arm_base(&Frame::IDENTITY);
+        Ok(u.arm
+            .solve_face_down(
+                base.inverse_transform_point(face),
+                yaw - crate::bricks::brick_yaw(&base),
+            )
+            .ok()
+            .map(|q| q[5].abs()))
     }
 
     /// Before taking a brick off the deck: the plate nearest the arm, so that the long orange

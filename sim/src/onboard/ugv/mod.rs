@@ -224,6 +224,21 @@ impl UgvMachine {
         self.deck.iter().flatten().copied().collect()
     }
 
+    /// The stage under way and how many follow it, in words: for traces.
+    pub fn stage(&self) -> String {
+        match self.stages.front() {
+            // A drive's path can be long: its length and the next point say enough.
+            Some(Stage::Drive { path, elapsed, .. }) => format!(
+                "Drive {{ {} points, next {:.2?}, elapsed: {elapsed:.1} }} (+{})",
+                path.len(),
+                path.front(),
+                self.stages.len() - 1
+            ),
+            Some(stage) => format!("{stage:?} (+{})", self.stages.len() - 1),
+            None => "idle".to_string(),
+        }
+    }
+
     pub fn stop(&mut self, world: &mut World, agent: &AgentId) -> Result<(), SimError> {
         world.command_drive(agent, 0.0, 0.0)
     }
@@ -608,16 +623,25 @@ impl UgvMachine {
                     let mut result = StageResult::Failed(FailReason::PlaceAborted);
                     'ways: for strict in [true, false] {
                         let mut h = up;
-                        while let Some((p, yaw)) = self.face_target(ctx.world, agent, to, h)? {
-                            match ctx.world.command_arm_line_chassis(agent, p, yaw, strict) {
-                                Ok(()) => {
-                                    result = StageResult::Running;
-                                    break 'ways;
-                                }
-                                Err(SimError::Arm { .. }) if h - 0.05 >= floor - 1e-9 => h -= 0.05,
-                                Err(SimError::Arm { .. }) => break,
-                                Err(e) => return Err(e),
+                        loop {
+                            let targets = self.face_targets(ctx.world, agent, to, h)?;
+                            if targets.is_empty() {
+                                break;
                             }
+                            for (p, yaw) in targets {
+                                match ctx.world.command_arm_line_chassis(agent, p, yaw, strict) {
+                                    Ok(()) => {
+                                        result = StageResult::Running;
+                                        break 'ways;
+                                    }
+                                    Err(SimError::Arm { .. }) => {}
+                                    Err(e) => return Err(e),
+                                }
+                            }
+                            if h - 0.05 < floor - 1e-9 {
+                                break;
+                            }
+                            h -= 0.05;
                         }
                     }
                     result
@@ -689,7 +713,19 @@ impl UgvMachine {
                 if !*started {
                     *started = true;
                     let at = est.inverse_transform_point(nominal_ref);
-                    let yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
+                    // Along the run either way; of the two, the one that leaves the wrist the
+                    // more room for the move down to the drop, which keeps the look's heading.
+                    let run_yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
+                    let wind = |yaw: f64| {
+                        Self::wrist_wind(ctx.world, agent, at + DVec3::Z * LOOK_HEIGHT_M, yaw)
+                            .map(|w| w.unwrap_or(f64::INFINITY))
+                    };
+                    let flipped = wrap_angle(run_yaw + std::f64::consts::PI);
+                    let yaw = if wind(flipped)? < wind(run_yaw)? {
+                        flipped
+                    } else {
+                        run_yaw
+                    };
                     // As high as the arm reaches over the reference, for the widest view, and
                     // clear of the bricks it laid around it: the layers above stand there already
                     // where their supports were laid first, and an arm pressing on them knocks
