@@ -18,6 +18,8 @@ fn main() {
     // tool, and every brick within 2 m of the tool that moves.
     let ugv_window = window_var("MASON_UGV");
     let mut next_ugv = 0.0;
+    // MASON_DEMAND=T prints, at T, the station's demand and its picture of the UGV wall.
+    let mut demand_at: Option<f64> = std::env::var("MASON_DEMAND").ok().and_then(|t| t.parse().ok());
     let mut stood = BTreeMap::new();
     let mut dropped = BTreeMap::new();
     trial
@@ -38,6 +40,17 @@ fn main() {
                 }
             }
             stood = now;
+            if demand_at.is_some_and(|at| w.time_secs() >= at) {
+                demand_at = None;
+                let st = t.station();
+                println!("{:7.1} s demand {:?}", w.time_secs(), st.demand());
+                for s in st.dashboard().slots.iter().filter(|s| s.wall == WallKind::Ugv) {
+                    println!(
+                        "          {} run {} layer {} {:?} {:?}",
+                        s.id, s.run, s.layer, s.colour, s.status
+                    );
+                }
+            }
             if ugv_window.is_some_and(|(a, b)| (a..=b).contains(&w.time_secs())) && w.time_secs() >= next_ugv
             {
                 next_ugv = w.time_secs() + 0.25;

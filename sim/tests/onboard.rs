@@ -476,3 +476,45 @@ fn a_place_given_up_with_the_brick_in_the_gripper_puts_it_back_on_the_deck() {
     let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
     assert_eq!(r, StageResult::Done);
 }
+
+#[test]
+fn a_uav_resumed_on_its_climb_climbs_where_it_waited_not_where_it_set_off() {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("uav1");
+    let mut u = uav(&world, "uav1");
+    let pick = pick_task(&world, WallKind::Uav, Colour::Red);
+    u.start(&mut world, &agent, &pick).unwrap();
+    // Moved 3 m aside before it climbed (to a waiting point, giving way), then resumed.
+    let start = world.vehicle_frame(&agent).unwrap().p_m;
+    let aside = start + glam::DVec3::new(0.0, 3.0, 0.0);
+    world
+        .teleport_vehicle(&agent, mason_sim::Frame::yaw(aside, 0.0))
+        .unwrap();
+    u.resume(&world, &agent).unwrap();
+    let layout = world.layout().clone();
+    let mut control = ControlSample::default();
+    while world.time_secs() < 3.0 {
+        let mut out: Vec<ToStation> = Vec::new();
+        let (now, dt) = (world.time_secs(), world.step_secs());
+        let mut ctx = Ctx {
+            now,
+            dt,
+            world: &mut world,
+            perception: &mut oracle,
+            layout: &layout,
+            out: &mut out,
+        };
+        assert_eq!(
+            u.step(&mut ctx, &agent, &pick, &mut control).unwrap(),
+            StageResult::Running
+        );
+        world.step(dt).unwrap();
+    }
+    let p = world.vehicle_frame(&agent).unwrap().p_m;
+    assert!(
+        p.truncate().distance(aside.truncate()) < 0.5,
+        "it went back toward {start}: at {p}"
+    );
+    assert!(p.z > aside.z + 1.0, "it climbs: {p}");
+}

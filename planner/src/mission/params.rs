@@ -145,6 +145,8 @@ pub struct PlannerParams {
     pub collision_hold_secs: f64,
     /// A brick dropped during a failed place, reported intact, becomes a pickup spot.
     pub recover_dropped_bricks: bool,
+    /// Bricks a UGV loads at its pile before it drives to its wall (up to its deck's capacity).
+    pub ugv_trip_load: u32,
     pub separation: SeparationParams,
     pub exploration: ExplorationParams,
 }
@@ -169,6 +171,7 @@ impl Default for PlannerParams {
             engage_timeout_secs: 60.0,
             collision_hold_secs: 10.0,
             recover_dropped_bricks: true,
+            ugv_trip_load: 4,
             separation: SeparationParams::default(),
             exploration: ExplorationParams::default(),
         }

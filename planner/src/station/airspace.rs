@@ -159,8 +159,35 @@ impl GroundStation {
             .collect();
         // Entered and left. A UAV climbs out of a column where it worked up to its next
         // corridor, so the column reaches that high while it is inside.
+        // The column grows that high only once nobody else is in the air it adds, on the way
+        // in, or waiting there: a UAV given its next task at the wall, in a corridor above the
+        // one it came down from, would otherwise climb into one cruising over it. Until then
+        // it waits inside the column as it is.
         let climbs: Vec<Option<f64>> = self.columns.iter().map(|c| self.climb_to(&c.agent)).collect();
-        for (column, climb) in self.columns.iter_mut().zip(climbs) {
+        let mut held_low: Vec<(AgentId, Gate)> = Vec::new();
+        let mut grown: Vec<Option<f64>> = Vec::new();
+        for (column, climb) in self.columns.iter().zip(&climbs) {
+            let p = position(&column.agent);
+            let top = climb.filter(|climb| {
+                *climb > column.top_m
+                    && p.is_some_and(|p| column.entered && column.contains(p, LEAVE_MARGIN_M))
+            });
+            let top = top.filter(|top| {
+                let higher = Column {
+                    top_m: *top,
+                    ..column.clone()
+                };
+                match self.intruder(&higher, &column.agent, &params) {
+                    Some(blocker) => {
+                        held_low.push((column.agent.clone(), Gate { blocker }));
+                        false
+                    }
+                    None => true,
+                }
+            });
+            grown.push(top);
+        }
+        for ((column, climb), top) in self.columns.iter_mut().zip(climbs).zip(grown) {
             let Some(p) = position(&column.agent) else {
                 continue;
             };
@@ -168,8 +195,8 @@ impl GroundStation {
             {
                 column.entered = true;
             }
-            if column.entered && column.contains(p, LEAVE_MARGIN_M) {
-                column.top_m = column.top_m.max(climb.unwrap_or(0.0));
+            if let Some(top) = top {
+                column.top_m = top;
             }
             match (climb, column.idle_since) {
                 (Some(_), _) => column.idle_since = None,
@@ -226,7 +253,7 @@ impl GroundStation {
         }
         askers.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
         let spacing = 2.0 * COLUMN_RADIUS_M + params.min_horizontal_m;
-        let mut gates = Vec::new();
+        let mut gates = held_low;
         for (_, agent, xy, top, p) in askers {
             let own = self
                 .columns

@@ -549,12 +549,19 @@ impl GroundStation {
             });
         let position = view.position_m.truncate();
         let (wall, is_uav) = (record.wall, record.is_uav);
-        // A UAV carries one brick. A UGV fills its deck while it is nearer the pile than the
-        // wall, and empties it while it is nearer the wall: one round trip per deck load.
+        // A UAV carries one brick. A UGV loads its trip's bricks (`ugv_trip_load`, up to its
+        // deck) while it is nearer the pile than the wall, and lays them while it is nearer
+        // the wall: one round trip per load. (By distance, not by the choices' travel costs: a
+        // pick's counts the carry to the wall.) With nothing it may lay yet, it loads on.
+        let load = (self.mission.planner.ugv_trip_load.max(1) as usize).min(view.capacity);
         let fill = |p: &PickChoice| {
             wall == WallKind::Ugv
-                && carrying.len() < view.capacity
-                && drop.as_ref().is_none_or(|d| p.travel_cost <= d.travel_cost)
+                && carrying.len() < load
+                && drop.as_ref().is_none_or(|d| {
+                    let spot = self.dashboard.spot(p.spot).pose.p_m.truncate();
+                    let slot = self.dashboard.slot(d.slot).pose.p_m.truncate();
+                    position.distance(spot) <= position.distance(slot)
+                })
         };
         if let Some(choice) = pick.filter(|p| drop.is_none() || fill(p)) {
             let spot = self.dashboard.spot(choice.spot);

@@ -833,3 +833,168 @@ fn a_uav_climbing_out_low_waits_while_another_is_on_its_way_there_however_slowly
         "{out:?}"
     );
 }
+
+#[test]
+fn a_ugv_loads_its_trip_at_the_pile_and_lays_it_at_the_wall() {
+    for trip in [2, 4] {
+        let mut m = Mission::default();
+        m.planner.exploration.layout_known = true;
+        m.planner.ugv_trip_load = trip;
+        let mut s = GroundStation::new(&m).unwrap();
+        let g = AgentId::new("ugv1");
+        let load = (trip as usize).min(s.agents[&g].capacity);
+        let mut carrying: Vec<Colour> = Vec::new();
+        let mut kinds = Vec::new();
+        for k in 0..(8 * load + 8) {
+            let kind = do_next_task(&mut s, 1.0 + 10.0 * k as f64, &g, on_wall(0.0));
+            // The vehicle now stands where it did the task, with what it holds.
+            let at = match &kind {
+                TaskKind::Pick { pose, colour, .. } => {
+                    carrying.push(*colour);
+                    pose.p_m
+                }
+                TaskKind::Place { pose, colour, .. } => {
+                    let i = carrying
+                        .iter()
+                        .position(|c| c == colour)
+                        .expect("places what it holds");
+                    carrying.remove(i);
+                    pose.p_m
+                }
+                other => panic!("a pick or a place: {other:?}"),
+            };
+            s.handle(
+                2.0 + 10.0 * k as f64,
+                ToStation::Telemetry {
+                    agent: g.clone(),
+                    telemetry: Telemetry {
+                        position_m: at,
+                        velocity_mps: DVec3::ZERO,
+                        yaw_rad: 0.0,
+                        carrying: carrying.clone(),
+                        stopped: false,
+                    },
+                },
+            );
+            kinds.push(matches!(kind, TaskKind::Pick { .. }));
+        }
+        // Picks and places alternate in runs of a whole load: one round trip per load. (The
+        // first trip loads on until a brick it holds may be laid, the wall starting with one
+        // colour, and lays all it loaded.)
+        let mut runs: Vec<(bool, usize)> = Vec::new();
+        for pick in kinds {
+            match runs.last_mut() {
+                Some((p, n)) if *p == pick => *n += 1,
+                _ => runs.push((pick, 1)),
+            }
+        }
+        assert!(runs.len() >= 5, "{runs:?}");
+        assert!(runs[0].1 >= load, "{runs:?}");
+        // The last run may be cut short by the count of tasks.
+        assert!(
+            runs[2..runs.len() - 1].iter().all(|(_, n)| *n == load),
+            "loads of {load}, not {runs:?}"
+        );
+    }
+}
+
+#[test]
+fn a_uav_done_low_climbs_to_a_higher_corridor_only_once_nobody_cruises_over_it() {
+    let mut s = station();
+    let (worker, cruiser) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    let report = |name: &AgentId, p: DVec3, v: DVec3| ToStation::Telemetry {
+        agent: name.clone(),
+        telemetry: Telemetry {
+            position_m: p,
+            velocity_mps: v,
+            yaw_rad: 0.0,
+            carrying: Vec::new(),
+            stopped: false,
+        },
+    };
+    assert!(matches!(
+        do_next_task(&mut s, 1.0, &worker, None),
+        TaskKind::Pick { .. }
+    ));
+    let out = s.handle(
+        1.5,
+        ToStation::TaskQuery {
+            agent: worker.clone(),
+        },
+    );
+    let Some(ToVehicle::Assign {
+        task,
+        kind: TaskKind::Place { pose, .. },
+    }) = out.first().map(|e| e.message.clone())
+    else {
+        panic!("a place follows a pick: {out:?}")
+    };
+    s.handle(
+        1.5,
+        ToStation::TaskStatus {
+            agent: worker.clone(),
+            task,
+            status: ReportedStatus::Engaged,
+        },
+    );
+    // Low over its slot, inside the column there, its next leg to be flown 3 m above the
+    // column's top (as one done at the wall goes back empty in the highest corridor).
+    let low = pose.p_m + DVec3::Z * 1.0;
+    let far = DVec3::new(pose.p_m.x, pose.p_m.y + 30.0, 8.0);
+    for now in [2.0, 2.5] {
+        s.handle(now, report(&worker, low, DVec3::ZERO));
+        s.handle(now, report(&cruiser, far, DVec3::ZERO));
+        s.tick(now);
+    }
+    let top = |s: &GroundStation| {
+        s.columns()
+            .iter()
+            .find(|c| c.agent == worker && c.entered)
+            .map(|c| c.top_m)
+    };
+    let before = top(&s).expect("the worker is inside its column");
+    s.agents.get_mut(&worker).expect("on the roster").leg = Some(crate::corridor::Leg {
+        from_m: pose.xy(),
+        to_m: pose.xy() + glam::DVec2::new(20.0, 0.0),
+        altitude_m: before + 3.0,
+    });
+    // The other cruises at that height, 4 m off, straight over the column.
+    let dir = glam::DVec2::new(0.0, 1.0);
+    s.handle(3.0, report(&worker, low, DVec3::ZERO));
+    s.handle(
+        3.0,
+        report(
+            &cruiser,
+            (pose.xy() - dir * 4.0).extend(before + 3.0),
+            (dir * 3.0).extend(0.0),
+        ),
+    );
+    let out = s.tick(3.0);
+    assert!(
+        out.iter().any(|e| e.to == worker
+            && matches!(&e.message, ToVehicle::Command(Command::Yield { to, .. }) if *to == cruiser)),
+        "the worker waits low: {out:?}"
+    );
+    assert_eq!(
+        top(&s),
+        Some(before),
+        "the column has not grown into the cruiser's way"
+    );
+    // Gone by: the column grows and the worker climbs.
+    s.handle(3.5, report(&worker, low, DVec3::ZERO));
+    s.handle(
+        3.5,
+        report(
+            &cruiser,
+            (pose.xy() + dir * 12.0).extend(before + 3.0),
+            (dir * 3.0).extend(0.0),
+        ),
+    );
+    let out = s.tick(3.5);
+    assert!(
+        out.iter()
+            .any(|e| e.to == worker && matches!(e.message, ToVehicle::Command(Command::Resume))),
+        "{out:?}"
+    );
+    assert_eq!(top(&s), Some(before + 3.0));
+}

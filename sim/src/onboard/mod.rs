@@ -172,7 +172,7 @@ impl Onboard {
                 }
                 Command::Resume => {
                     if let Machine::Uav(m) = &mut self.machine {
-                        m.forget_hold();
+                        m.resume(world, &self.agent)?;
                     }
                     self.frozen = false;
                 }

@@ -40,6 +40,8 @@ pub const CHECK_LOOKS: u32 = 10;
 /// How close and how long the vehicle holds over a drop pose before it lets go.
 pub const SETTLE_TOLERANCE_M: f64 = 0.03;
 pub const SETTLE_SECS: f64 = 0.4;
+/// The points of a transit: up to the corridor over the start, across, down over the target.
+const TRANSIT_POINTS: usize = 3;
 /// A vehicle that cannot settle (gusts of its own downwash off the wall) lets go anyway.
 pub const SETTLE_TIMEOUT_SECS: f64 = 6.0;
 /// Largest believable distance between a seen reference edge and where the layout puts it:
@@ -226,6 +228,24 @@ impl UavMachine {
     /// The next hold is where it is then, not where the last one was.
     pub fn forget_hold(&mut self) {
         self.hold = None;
+    }
+
+    /// Goes on after a hold or a yield. One still on the climb to its corridor climbs where it
+    /// is now: the point it set off from may be metres back, where it gave way from (over a
+    /// pile spot another UAV has gone down to since), and the station expects it to go on from
+    /// where it waited.
+    pub fn resume(&mut self, world: &World, agent: &AgentId) -> Result<(), SimError> {
+        self.hold = None;
+        let est = Self::estimate(world, agent)?;
+        if let Some(Stage::Fly {
+            path, explore: false, ..
+        }) = self.stages.front_mut()
+            && path.len() == TRANSIT_POINTS
+            && let Some(climb) = path.front_mut()
+        {
+            *climb = est.p_m.truncate().extend(climb.z);
+        }
+        Ok(())
     }
 
     /// Hover at `at` from now on while held or yielding (a point out of the others' way).

@@ -34,9 +34,10 @@ pub enum ArmError {
 
 /// Largest turn of the gripper about the vertical in one step of a line move.
 pub const MAX_TURN_STEP_RAD: f64 = 0.1;
-/// Largest turn of any joint in one step of a line move: steady steps take under 0.5 rad, a
-/// wrist at its limit unwinding takes a whole turn.
-pub const MAX_JOINT_STEP_RAD: f64 = 1.5;
+/// Largest turn of any joint in one step of a line move. Steady steps take under 0.5 rad, and
+/// a change of branch near the base axis up to about 2.6 rad (the joint move between the two
+/// points then strays off the line for a moment); a wrist at its stop turns back a whole turn.
+pub const MAX_JOINT_STEP_RAD: f64 = 4.0;
 
 /// A joint-space move: every joint starts and stops together, on a cubic so velocity is zero at
 /// both ends and peaks at 1.5 times the mean.
@@ -140,6 +141,20 @@ impl Arm {
     /// As [`Arm::move_face_down_line`], through several points in turn; nothing moves unless
     /// the whole path is within reach.
     pub fn move_face_down_path(&mut self, points: &[(DVec3, f64)], step_m: f64) -> Result<(), ArmError> {
+        let mut path = self.plan_face_down_path(points, step_m)?;
+        let first = path.pop_front().unwrap_or(self.q_rad);
+        self.trajectory = Some(Trajectory::new(self.q_rad, first, self.speed_rad_s));
+        self.queued = path;
+        Ok(())
+    }
+
+    /// The joints at each step of [`Arm::move_face_down_path`], without moving: the last are
+    /// where the wrist will be wound to.
+    pub fn plan_face_down_path(
+        &self,
+        points: &[(DVec3, f64)],
+        step_m: f64,
+    ) -> Result<std::collections::VecDeque<[f64; 6]>, ArmError> {
         let tool = self.tool();
         let mut from = tool.w_axis.truncate();
         let mut from_yaw = tool.x_axis.y.atan2(tool.x_axis.x);
@@ -163,8 +178,8 @@ impl Arm {
                 if spin {
                     q = centred_wrist(q);
                 }
-                // A joint at its limit turns back a whole turn, or the solution changes branch:
-                // the tool would spin where it stands, and a held brick with it.
+                // A joint at its stop turns back a whole turn: the tool would spin where it
+                // stands, and a held brick with it.
                 let joints = if spin { 5 } else { 6 };
                 let jump = (0..joints)
                     .map(|i| (q[i] - reference[i]).abs())
@@ -180,10 +195,7 @@ impl Arm {
             }
             (from, from_yaw) = (face_m, from_yaw + dyaw);
         }
-        let first = path.pop_front().unwrap_or(self.q_rad);
-        self.trajectory = Some(Trajectory::new(self.q_rad, first, self.speed_rad_s));
-        self.queued = path;
-        Ok(())
+        Ok(path)
     }
 
     pub fn moving(&self) -> bool {

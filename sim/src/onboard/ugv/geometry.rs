@@ -64,9 +64,10 @@ impl UgvMachine {
     /// The gripper face targets for `to`, `up_m` above it, in the chassis frame, best first. The
     /// brick's centre goes where the target says; the face sits at the plate held, and either of
     /// two headings puts it there. Best is the one whose face the arm reaches at the target
-    /// itself, then the one that keeps the heading the tool has: turning a long brick held off
-    /// its centre half a turn sweeps its far end round, into the deck or the chassis beside.
-    /// Of two alike, the one that brings the face nearer the arm.
+    /// itself, then one that leaves the wrist room to turn (see [`UgvMachine::wrist_wind`]),
+    /// then the one that keeps the heading the tool has: turning a long brick half a turn
+    /// sweeps its ends round, into the deck or the chassis beside. Of two alike, the one that
+    /// brings the face nearer the arm.
     pub(super) fn face_targets(
         &self,
         world: &World,
@@ -95,19 +96,17 @@ impl UgvMachine {
                     )
                 })
                 .collect();
-            if offset.length() < 1e-6 {
-                // Held at its centre: the two are one face, half a turn apart.
-                both.sort_by(|a, b| {
-                    wrap_angle(a.1 - tool_yaw)
-                        .abs()
-                        .total_cmp(&wrap_angle(b.1 - tool_yaw).abs())
-                });
-                both.truncate(1);
-                return both;
-            }
+            // Held at its centre, the two are one face half a turn apart, and the second is
+            // for a wrist that cannot turn on along the first.
             both.sort_by_key(|(face, y)| {
+                // Wound to within half a turn of its stop, the wrist cannot turn on much.
+                let wound = Self::wrist_wind(world, agent, *face + DVec3::Z * up_m, *y)
+                    .ok()
+                    .flatten()
+                    .is_none_or(|w| w > u.arm.limit_rad - std::f64::consts::PI);
                 (
                     !reaches(*face, *y),
+                    wound,
                     wrap_angle(*y - tool_yaw).abs() > std::f64::consts::FRAC_PI_2,
                     (face.truncate().distance(arm) * 1e4) as i64,
                 )
@@ -134,8 +133,8 @@ impl UgvMachine {
             .collect())
     }
 
-    /// How far round the last joint would be, at `face` along `yaw` (chassis frame), on the
-    /// solution nearest the present joints; `None` out of reach. The wrist stops a whole turn
+    /// How far round the last joint would be after a straight move to `face` along `yaw`
+    /// (chassis frame); `None` if the arm cannot make that move. The wrist stops a whole turn
     /// either way from zero, and a line move cannot pass a stop: the less it is wound, the more
     /// room the moves after have.
     pub(super) fn wrist_wind(
@@ -146,13 +145,14 @@ impl UgvMachine {
     ) -> Result<Option<f64>, SimError> {
         let u = world.ugv(agent)?;
         let base = u.arm_base(&Frame::IDENTITY);
+        let line = [(
+            base.inverse_transform_point(face),
+            yaw - crate::bricks::brick_yaw(&base),
+        )];
         Ok(u.arm
-            .solve_face_down(
-                base.inverse_transform_point(face),
-                yaw - crate::bricks::brick_yaw(&base),
-            )
+            .plan_face_down_path(&line, crate::world::ARM_LINE_STEP_M)
             .ok()
-            .map(|q| q[5].abs()))
+            .map(|path| path.back().map_or(u.arm.q_rad[5], |q| q[5]).abs()))
     }
 
     /// Before taking a brick off the deck: the plate nearest the arm, so that the long orange

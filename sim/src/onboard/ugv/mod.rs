@@ -713,19 +713,15 @@ impl UgvMachine {
                 if !*started {
                     *started = true;
                     let at = est.inverse_transform_point(nominal_ref);
-                    // Along the run either way; of the two, the one that leaves the wrist the
-                    // more room for the move down to the drop, which keeps the look's heading.
+                    // Along the run either way: first the one that leaves the wrist the more
+                    // room for the move down to the drop, which keeps the look's heading.
                     let run_yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
-                    let wind = |yaw: f64| {
-                        Self::wrist_wind(ctx.world, agent, at + DVec3::Z * LOOK_HEIGHT_M, yaw)
-                            .map(|w| w.unwrap_or(f64::INFINITY))
-                    };
-                    let flipped = wrap_angle(run_yaw + std::f64::consts::PI);
-                    let yaw = if wind(flipped)? < wind(run_yaw)? {
-                        flipped
-                    } else {
-                        run_yaw
-                    };
+                    let mut yaws = Vec::new();
+                    for yaw in [run_yaw, wrap_angle(run_yaw + std::f64::consts::PI)] {
+                        let wind = Self::wrist_wind(ctx.world, agent, at + DVec3::Z * LOOK_HEIGHT_M, yaw)?;
+                        yaws.push((wind.unwrap_or(f64::INFINITY), yaw));
+                    }
+                    yaws.sort_by(|a, b| a.0.total_cmp(&b.0));
                     // As high as the arm reaches over the reference, for the widest view, and
                     // clear of the bricks it laid around it: the layers above stand there already
                     // where their supports were laid first, and an arm pressing on them knocks
@@ -737,9 +733,11 @@ impl UgvMachine {
                     let heights = [clear_up.max(LOOK_HEIGHT_M), LOOK_HEIGHT_M, 0.28, 0.22, 0.16];
                     let reached = [true, false].into_iter().any(|strict| {
                         heights.iter().filter(|h| **h >= clear_up).any(|h| {
-                            ctx.world
-                                .command_arm_line_chassis(agent, at + DVec3::Z * *h, yaw, strict)
-                                .is_ok()
+                            yaws.iter().any(|(_, yaw)| {
+                                ctx.world
+                                    .command_arm_line_chassis(agent, at + DVec3::Z * *h, *yaw, strict)
+                                    .is_ok()
+                            })
                         })
                     });
                     if !reached {
