@@ -171,7 +171,7 @@ impl Default for PlannerParams {
             engage_timeout_secs: 60.0,
             collision_hold_secs: 10.0,
             recover_dropped_bricks: true,
-            ugv_trip_load: 4,
+            ugv_trip_load: 2,
             separation: SeparationParams::default(),
             exploration: ExplorationParams::default(),
         }

@@ -49,6 +49,9 @@ pub struct Column {
     pub entered: bool,
     /// Since when its UAV has had no task.
     pub idle_since: Option<f64>,
+    /// The corridor its UAV, inside, is to climb out to, while someone else is in the air that
+    /// adds: the others keep clear of it already (they wait out of it), the UAV waits inside.
+    pub growing_to_m: Option<f64>,
 }
 
 impl Column {
@@ -56,10 +59,12 @@ impl Column {
         p.truncate().distance(self.centre_m) < COLUMN_RADIUS_M + margin && p.z < self.top_m + margin
     }
 
-    /// Whether being at `p` keeps the separation box from anyone working in the column.
+    /// Whether being at `p` keeps the separation box from anyone working in the column, or
+    /// climbing out of it to where it grows.
     pub fn clear_of(&self, p: DVec3, params: &SeparationParams, spare: f64) -> bool {
+        let top = self.top_m.max(self.growing_to_m.unwrap_or(0.0));
         p.truncate().distance(self.centre_m) >= COLUMN_RADIUS_M + params.min_horizontal_m + spare
-            || p.z >= self.top_m + params.min_vertical_m + spare
+            || p.z >= top + params.min_vertical_m + spare
     }
 
     /// The first time within the horizon at which `track` would come too near the column.
@@ -165,16 +170,17 @@ impl GroundStation {
         // it waits inside the column as it is.
         let climbs: Vec<Option<f64>> = self.columns.iter().map(|c| self.climb_to(&c.agent)).collect();
         let mut held_low: Vec<(AgentId, Gate)> = Vec::new();
-        let mut grown: Vec<Option<f64>> = Vec::new();
+        let mut grown: Vec<(Option<f64>, Option<f64>)> = Vec::new();
         for (column, climb) in self.columns.iter().zip(&climbs) {
             let p = position(&column.agent);
-            let top = climb.filter(|climb| {
+            let wanted = climb.filter(|climb| {
                 *climb > column.top_m
                     && p.is_some_and(|p| column.entered && column.contains(p, LEAVE_MARGIN_M))
             });
-            let top = top.filter(|top| {
+            let top = wanted.filter(|top| {
                 let higher = Column {
                     top_m: *top,
+                    growing_to_m: None,
                     ..column.clone()
                 };
                 match self.intruder(&higher, &column.agent, &params) {
@@ -185,9 +191,10 @@ impl GroundStation {
                     None => true,
                 }
             });
-            grown.push(top);
+            grown.push((top, wanted.filter(|_| top.is_none())));
         }
-        for ((column, climb), top) in self.columns.iter_mut().zip(climbs).zip(grown) {
+        for ((column, climb), (top, growing)) in self.columns.iter_mut().zip(climbs).zip(grown) {
+            column.growing_to_m = growing;
             let Some(p) = position(&column.agent) else {
                 continue;
             };
@@ -283,6 +290,7 @@ impl GroundStation {
                         top_m: top,
                         entered: false,
                         idle_since: None,
+                        growing_to_m: None,
                     });
                     self.columns.len() - 1
                 }
@@ -337,6 +345,7 @@ mod tests {
             top_m: 4.0,
             entered: false,
             idle_since: None,
+            growing_to_m: None,
         }
     }
 

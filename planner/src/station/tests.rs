@@ -550,6 +550,7 @@ fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back
         top_m: 7.0,
         entered: true,
         idle_since: None,
+        growing_to_m: None,
     });
     s.handle(2.0, report("uav1", beside.extend(1.5)));
     // uav2 arrives in its corridor 3 m short of its target.

@@ -1,5 +1,5 @@
 //! What the development examples share: the sim-time limit from the first argument and the
-//! default mission with `MASON_SEED=N` applied.
+//! default mission with `MASON_SEED=N` (and `MASON_TRIP_LOAD=K`, the UGV's bricks per trip) applied.
 
 use mason_planner::mission::Mission;
 
@@ -13,6 +13,9 @@ pub fn limit_and_mission(default_limit_secs: f64) -> (f64, Mission) {
     let mut mission = Mission::default();
     if let Some(seed) = std::env::var("MASON_SEED").ok().and_then(|s| s.parse().ok()) {
         mission.seed = seed;
+    }
+    if let Some(load) = std::env::var("MASON_TRIP_LOAD").ok().and_then(|s| s.parse().ok()) {
+        mission.planner.ugv_trip_load = load;
     }
     (limit, mission)
 }
