@@ -352,16 +352,7 @@ fn a_completion_whose_engaged_was_lost_still_counts() {
 #[test]
 fn a_uav_that_gives_way_waits_out_of_the_path_of_the_one_passing() {
     let mut s = station();
-    let report = |name: &str, p: DVec3, v: DVec3| ToStation::Telemetry {
-        agent: AgentId::new(name),
-        telemetry: Telemetry {
-            position_m: p,
-            velocity_mps: v,
-            yaw_rad: 0.0,
-            carrying: Vec::new(),
-            stopped: false,
-        },
-    };
+    let report = |name: &str, p: DVec3, v: DVec3| moving(&AgentId::new(name), p, v);
     // uav1 flies east at 3 m/s straight at uav2, hovering 4 m ahead at the same height.
     s.handle(
         1.0,
@@ -420,6 +411,20 @@ fn do_next_task(s: &mut GroundStation, now: f64, agent: &AgentId, look: Option<P
         },
     );
     kind
+}
+
+/// What a UAV carrying nothing reports of itself: at `p`, moving at `v`.
+fn moving(agent: &AgentId, p: DVec3, v: DVec3) -> ToStation {
+    ToStation::Telemetry {
+        agent: agent.clone(),
+        telemetry: Telemetry {
+            position_m: p,
+            velocity_mps: v,
+            yaw_rad: 0.0,
+            carrying: Vec::new(),
+            stopped: false,
+        },
+    }
 }
 
 fn on_wall(offset_m: f64) -> Option<PlaceLook> {
@@ -625,26 +630,36 @@ fn an_agent_with_work_has_the_right_of_way_over_a_parked_one_whatever_it_carries
     assert!(track(&s, &worker).priority > track(&s, &parked).priority);
 }
 
-/// `agent` picks, is given a place and engages it, then falls silent until the link is lost and
-/// the place taken back. Returns the place's slot and where it goes.
-fn lose_link_while_placing(s: &mut GroundStation, agent: &AgentId) -> (SlotId, DVec3) {
+/// `agent` picks (at 1 s), then is given a place at `now` and engages it: its slot and pose.
+fn pick_and_engage_a_place(
+    s: &mut GroundStation,
+    now: f64,
+    agent: &AgentId,
+) -> (SlotId, crate::geometry::Pose3) {
     assert!(matches!(do_next_task(s, 1.0, agent, None), TaskKind::Pick { .. }));
-    let out = s.handle(5.0, ToStation::TaskQuery { agent: agent.clone() });
+    let out = s.handle(now, ToStation::TaskQuery { agent: agent.clone() });
     let Some(ToVehicle::Assign {
         task,
         kind: TaskKind::Place { slot, pose, .. },
     }) = out.first().map(|e| e.message.clone())
     else {
-        panic!("{out:?}")
+        panic!("a place follows a pick: {out:?}")
     };
     s.handle(
-        5.0,
+        now,
         ToStation::TaskStatus {
             agent: agent.clone(),
             task,
             status: ReportedStatus::Engaged,
         },
     );
+    (slot, pose)
+}
+
+/// `agent` picks, is given a place and engages it, then falls silent until the link is lost and
+/// the place taken back. Returns the place's slot and where it goes.
+fn lose_link_while_placing(s: &mut GroundStation, agent: &AgentId) -> (SlotId, DVec3) {
+    let (slot, pose) = pick_and_engage_a_place(s, 5.0, agent);
     let silent = 5.0 + s.mission.planner.heartbeat_timeout_secs + 1.0;
     s.tick(silent);
     assert!(
@@ -782,16 +797,7 @@ fn a_uav_climbing_out_low_waits_while_another_is_on_its_way_there_however_slowly
         );
         kind
     };
-    let report = |name: &AgentId, p: DVec3, v: DVec3| ToStation::Telemetry {
-        agent: name.clone(),
-        telemetry: Telemetry {
-            position_m: p,
-            velocity_mps: v,
-            yaw_rad: 0.0,
-            carrying: Vec::new(),
-            stopped: false,
-        },
-    };
+    let report = moving;
     let TaskKind::Pick { pose, .. } = assign(&mut s, &flier) else {
         panic!("a pick first")
     };
@@ -903,41 +909,8 @@ fn a_ugv_loads_its_trip_at_the_pile_and_lays_it_at_the_wall() {
 fn a_uav_done_low_climbs_to_a_higher_corridor_only_once_nobody_cruises_over_it() {
     let mut s = station();
     let (worker, cruiser) = (AgentId::new("uav1"), AgentId::new("uav2"));
-    let report = |name: &AgentId, p: DVec3, v: DVec3| ToStation::Telemetry {
-        agent: name.clone(),
-        telemetry: Telemetry {
-            position_m: p,
-            velocity_mps: v,
-            yaw_rad: 0.0,
-            carrying: Vec::new(),
-            stopped: false,
-        },
-    };
-    assert!(matches!(
-        do_next_task(&mut s, 1.0, &worker, None),
-        TaskKind::Pick { .. }
-    ));
-    let out = s.handle(
-        1.5,
-        ToStation::TaskQuery {
-            agent: worker.clone(),
-        },
-    );
-    let Some(ToVehicle::Assign {
-        task,
-        kind: TaskKind::Place { pose, .. },
-    }) = out.first().map(|e| e.message.clone())
-    else {
-        panic!("a place follows a pick: {out:?}")
-    };
-    s.handle(
-        1.5,
-        ToStation::TaskStatus {
-            agent: worker.clone(),
-            task,
-            status: ReportedStatus::Engaged,
-        },
-    );
+    let report = moving;
+    let (_, pose) = pick_and_engage_a_place(&mut s, 1.5, &worker);
     // Low over its slot, inside the column there, its next leg to be flown 3 m above the
     // column's top (as one done at the wall goes back empty in the highest corridor).
     let low = pose.p_m + DVec3::Z * 1.0;
