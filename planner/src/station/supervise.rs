@@ -11,6 +11,9 @@ pub const WORKING_SPEED_MPS: f64 = 0.3;
 pub const BRAKE_MPS2: f64 = 2.5;
 /// What a waiting point keeps beyond the separation box.
 pub const ESCAPE_SPARE_M: f64 = 0.5;
+/// How fast a UAV is taken to fly to its waiting point, for checking the way there against
+/// the movers' predicted paths (slower than it flies: the check errs long).
+pub const ESCAPE_SPEED_MPS: f64 = 1.5;
 /// A vehicle back from a lost link without the brick of the place it was doing, this near the
 /// slot in plan, laid it there.
 pub const LATE_PLACE_M: f64 = 3.0;
@@ -560,9 +563,18 @@ impl GroundStation {
             )
             .collect();
         let through = |q: &DVec3| others.iter().any(|o| passes_through(from, *q, *o, params));
-        candidates
-            .into_iter()
-            .find(|q| inside(*q) && !through(q) && self.clear_of(*q, movers, &track.agent, params))
+        // Nor meet a mover on the way, at the same moment (see `meets_on_the_way`).
+        let movers_near: Vec<Track> = movers
+            .iter()
+            .filter(|m| m.agent != track.agent)
+            .cloned()
+            .collect();
+        candidates.into_iter().find(|q| {
+            inside(*q)
+                && !through(q)
+                && !meets_on_the_way(from, *q, &movers_near, params)
+                && self.clear_of(*q, movers, &track.agent, params)
+        })
     }
 
     /// The agent's track as it would move if it were not stopped: along its leg at cruise speed.
@@ -626,6 +638,24 @@ fn passes_through(from: DVec3, to: DVec3, o: DVec3, params: &SeparationParams) -
     })
 }
 
+/// Whether a UAV flying from `from` to `to` at [`ESCAPE_SPEED_MPS`] comes, at some moment of
+/// the horizon, inside a mover's box there and then, and nearer it than if it had stayed put: a
+/// UAV low under one passing over must not climb into it on its way aside.
+fn meets_on_the_way(from: DVec3, to: DVec3, movers: &[Track], params: &SeparationParams) -> bool {
+    let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
+    let d = from.distance(to).max(1e-6);
+    (0..=steps).any(|k| {
+        let t = k as f64 * params.step_secs;
+        let s = from.lerp(to, (t * ESCAPE_SPEED_MPS / d).min(1.0));
+        movers.iter().any(|m| {
+            let o = m.predict(t);
+            o.truncate().distance(s.truncate()) < params.min_horizontal_m
+                && (o.z - s.z).abs() < params.min_vertical_m
+                && s.distance(o) < from.distance(o) - 0.05
+        })
+    })
+}
+
 /// Whether `q` and `p` are more than the separation box apart, with the waiting point's spare.
 fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
     q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
@@ -655,5 +685,42 @@ mod tests {
         let near = DVec3::new(11.0, 10.0, 3.0);
         assert!(!passes_through(from, DVec3::new(4.0, 10.0, 3.0), near, &params));
         assert!(passes_through(from, DVec3::new(14.0, 10.0, 3.0), near, &params));
+    }
+
+    #[test]
+    fn the_way_to_a_waiting_point_may_not_climb_into_one_passing_over() {
+        let params = SeparationParams::default();
+        // Low, with another passing 1 m aside at 3.3 m, east at 3 m/s, over it in a second.
+        let low = DVec3::new(10.0, 10.0, 0.5);
+        let over = Track {
+            agent: AgentId::new("uav1"),
+            position_m: DVec3::new(7.0, 11.0, 3.3),
+            velocity_mps: DVec3::new(3.0, 0.0, 0.0),
+            leg_end_m: None,
+            priority: 0,
+        };
+        let movers = [over];
+        // Up to 3 m, 4.5 m aside: under it as it passes.
+        assert!(meets_on_the_way(
+            low,
+            DVec3::new(10.0, 14.5, 3.0),
+            &movers,
+            &params
+        ));
+        // Aside at its own height, or after it has gone (far east, behind it): clear.
+        assert!(!meets_on_the_way(
+            low,
+            DVec3::new(10.0, 6.0, 0.5),
+            &movers,
+            &params
+        ));
+        assert!(!meets_on_the_way(
+            low,
+            DVec3::new(4.0, 10.0, 0.5),
+            &movers,
+            &params
+        ));
+        // Staying put is never worse than itself.
+        assert!(!meets_on_the_way(low, low, &movers, &params));
     }
 }
