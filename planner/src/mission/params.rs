@@ -145,7 +145,9 @@ pub struct PlannerParams {
     pub collision_hold_secs: f64,
     /// A brick dropped during a failed place, reported intact, becomes a pickup spot.
     pub recover_dropped_bricks: bool,
-    /// Bricks a UGV loads at its pile before it drives to its wall (up to its deck's capacity).
+    /// Bricks a UGV loads at its pile before it drives to its wall (up to its deck's capacity;
+    /// more while none it holds may be laid yet). Default 3: a full deck of 4 crowds the arm's
+    /// ways on and off it, and the trials lay fewer bricks (README, Figures).
     pub ugv_trip_load: u32,
     pub separation: SeparationParams,
     pub exploration: ExplorationParams,
@@ -171,7 +173,7 @@ impl Default for PlannerParams {
             engage_timeout_secs: 60.0,
             collision_hold_secs: 10.0,
             recover_dropped_bricks: true,
-            ugv_trip_load: 2,
+            ugv_trip_load: 3,
             separation: SeparationParams::default(),
             exploration: ExplorationParams::default(),
         }
