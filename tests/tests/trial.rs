@@ -277,8 +277,8 @@ fn whole_trial(seed: u64) -> (mason_sim::TrialReport, f64) {
 
 /// On `seed` the UAVs lay their whole wall in the 30 minutes, and no two flying UAVs come closer
 /// than the rule: low at the piles and walls, where each works in the column of air the station
-/// reserved for it, nor anywhere else. (In transit 2 of 64 seeds, 46 and 58, still lose the rule
-/// for a moment, by 0.05 and 0.11 m; see the README.)
+/// reserved for it, nor anywhere else. (In transit 2 of 64 seeds, 11 and 49, still lose the rule
+/// for a moment, by 0.22 and 0.48 m; see the README.)
 fn whole_wall_and_the_rule(seed: u64) {
     let rule = Mission::embedded_default().unwrap().rules.min_uav_separation_m;
     let (report, closest_low) = whole_trial(seed);
