@@ -386,18 +386,7 @@ fn a_uav_that_gives_way_waits_out_of_the_path_of_the_one_passing() {
 /// Query, engage and complete whatever `agent` is given, a place with what its look found if
 /// `look` says; returns the task's kind.
 fn do_next_task(s: &mut GroundStation, now: f64, agent: &AgentId, look: Option<PlaceLook>) -> TaskKind {
-    let out = s.handle(now, ToStation::TaskQuery { agent: agent.clone() });
-    let Some(ToVehicle::Assign { task, kind }) = out.first().map(|e| e.message.clone()) else {
-        panic!("{out:?}")
-    };
-    s.handle(
-        now,
-        ToStation::TaskStatus {
-            agent: agent.clone(),
-            task,
-            status: ReportedStatus::Engaged,
-        },
-    );
+    let (task, kind) = engage_next(s, now, agent);
     let status = match (look, &kind) {
         (Some(look), TaskKind::Place { .. }) => ReportedStatus::Laid { look },
         _ => ReportedStatus::Completed,
@@ -411,6 +400,23 @@ fn do_next_task(s: &mut GroundStation, now: f64, agent: &AgentId, look: Option<P
         },
     );
     kind
+}
+
+/// `agent` asks for work at `now` and engages what it is given.
+fn engage_next(s: &mut GroundStation, now: f64, agent: &AgentId) -> (TaskId, TaskKind) {
+    let out = s.handle(now, ToStation::TaskQuery { agent: agent.clone() });
+    let Some(ToVehicle::Assign { task, kind }) = out.first().map(|e| e.message.clone()) else {
+        panic!("{out:?}")
+    };
+    s.handle(
+        now,
+        ToStation::TaskStatus {
+            agent: agent.clone(),
+            task,
+            status: ReportedStatus::Engaged,
+        },
+    );
+    (task, kind)
 }
 
 /// What a UAV carrying nothing reports of itself: at `p`, moving at `v`.
@@ -520,18 +526,7 @@ fn a_brick_not_seen_on_the_wall_after_its_place_leaves_its_slot_open_for_another
 fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back() {
     let mut s = station();
     let uav2 = AgentId::new("uav2");
-    let out = s.handle(1.0, ToStation::TaskQuery { agent: uav2.clone() });
-    let Some(ToVehicle::Assign { task, kind }) = out.first().map(|e| e.message.clone()) else {
-        panic!("{out:?}")
-    };
-    s.handle(
-        1.0,
-        ToStation::TaskStatus {
-            agent: uav2.clone(),
-            task,
-            status: ReportedStatus::Engaged,
-        },
-    );
+    let (_, kind) = engage_next(&mut s, 1.0, &uav2);
     let TaskKind::Pick { pose, corridor_m, .. } = kind else {
         panic!("{kind:?}")
     };
@@ -637,22 +632,10 @@ fn pick_and_engage_a_place(
     agent: &AgentId,
 ) -> (SlotId, crate::geometry::Pose3) {
     assert!(matches!(do_next_task(s, 1.0, agent, None), TaskKind::Pick { .. }));
-    let out = s.handle(now, ToStation::TaskQuery { agent: agent.clone() });
-    let Some(ToVehicle::Assign {
-        task,
-        kind: TaskKind::Place { slot, pose, .. },
-    }) = out.first().map(|e| e.message.clone())
-    else {
-        panic!("a place follows a pick: {out:?}")
+    let (_, kind) = engage_next(s, now, agent);
+    let TaskKind::Place { slot, pose, .. } = kind else {
+        panic!("a place follows a pick: {kind:?}")
     };
-    s.handle(
-        now,
-        ToStation::TaskStatus {
-            agent: agent.clone(),
-            task,
-            status: ReportedStatus::Engaged,
-        },
-    );
     (slot, pose)
 }
 
@@ -782,21 +765,7 @@ fn a_slot_out_of_reach_twice_is_given_up_and_the_brick_kept_goes_elsewhere() {
 fn a_uav_climbing_out_low_waits_while_another_is_on_its_way_there_however_slowly() {
     let mut s = station();
     let (low, flier) = (AgentId::new("uav2"), AgentId::new("uav1"));
-    let assign = |s: &mut GroundStation, agent: &AgentId| {
-        let out = s.handle(1.0, ToStation::TaskQuery { agent: agent.clone() });
-        let Some(ToVehicle::Assign { task, kind }) = out.first().map(|e| e.message.clone()) else {
-            panic!("{out:?}")
-        };
-        s.handle(
-            1.0,
-            ToStation::TaskStatus {
-                agent: agent.clone(),
-                task,
-                status: ReportedStatus::Engaged,
-            },
-        );
-        kind
-    };
+    let assign = |s: &mut GroundStation, agent: &AgentId| engage_next(s, 1.0, agent).1;
     let report = moving;
     let TaskKind::Pick { pose, .. } = assign(&mut s, &flier) else {
         panic!("a pick first")
