@@ -141,7 +141,7 @@ impl Arm {
     /// As [`Arm::move_face_down_line`], through several points in turn; nothing moves unless
     /// the whole path is within reach.
     pub fn move_face_down_path(&mut self, points: &[(DVec3, f64)], step_m: f64) -> Result<(), ArmError> {
-        let mut path = self.plan_face_down_path(points, step_m)?;
+        let mut path = self.plan_face_down_path(points, step_m, self.wrist_free)?;
         let first = path.pop_front().unwrap_or(self.q_rad);
         self.trajectory = Some(Trajectory::new(self.q_rad, first, self.speed_rad_s));
         self.queued = path;
@@ -149,11 +149,13 @@ impl Arm {
     }
 
     /// The joints at each step of [`Arm::move_face_down_path`], without moving: the last are
-    /// where the wrist will be wound to.
+    /// where the wrist will be wound to. `wrist_free` is [`Arm::wrist_free`] as it will be when
+    /// the move is commanded (the world sets it from the magnet then).
     pub fn plan_face_down_path(
         &self,
         points: &[(DVec3, f64)],
         step_m: f64,
+        wrist_free: bool,
     ) -> Result<std::collections::VecDeque<[f64; 6]>, ArmError> {
         let tool = self.tool();
         let mut from = tool.w_axis.truncate();
@@ -174,7 +176,7 @@ impl Arm {
                     self.solve_face_down_from(from.lerp(face_m, t), from_yaw + dyaw * t, &reference)?;
                 // An empty gripper may start with the last joint turned back whole turns
                 // towards zero: what follows then has half a turn of room either way.
-                let spin = std::mem::take(&mut first) && self.wrist_free;
+                let spin = std::mem::take(&mut first) && wrist_free;
                 if spin {
                     q = centred_wrist(q);
                 }

@@ -400,7 +400,7 @@ impl World {
         }
     }
 
-    fn ugv_mut(&mut self, agent: &AgentId) -> Result<&mut Ugv, SimError> {
+    pub(crate) fn ugv_mut(&mut self, agent: &AgentId) -> Result<&mut Ugv, SimError> {
         match self.vehicle_mut(agent)? {
             Vehicle::Ugv(u) => Ok(u),
             v => Err(wrong_kind(agent, v, "UGV")),

@@ -150,7 +150,7 @@ impl UgvMachine {
             yaw - crate::bricks::brick_yaw(&base),
         )];
         Ok(u.arm
-            .plan_face_down_path(&line, crate::world::ARM_LINE_STEP_M)
+            .plan_face_down_path(&line, crate::world::ARM_LINE_STEP_M, u.magnet.held.is_none())
             .ok()
             .map(|path| path.back().map_or(u.arm.q_rad[5], |q| q[5]).abs()))
     }
@@ -311,6 +311,57 @@ fn middle_of_longest_stretch(flags: &[bool]) -> Option<u32> {
 #[cfg(test)]
 mod tests {
     use super::middle_of_longest_stretch;
+    use crate::convert::Frame;
+    use crate::magnet::Held;
+    use crate::onboard::ugv::UgvMachine;
+    use crate::world::{ARM_LINE_STEP_M, World};
+    use glam::DVec3;
+    use mason_planner::mission::{AgentId, Mission};
+
+    #[test]
+    fn the_wrist_forecast_goes_by_the_magnet_not_by_the_last_move() {
+        let mut world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let agent = AgentId::new("ugv1");
+        let base = world.ugv(&agent).unwrap().arm_base(&Frame::IDENTITY);
+        let base_yaw = crate::bricks::brick_yaw(&base);
+        let at = DVec3::new(0.5, 0.1, 0.0);
+        let arm = &world.ugv(&agent).unwrap().arm;
+        // The wrist wound a whole turn, within 0.5 rad of its stop.
+        let (yaw, q) = (0..64)
+            .map(|i| f64::from(i) * 0.1)
+            .find_map(|yaw| {
+                let mut q = arm.solve_face_down(at, yaw).ok()?;
+                q[5] = mason_planner::geometry::wrap_angle(q[5]) - std::f64::consts::TAU;
+                (q[5] > -arm.limit_rad && q[5] < -arm.limit_rad + 0.5).then_some((yaw, q))
+            })
+            .expect("some heading winds the wrist near its stop");
+        let brick = world.bricks().first().map(|b| b.id).expect("bricks");
+        let u = world.ugv_mut(&agent).unwrap();
+        u.arm.q_rad = q;
+        // The last move was made empty-handed; since then the magnet took a brick.
+        u.arm.wrist_free = true;
+        u.magnet.held = Some(Held {
+            brick,
+            plate: 0,
+            joint: rapier3d::prelude::ImpulseJointHandle::invalid(),
+            local: Frame::IDENTITY,
+        });
+        let line = |to: f64| [(at, to)];
+        let plan = |to: f64, free: bool| {
+            let arm = &world.ugv(&agent).unwrap().arm;
+            arm.plan_face_down_path(&line(to), ARM_LINE_STEP_M, free)
+                .ok()
+                .map(|p| p.back().map_or(arm.q_rad[5], |q| q[5]).abs())
+        };
+        let mut differs = false;
+        for to in [yaw + 1.0, yaw - 1.0] {
+            let forecast =
+                UgvMachine::wrist_wind(&world, &agent, base.transform_point(at), to + base_yaw).unwrap();
+            assert_eq!(forecast, plan(to, false), "turning to {to}");
+            differs |= plan(to, true) != plan(to, false);
+        }
+        assert!(differs, "an empty gripper would have unwound the wrist");
+    }
 
     #[test]
     fn the_alongside_pose_is_taken_from_the_middle_of_the_reach() {
