@@ -68,6 +68,14 @@ impl VehicleModel {
         }
     }
 
+    /// Fastest climb and descent, m/s (a ground vehicle neither climbs nor descends).
+    pub fn vertical_speeds_mps(&self) -> (f64, f64) {
+        match self {
+            VehicleModel::Uav(m) => (m.limits.max_up_mps, m.limits.max_down_mps),
+            VehicleModel::Ugv(_) => (0.0, 0.0),
+        }
+    }
+
     /// Whether this vehicle can carry `payload_kg`, and with what margin: thrust to weight for a
     /// UAV, arm payload over brick mass for a UGV.
     pub fn lift_margin(&self, payload_kg: f64) -> f64 {

@@ -68,6 +68,8 @@ pub struct AgentRecord {
     pub wall: WallKind,
     pub capacity: usize,
     pub cruise_speed_mps: f64,
+    /// Fastest climb and descent, m/s.
+    pub vertical_speeds_mps: (f64, f64),
     pub can_carry: Vec<Colour>,
     pub home_m: DVec2,
     pub link: Link,
@@ -151,6 +153,7 @@ impl GroundStation {
                     wall: model.wall(),
                     capacity,
                     cruise_speed_mps: model.cruise_speed_mps(),
+                    vertical_speeds_mps: model.vertical_speeds_mps(),
                     can_carry,
                     home_m: vehicle.start_m,
                     link: Link::Up,

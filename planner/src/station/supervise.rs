@@ -24,6 +24,8 @@ const PARKED_BELOW: i64 = 1_000_000;
 pub const ESCAPE_MIN_Z_M: f64 = 3.0;
 /// ... nor one without lower than this.
 pub const ESCAPE_MIN_Z_EMPTY_M: f64 = 2.4;
+/// Within this of its leg's end in plan, a UAV works there rather than climbing out to cruise.
+const OVER_LEG_END_M: f64 = 1.0;
 use crate::colour::{Colour, WallKind};
 use crate::dashboard::{BrickState, SlotStatus};
 use crate::messages::{Command, Envelope, HoldReason, TaskKind, Telemetry, ToVehicle};
@@ -338,6 +340,15 @@ impl GroundStation {
                             .map(|(t, h, v)| (c.agent.clone(), t, h, v))
                     })
             });
+            // A UAV that gives way goes on only once its own way, flown as it will fly it, is
+            // clear of the others' ways flown as they will fly them: one waiting low climbs out
+            // where it waits, into one that is still climbing out of its column but cruises over
+            // a second later.
+            let conflict = conflict.or_else(|| {
+                (*yielding && is_uav(&track.agent))
+                    .then(|| self.resume_meets(&track.agent, &params))
+                    .flatten()
+            });
             if conflict.is_none() {
                 moving.push(track);
             }
@@ -417,6 +428,38 @@ impl GroundStation {
                 _ => {}
             }
         }
+    }
+
+    /// Whether `agent`, resumed now, would fly its leg into another UAV's box within the
+    /// horizon, with both flown as UAVs fly their legs ([`flown_way`]; the other also on as it
+    /// moves now), coming nearer than they are: who, when, and how far apart then.
+    fn resume_meets(&self, agent: &AgentId, params: &SeparationParams) -> Option<YieldTo> {
+        let me = self.agents.get(agent)?;
+        let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
+        let start = me.position_m();
+        self.agents
+            .values()
+            .filter(|o| o.is_uav && o.id != *agent && o.link == Link::Up && o.mode == Mode::Active)
+            .filter(|o| o.telemetry.is_some())
+            .find_map(|o| {
+                let now = start.distance(o.position_m());
+                let track = self.track(o);
+                (0..=steps).find_map(|k| {
+                    let t = k as f64 * params.step_secs;
+                    let s = flown_way(me, t)?;
+                    [Some(track.predict(t)), flown_way(o, t)]
+                        .into_iter()
+                        .flatten()
+                        .find_map(|q| {
+                            let h = s.truncate().distance(q.truncate());
+                            let v = (s.z - q.z).abs();
+                            (h < params.min_horizontal_m
+                                && v < params.min_vertical_m
+                                && s.distance(q) < now - 0.05)
+                                .then(|| (o.id.clone(), t, h, v))
+                        })
+                })
+            })
     }
 
     fn set_escape(&mut self, agent: &AgentId, at: Option<DVec3>) {
@@ -654,6 +697,27 @@ fn meets_on_the_way(from: DVec3, to: DVec3, movers: &[Track], params: &Separatio
                 && s.distance(o) < from.distance(o) - 0.05
         })
     })
+}
+
+/// Where `a` would be `t` seconds on if it flew its leg from where it is now, as a UAV does: up
+/// or down to the leg's corridor where it is, then across at cruise speed to the leg's end. One
+/// over its leg's end works there and stays. `None` without a position or a leg.
+fn flown_way(a: &AgentRecord, t: f64) -> Option<DVec3> {
+    let p = a.telemetry.as_ref()?.position_m;
+    let leg = a.leg?;
+    let across = leg.to_m - p.truncate();
+    if across.length() < OVER_LEG_END_M {
+        return Some(p);
+    }
+    let dz = leg.altitude_m - p.z;
+    let (up, down) = a.vertical_speeds_mps;
+    let rate = if dz > 0.0 { up } else { down }.max(1e-3);
+    let climb_secs = dz.abs() / rate;
+    if t <= climb_secs {
+        return Some(p + DVec3::Z * dz.signum() * rate * t);
+    }
+    let run = (a.cruise_speed_mps * (t - climb_secs)).min(across.length());
+    Some((p.truncate() + across.normalize() * run).extend(leg.altitude_m))
 }
 
 /// Whether `q` and `p` are more than the separation box apart, with the waiting point's spare.

@@ -941,3 +941,39 @@ fn a_uav_done_low_climbs_to_a_higher_corridor_only_once_nobody_cruises_over_it()
     );
     assert_eq!(top(&s), Some(before + 3.0));
 }
+
+#[test]
+fn a_uav_waiting_low_goes_on_only_once_its_climb_is_clear_of_one_about_to_cruise_over_it() {
+    let mut s = station();
+    let (waiter, mover) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    let leg = |from: glam::DVec2, to: glam::DVec2| {
+        Some(crate::corridor::Leg {
+            from_m: from,
+            to_m: to,
+            altitude_m: 8.0,
+        })
+    };
+    // The waiter gives way 3.4 m up, its leg north in the 8 m corridor: it will climb where
+    // it is. The other is finishing its climb out of a column 4.7 m east, its leg west in
+    // the same corridor, 1.3 m off the waiter in plan: it is about to cruise over it.
+    let at = DVec3::new(0.0, 0.0, 3.4);
+    let record = s.agents.get_mut(&waiter).expect("on the roster");
+    record.mode = Mode::Yielding { to: mover.clone() };
+    record.leg = leg(at.truncate(), glam::DVec2::new(0.0, 30.0));
+    s.agents.get_mut(&mover).expect("on the roster").leg =
+        leg(glam::DVec2::new(4.7, -1.3), glam::DVec2::new(-30.0, -1.3));
+    let resumed = |out: &[Envelope]| {
+        out.iter()
+            .any(|e| e.to == waiter && matches!(e.message, ToVehicle::Command(Command::Resume)))
+    };
+    s.handle(1.0, moving(&waiter, at, DVec3::ZERO));
+    s.handle(1.0, moving(&mover, DVec3::new(4.7, -1.3, 7.5), DVec3::Z));
+    let out = s.tick(1.0);
+    assert!(!resumed(&out), "the climb meets the cruise: {out:?}");
+    assert!(matches!(s.agents[&waiter].mode, Mode::Yielding { .. }));
+    // Gone by, westward: the way is clear.
+    s.handle(2.0, moving(&waiter, at, DVec3::ZERO));
+    s.handle(2.0, moving(&mover, DVec3::new(-8.0, -1.3, 8.0), DVec3::X * -4.0));
+    let out = s.tick(2.0);
+    assert!(resumed(&out), "{out:?}");
+}
