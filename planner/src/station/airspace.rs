@@ -69,10 +69,19 @@ impl Column {
 
     /// The first time within the horizon at which `track` would come too near the column.
     pub fn first_conflict(&self, track: &Track, params: &SeparationParams) -> Option<(f64, f64, f64)> {
+        self.first_conflict_along(|t| Some(track.predict(t)), params)
+    }
+
+    /// As [`Column::first_conflict`], for a way given as the position `t` seconds on.
+    pub fn first_conflict_along(
+        &self,
+        at: impl Fn(f64) -> Option<DVec3>,
+        params: &SeparationParams,
+    ) -> Option<(f64, f64, f64)> {
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
         (0..=steps).find_map(|k| {
             let t = k as f64 * params.step_secs;
-            let q = track.predict(t);
+            let q = at(t)?;
             let h = (q.truncate().distance(self.centre_m) - COLUMN_RADIUS_M).max(0.0);
             let v = (q.z - self.top_m).max(0.0);
             (!self.clear_of(q, params, 0.0)).then_some((t, h, v))

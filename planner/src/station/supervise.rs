@@ -340,6 +340,25 @@ impl GroundStation {
                             .map(|(t, h, v)| (c.agent.clone(), t, h, v))
                     })
             });
+            // A UAV setting off, still slow, is judged by the way it will fly too: at cruise
+            // speed it would be in another's column before the next few ticks told it to stop.
+            // A column whose UAV waits for this one does not count, or the two would wait for
+            // each other (each low in its own column, each on its way through the other's).
+            let conflict = conflict.or_else(|| {
+                let me = self.agents.get(&track.agent).filter(|a| a.is_uav && !*yielding)?;
+                self.columns
+                    .iter()
+                    .filter(|c| c.agent != track.agent)
+                    .filter(|c| {
+                        self.agents
+                            .get(&c.agent)
+                            .is_none_or(|o| !matches!(&o.mode, Mode::Yielding { to } if *to == track.agent))
+                    })
+                    .find_map(|c| {
+                        c.first_conflict_along(|t| flown_way(me, t), &params)
+                            .map(|(t, h, v)| (c.agent.clone(), t, h, v))
+                    })
+            });
             // A UAV that gives way goes on only once its own way, flown as it will fly it, is
             // clear of the others' ways flown as they will fly them: one waiting low climbs out
             // where it waits, into one that is still climbing out of its column but cruises over

@@ -977,3 +977,34 @@ fn a_uav_waiting_low_goes_on_only_once_its_climb_is_clear_of_one_about_to_cruise
     let out = s.tick(2.0);
     assert!(resumed(&out), "{out:?}");
 }
+
+#[test]
+fn a_uav_setting_off_towards_another_s_column_gives_way_before_it_speeds_up() {
+    let mut s = station();
+    let (worker, leaver) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    let (_, pose) = pick_and_engage_a_place(&mut s, 1.5, &worker);
+    let low = pose.p_m + DVec3::Z * 1.0;
+    let far = DVec3::new(pose.p_m.x, pose.p_m.y + 30.0, 8.0);
+    for now in [2.0, 2.5] {
+        s.handle(now, moving(&worker, low, DVec3::ZERO));
+        s.handle(now, moving(&leaver, far, DVec3::ZERO));
+        s.tick(now);
+    }
+    assert!(s.columns().iter().any(|c| c.agent == worker && c.entered));
+    // The other, done 4.4 m off the column and below its top, sets off along its leg
+    // straight through it: at 0.1 m/s so far, at cruise speed a second later.
+    let from = pose.xy() + glam::DVec2::new(4.4, 0.0);
+    s.agents.get_mut(&leaver).expect("on the roster").leg = Some(crate::corridor::Leg {
+        from_m: from,
+        to_m: pose.xy() - glam::DVec2::new(20.0, 0.0),
+        altitude_m: 3.0,
+    });
+    s.handle(3.0, moving(&worker, low, DVec3::ZERO));
+    s.handle(3.0, moving(&leaver, from.extend(3.2), DVec3::X * -0.1));
+    let out = s.tick(3.0);
+    assert!(
+        out.iter().any(|e| e.to == leaver
+            && matches!(&e.message, ToVehicle::Command(Command::Yield { to, .. }) if *to == worker)),
+        "the leaver waits before it speeds up: {out:?}"
+    );
+}
