@@ -264,7 +264,7 @@ fn every_pickup_spot_can_be_picked_from() {
 }
 
 #[test]
-fn the_ugv_fills_its_deck_with_mixed_bricks() {
+fn the_ugv_fills_its_deck_with_mixed_bricks_and_lays_neighbours_from_one_pose() {
     let mut world = World::new(&Mission::default()).unwrap();
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("ugv1");
@@ -304,23 +304,31 @@ fn the_ugv_fills_its_deck_with_mixed_bricks() {
         .cloned()
         .collect();
     let mut deck = vec![Colour::Red, Colour::Red, Colour::Red, Colour::Blue];
+    let chassis = |world: &World| world.mount_frames(&agent).unwrap().0.p_m;
+    let mut stayed = 0;
     for slot in &slots {
         let Some(k) = deck.iter().position(|c| *c == slot.colour) else {
             continue;
         };
         deck.remove(k);
         let place = place_task(&world, slot.id, None);
+        let before = chassis(&world);
         let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
+        let moved = chassis(&world).distance(before);
         eprintln!(
-            "place {:?} {}: {r:?} after {t:.1} s; {:?}",
+            "place {:?} {}: {r:?} after {t:.1} s, the chassis moved {moved:.2} m; {:?}",
             slot.id,
             slot.colour,
             world.balance()
         );
         assert_eq!(r, StageResult::Done, "{:?}", slot.id);
+        stayed += usize::from(moved < 0.05);
     }
     world.step(2.0).unwrap();
     assert_eq!(world.balance().placed, 4, "{:?}", world.balance());
+    // A slot beside the last one, in the arm's reach from where the chassis stands, is laid
+    // from there.
+    assert!(stayed >= 1, "every place drove to a base pose of its own");
 }
 
 #[test]

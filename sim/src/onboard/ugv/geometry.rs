@@ -22,6 +22,8 @@ pub const ALONGSIDE_CLEARANCE_M: f64 = 0.05;
 const ALONGSIDE_SHIFT_STEP_M: f64 = 0.1;
 /// How many steps of [`ALONGSIDE_SHIFT_STEP_M`] past the first the alongside search goes.
 const ALONGSIDE_SHIFTS: u32 = 20;
+/// How far off its estimate a chassis may stand for [`reaches_from_here`] to hold.
+const REACH_SLACK_M: f64 = 0.1;
 
 impl UgvMachine {
     pub(super) fn grid(&mut self, world: &World) -> &Grid {
@@ -210,6 +212,64 @@ pub(super) fn locate_plate(
     Ok(Some((at(d.centre_px), yaw)))
 }
 
+/// What decides whether the arm reaches a slot from a chassis pose: the other runs of its wall
+/// (the chassis must keep clear of them) and the arm's solutions at the brick's top and 0.2 m
+/// over it, pointing down along the slot.
+struct SlotReach<'a> {
+    model: &'a UgvModel,
+    others: Vec<&'a mason_planner::layout::Run>,
+    dh: [mason_planner::kinematics::DhRow; 6],
+    top: DVec3,
+    yaw_rad: f64,
+    limit_rad: f64,
+}
+
+impl<'a> SlotReach<'a> {
+    fn new(
+        world: &'a World,
+        model: &'a UgvModel,
+        slot: SlotId,
+    ) -> Option<(Self, &'a mason_planner::layout::Run)> {
+        let layout: &Layout = world.layout();
+        let s = layout.slot(slot);
+        let run = layout.run(s.wall, s.run)?;
+        let h = world.mission().bricks.get(s.colour).height_m;
+        let reach = SlotReach {
+            model,
+            others: layout
+                .runs
+                .iter()
+                .filter(|r| r.wall == s.wall && r.number != run.number)
+                .collect(),
+            dh: model.arm.dh.clone().try_into().ok()?,
+            top: s.pose.p_m + DVec3::Z * (h / 2.0),
+            yaw_rad: s.pose.yaw_rad,
+            limit_rad: model.arm.joint_limit_deg.to_radians(),
+        };
+        Some((reach, run))
+    }
+
+    fn reaches(&self, chassis: &Pose2, face: DVec3) -> bool {
+        let solve = |at: DVec3| {
+            mason_planner::reach::solve(&self.dh, self.model, chassis, at, self.yaw_rad, self.limit_rad)
+                .is_some()
+        };
+        mason_planner::reach::clear_of_runs(self.model, chassis, self.others.iter().copied())
+            && solve(face + DVec3::Z * 0.2)
+            && solve(face)
+    }
+
+    /// The arm reaches the brick held `grip_offset_m` off its centre: by either end plate.
+    fn reaches_slot(&self, chassis: &Pose2, axis: DVec3, grip_offset_m: f64) -> bool {
+        if grip_offset_m < 1e-6 {
+            return self.reaches(chassis, self.top);
+        }
+        [self.top + axis * grip_offset_m, self.top - axis * grip_offset_m]
+            .iter()
+            .any(|e| self.reaches(chassis, *e))
+    }
+}
+
 /// A chassis pose from which the arm reaches the slot, and the free point it is driven to
 /// from. A brick held by its centre is placed facing the wall (the outer side of the L first, the
 /// slot ahead or 0.2 m to either side); one held `grip_offset_m` off centre (the orange brick by an
@@ -220,33 +280,18 @@ pub fn base_pose(
     slot: SlotId,
     grip_offset_m: f64,
 ) -> Option<(Pose2, DVec2)> {
-    let layout: &Layout = world.layout();
-    let s = layout.slot(slot);
-    let run = layout.run(s.wall, s.run)?;
-    let dh: [mason_planner::kinematics::DhRow; 6] = model.arm.dh.clone().try_into().ok()?;
-    let h = world.mission().bricks.get(s.colour).height_m;
-    let top = s.pose.p_m + DVec3::Z * (h / 2.0);
+    let (reach, run) = SlotReach::new(world, model, slot)?;
+    let s = world.layout().slot(slot);
     let along = (s.start_m + s.end_m) / 2.0;
     let side = run.dir.perp();
-    let others: Vec<_> = layout
-        .runs
-        .iter()
-        .filter(|r| r.wall == s.wall && r.number != run.number)
-        .collect();
-    let outer = if others
+    let outer = if reach
+        .others
         .iter()
         .any(|r| (r.footprint().centre_m - run.start_m.truncate()).dot(side) > 0.0)
     {
         -1.0
     } else {
         1.0
-    };
-    let limit = model.arm.joint_limit_deg.to_radians();
-    let reaches = |chassis: &Pose2, face: DVec3| {
-        mason_planner::reach::clear_of_runs(model, chassis, others.iter().copied())
-            && mason_planner::reach::solve(&dh, model, chassis, face + DVec3::Z * 0.2, s.pose.yaw_rad, limit)
-                .is_some()
-            && mason_planner::reach::solve(&dh, model, chassis, face, s.pose.yaw_rad, limit).is_some()
     };
     let axis = run.dir.extend(0.0);
     if grip_offset_m < 1e-6 {
@@ -255,7 +300,7 @@ pub fn base_pose(
             for shift in [0.0, -0.2, 0.2] {
                 let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * standoff);
                 let chassis = Pose2::new(p, (-side * sign).to_angle());
-                if reaches(&chassis, top) {
+                if reach.reaches(&chassis, reach.top) {
                     return Some((chassis, p - DVec2::from_angle(chassis.yaw_rad) * 1.5));
                 }
             }
@@ -274,9 +319,8 @@ pub fn base_pose(
                 let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * lateral);
                 (shift, Pose2::new(p, (-run.dir).to_angle()))
             };
-            let ends = [top + axis * grip_offset_m, top - axis * grip_offset_m];
             let reached: Vec<bool> = (0..=ALONGSIDE_SHIFTS)
-                .map(|k| ends.iter().any(|e| reaches(&at(k).1, *e)))
+                .map(|k| reach.reaches_slot(&at(k).1, axis, grip_offset_m))
                 .collect();
             if let Some(k) = middle_of_longest_stretch(&reached) {
                 let (shift, chassis) = at(k);
@@ -286,6 +330,27 @@ pub fn base_pose(
         }
     }
     None
+}
+
+/// Whether the arm reaches the slot from where the chassis stands, and still would were the
+/// chassis `REACH_SLACK_M` off in any direction (the estimate's GPS error): then a place there
+/// needs no drive, after one beside it on the same run.
+pub fn reaches_from_here(
+    world: &World,
+    model: &UgvModel,
+    slot: SlotId,
+    grip_offset_m: f64,
+    chassis: &Pose2,
+) -> bool {
+    let Some((reach, run)) = SlotReach::new(world, model, slot) else {
+        return false;
+    };
+    let axis = run.dir.extend(0.0);
+    let off = [DVec2::ZERO, DVec2::X, -DVec2::X, DVec2::Y, -DVec2::Y];
+    off.iter().all(|d| {
+        let shifted = Pose2::new(chassis.p_m + *d * REACH_SLACK_M, chassis.yaw_rad);
+        reach.reaches_slot(&shifted, axis, grip_offset_m)
+    })
 }
 
 /// The index in the middle of the longest run of `true` in `flags` (the first such run when two

@@ -6,7 +6,7 @@ use std::collections::{BTreeSet, VecDeque};
 
 use glam::{DVec2, DVec3};
 use mason_planner::colour::Colour;
-use mason_planner::geometry::wrap_angle;
+use mason_planner::geometry::{Pose2, wrap_angle};
 use mason_planner::layout::{Layout, SlotId};
 use mason_planner::messages::{FailReason, PlaceLook, PlaceReference, TaskKind};
 use mason_planner::mission::{AgentId, UgvModel};
@@ -288,11 +288,26 @@ impl UgvMachine {
         self.failing = None;
         let est = Self::estimate(world, agent)?;
         let mut here = est.p_m.truncate();
+        // A place the arm reaches from where the chassis stands (beside the slot it laid the
+        // last brick in, on the same run) is made from there: no backing out, no drive.
+        let stay = match kind {
+            TaskKind::Place { slot, colour, .. } => {
+                let chassis = Pose2::new(here, crate::bricks::brick_yaw(&est));
+                geometry::reaches_from_here(
+                    world,
+                    &self.model,
+                    *slot,
+                    self.place_grip(world, *colour),
+                    &chassis,
+                )
+            }
+            _ => false,
+        };
         // Close to a pile or a wall (after a pick or a place), back out before routing: at
         // least `BACK_OUT_M`, and on until the routes' clearance round every run and pile, for a
         // turn on the spot nearer than that sweeps the chassis' corners into what it backed away
         // from (alongside a run, the end of a long brick just laid).
-        if !self.grid(world).is_free(here) {
+        if !stay && !self.grid(world).is_free(here) {
             let behind = -DVec2::from_angle(crate::bricks::brick_yaw(&est));
             let mut back = BACK_OUT_M;
             while back < BACK_OUT_MAX_M && !self.grid(world).is_free(here + behind * back) {
@@ -385,37 +400,21 @@ impl UgvMachine {
                     return Ok(());
                 };
                 self.placing_from = Some(k as u32);
-                // The plate the arm will take off the deck decides how the base must stand.
-                let t = world.mission().bricks.get(*colour);
-                let centre_plate = t.plates.iter().any(|p| p.offset_m.abs() < 1e-6);
-                let lane_slot = self.model.size_m.x / 2.0 - crate::ugv::DECK_FRONT_GAP_M - t.length_m / 2.0;
-                let arm_x = self.model.arm.mount_xyz_m.x;
-                let near_plate = t
-                    .plates
-                    .iter()
-                    .map(|p| p.offset_m)
-                    .min_by(|a, b| {
-                        (lane_slot + a - arm_x)
-                            .abs()
-                            .total_cmp(&(lane_slot + b - arm_x).abs())
-                    })
-                    .unwrap_or(0.0);
-                let grip = if centre_plate && (lane_slot - arm_x).abs() < 0.7 {
-                    0.0
-                } else {
-                    near_plate
-                };
-                let Some((base, entry)) = base_pose(world, &self.model, *slot, grip.abs()) else {
-                    self.stages.clear();
-                    return Ok(());
-                };
-                let path = self.route(world, here, entry, base.p_m);
-                self.stages.extend([
-                    Stage::Drive {
+                if !stay {
+                    let Some((base, entry)) =
+                        base_pose(world, &self.model, *slot, self.place_grip(world, *colour))
+                    else {
+                        self.stages.clear();
+                        return Ok(());
+                    };
+                    let path = self.route(world, here, entry, base.p_m);
+                    self.stages.push_back(Stage::Drive {
                         path,
                         final_yaw: Some(base.yaw_rad),
                         elapsed: 0.0,
-                    },
+                    });
+                }
+                self.stages.extend([
                     Stage::ChooseDeckPlate { slot: k as u32 },
                     Stage::arm(Target::Deck(k as u32), 0.25),
                     Stage::magnet(true),
@@ -453,6 +452,31 @@ impl UgvMachine {
             TaskKind::Explore { .. } => {}
         }
         Ok(())
+    }
+
+    /// How far off its centre the arm takes a brick of `colour` off the deck, which decides how
+    /// the base must stand to place it: by its centre plate when the deck lane puts that near the
+    /// arm, otherwise by the end plate nearer the arm.
+    fn place_grip(&self, world: &World, colour: Colour) -> f64 {
+        let t = world.mission().bricks.get(colour);
+        let centre_plate = t.plates.iter().any(|p| p.offset_m.abs() < 1e-6);
+        let lane_slot = self.model.size_m.x / 2.0 - crate::ugv::DECK_FRONT_GAP_M - t.length_m / 2.0;
+        let arm_x = self.model.arm.mount_xyz_m.x;
+        let near_plate = t
+            .plates
+            .iter()
+            .map(|p| p.offset_m)
+            .min_by(|a, b| {
+                (lane_slot + a - arm_x)
+                    .abs()
+                    .total_cmp(&(lane_slot + b - arm_x).abs())
+            })
+            .unwrap_or(0.0);
+        if centre_plate && (lane_slot - arm_x).abs() < 0.7 {
+            0.0
+        } else {
+            near_plate.abs()
+        }
     }
 
     pub fn step(
