@@ -13,6 +13,7 @@ use std::collections::VecDeque;
 use super::super::route::Grid;
 use super::{Ctx, ROUTE_CLEARANCE_M, Target, UgvMachine};
 use crate::convert::Frame;
+use crate::ugv::Ugv;
 use crate::perception::CameraId;
 use crate::world::{SimError, World};
 
@@ -102,10 +103,7 @@ impl UgvMachine {
             // for a wrist that cannot turn on along the first.
             both.sort_by_key(|(face, y)| {
                 // Wound to within half a turn of its stop, the wrist cannot turn on much.
-                let wound = Self::wrist_wind(world, agent, *face + DVec3::Z * up_m, *y)
-                    .ok()
-                    .flatten()
-                    .is_none_or(|w| w > u.arm.limit_rad - std::f64::consts::PI);
+                let wound = Self::wrist_wind(u, *face + DVec3::Z * up_m, *y).is_none_or(|w| w > u.arm.limit_rad - std::f64::consts::PI);
                 (
                     !reaches(*face, *y),
                     wound,
@@ -139,22 +137,16 @@ impl UgvMachine {
     /// (chassis frame); `None` if the arm cannot make that move. The wrist stops a whole turn
     /// either way from zero, and a line move cannot pass a stop: the less it is wound, the more
     /// room the moves after have.
-    pub(super) fn wrist_wind(
-        world: &World,
-        agent: &AgentId,
-        face: DVec3,
-        yaw: f64,
-    ) -> Result<Option<f64>, SimError> {
-        let u = world.ugv(agent)?;
+    pub(super) fn wrist_wind(u: &Ugv, face: DVec3, yaw: f64) -> Option<f64> {
         let base = u.arm_base(&Frame::IDENTITY);
         let line = [(
             base.inverse_transform_point(face),
             yaw - crate::bricks::brick_yaw(&base),
         )];
-        Ok(u.arm
+        u.arm
             .plan_face_down_path(&line, crate::world::ARM_LINE_STEP_M, u.magnet.held.is_none())
             .ok()
-            .map(|path| path.back().map_or(u.arm.q_rad[5], |q| q[5]).abs()))
+            .map(|path| path.back().map_or(u.arm.q_rad[5], |q| q[5]).abs())
     }
 
     /// Before taking a brick off the deck: the plate nearest the arm, so that the long orange
@@ -421,7 +413,7 @@ mod tests {
         let mut differs = false;
         for to in [yaw + 1.0, yaw - 1.0] {
             let forecast =
-                UgvMachine::wrist_wind(&world, &agent, base.transform_point(at), to + base_yaw).unwrap();
+                UgvMachine::wrist_wind(world.ugv(&agent).unwrap(), base.transform_point(at), to + base_yaw);
             assert_eq!(forecast, plan(to, false), "turning to {to}");
             differs |= plan(to, true) != plan(to, false);
         }
