@@ -3,6 +3,7 @@
 
 use glam::{DVec2, DVec3};
 
+use super::airspace::Column;
 use super::{AgentRecord, GroundStation, Link, Mode, YieldTo};
 
 /// Below this speed an agent counts as at work in one place.
@@ -334,7 +335,7 @@ impl GroundStation {
                 // beside the other's column, each just inside the wider margin, wait for ever.
                 self.columns
                     .iter()
-                    .filter(|c| c.agent != track.agent)
+                    .filter(|c| c.agent != track.agent && !self.waits_for(c, track))
                     .find_map(|c| {
                         c.first_conflict(track, &params)
                             .map(|(t, h, v)| (c.agent.clone(), t, h, v))
@@ -479,6 +480,23 @@ impl GroundStation {
                         })
                 })
             })
+    }
+
+    /// Whether the UAV of column `c`, not yet gone into it, gives way to `me` and has no right
+    /// of way over it: then `me` may pass through the column's air. Two UAVs, each granted a
+    /// column that the way to it from where it waits passes the other's, would otherwise wait
+    /// for each other to the end of the trial (seed 47); the one with the right of way goes.
+    fn waits_for(&self, c: &Column, me: &Track) -> bool {
+        let Some(owner) = self.agents.get(&c.agent) else {
+            return false;
+        };
+        let yields_to_me = matches!(&owner.mode, Mode::Yielding { to } if *to == me.agent);
+        let outside = !c.contains(owner.position_m(), super::airspace::LEAVE_MARGIN_M);
+        let theirs = self.track(owner).priority;
+        yields_to_me
+            && !c.entered
+            && outside
+            && (me.priority, std::cmp::Reverse(&me.agent)) > (theirs, std::cmp::Reverse(&owner.id))
     }
 
     fn set_escape(&mut self, agent: &AgentId, at: Option<DVec3>) {

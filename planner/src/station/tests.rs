@@ -1008,3 +1008,57 @@ fn a_uav_setting_off_towards_another_s_column_gives_way_before_it_speeds_up() {
         "the leaver waits before it speeds up: {out:?}"
     );
 }
+
+#[test]
+fn two_uavs_each_on_the_way_to_a_column_past_the_other_s_do_not_wait_for_each_other() {
+    let mut s = station();
+    let (a, b) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    let centre = |kind: &TaskKind| match kind {
+        TaskKind::Pick { pose, .. } => pose.xy(),
+        other => panic!("a pick: {other:?}"),
+    };
+    // One on its way to a pick, the other to a place.
+    let pb = pick_and_engage_a_place(&mut s, 1.5, &b).1.xy();
+    let pa = centre(&engage_next(&mut s, 1.5, &a).1);
+    assert!(
+        pa.distance(pb) > 2.0 * airspace::COLUMN_RADIUS_M + s.mission.planner.separation.min_horizontal_m,
+        "both columns can be granted: {pa} {pb}"
+    );
+    let along = (pb - pa).normalize();
+    // Both low enough to pass through the other's column: the one bound for the pick flies
+    // under the corridor its task gives, as a UAV sent round another does.
+    let (za, zb) = (5.0, 3.0);
+    for (agent, z) in [(&a, za), (&b, zb)] {
+        let leg = s
+            .agents
+            .get_mut(agent)
+            .and_then(|r| r.leg.as_mut())
+            .expect("a leg");
+        leg.altitude_m = z;
+    }
+    // Each is granted its column from 5 m off, on the far side from the other's; then each is
+    // found waiting 6 m beyond the other's column, on the line through both (sent aside, say):
+    // its way to its own column passes straight through the other's.
+    let report = |s: &mut GroundStation, now: f64, at_a: glam::DVec2, at_b: glam::DVec2| {
+        s.handle(now, moving(&a, at_a.extend(za), DVec3::ZERO));
+        s.handle(now, moving(&b, at_b.extend(zb), DVec3::ZERO));
+        s.tick(now);
+    };
+    report(&mut s, 2.0, pa - along * 5.0, pb + along * 5.0);
+    for k in 0..8 {
+        report(
+            &mut s,
+            2.5 + 0.5 * f64::from(k),
+            pb + along * 6.0,
+            pa - along * 6.0,
+        );
+    }
+    let granted = |agent: &AgentId| s.columns().iter().any(|c| c.agent == *agent && !c.entered);
+    assert!(granted(&a) && granted(&b), "{:?}", s.columns());
+    let yielding = [&a, &b].map(|x| matches!(s.agents[x].mode, Mode::Yielding { .. }));
+    assert_eq!(
+        yielding.iter().filter(|y| **y).count(),
+        1,
+        "one goes first, the other waits for it: {yielding:?}"
+    );
+}

@@ -13,8 +13,8 @@ use std::collections::VecDeque;
 use super::super::route::Grid;
 use super::{Ctx, ROUTE_CLEARANCE_M, Target, UgvMachine};
 use crate::convert::Frame;
-use crate::ugv::Ugv;
 use crate::perception::CameraId;
+use crate::ugv::Ugv;
 use crate::world::{SimError, World};
 
 /// Space between the chassis' side and the wall's base when placing from alongside.
@@ -103,7 +103,8 @@ impl UgvMachine {
             // for a wrist that cannot turn on along the first.
             both.sort_by_key(|(face, y)| {
                 // Wound to within half a turn of its stop, the wrist cannot turn on much.
-                let wound = Self::wrist_wind(u, *face + DVec3::Z * up_m, *y).is_none_or(|w| w > u.arm.limit_rad - std::f64::consts::PI);
+                let wound = Self::wrist_wind(u, *face + DVec3::Z * up_m, *y)
+                    .is_none_or(|w| w > u.arm.limit_rad - std::f64::consts::PI);
                 (
                     !reaches(*face, *y),
                     wound,
@@ -412,8 +413,11 @@ mod tests {
         };
         let mut differs = false;
         for to in [yaw + 1.0, yaw - 1.0] {
-            let forecast =
-                UgvMachine::wrist_wind(world.ugv(&agent).unwrap(), base.transform_point(at), to + base_yaw);
+            let forecast = UgvMachine::wrist_wind(
+                world.ugv(&agent).unwrap(),
+                base.transform_point(at),
+                to + base_yaw,
+            );
             assert_eq!(forecast, plan(to, false), "turning to {to}");
             differs |= plan(to, true) != plan(to, false);
         }

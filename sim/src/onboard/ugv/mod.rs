@@ -742,7 +742,8 @@ impl UgvMachine {
                     let run_yaw = s.pose.yaw_rad - crate::bricks::brick_yaw(&est);
                     let mut yaws = Vec::new();
                     for yaw in [run_yaw, wrap_angle(run_yaw + std::f64::consts::PI)] {
-                        let wind = Self::wrist_wind(ctx.world.ugv(agent)?, at + DVec3::Z * LOOK_HEIGHT_M, yaw);
+                        let wind =
+                            Self::wrist_wind(ctx.world.ugv(agent)?, at + DVec3::Z * LOOK_HEIGHT_M, yaw);
                         yaws.push((wind.unwrap_or(f64::INFINITY), yaw));
                     }
                     yaws.sort_by(|a, b| a.0.total_cmp(&b.0));
