@@ -366,7 +366,7 @@ impl GroundStation {
             // a second later.
             let conflict = conflict.or_else(|| {
                 (*yielding && is_uav(&track.agent))
-                    .then(|| self.resume_meets(&track.agent, &params))
+                    .then(|| self.resume_meets(&track.agent, &params, &moving))
                     .flatten()
             });
             if conflict.is_none() {
@@ -452,14 +452,18 @@ impl GroundStation {
 
     /// Whether `agent`, resumed now, would fly its leg into another UAV's box within the
     /// horizon, with both flown as UAVs fly their legs ([`flown_way`]; the other also on as it
-    /// moves now), coming nearer than they are: who, when, and how far apart then.
-    fn resume_meets(&self, agent: &AgentId, params: &SeparationParams) -> Option<YieldTo> {
+    /// moves now), coming nearer than they are: who, when, and how far apart then. The others
+    /// are those going about their tasks and those in `moving` (resumed this tick).
+    fn resume_meets(&self, agent: &AgentId, params: &SeparationParams, moving: &[&Track]) -> Option<YieldTo> {
         let me = self.agents.get(agent)?;
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
         let start = me.position_m();
+        // Those going about their tasks, and those resumed already this tick (two that gave way
+        // would otherwise both go on at once, each blind to the other: seed 62).
+        let goes = |o: &AgentRecord| o.mode == Mode::Active || moving.iter().any(|m| m.agent == o.id);
         self.agents
             .values()
-            .filter(|o| o.is_uav && o.id != *agent && o.link == Link::Up && o.mode == Mode::Active)
+            .filter(|o| o.is_uav && o.id != *agent && o.link == Link::Up && goes(o))
             .filter(|o| o.telemetry.is_some())
             .find_map(|o| {
                 let now = start.distance(o.position_m());

@@ -1062,3 +1062,38 @@ fn two_uavs_each_on_the_way_to_a_column_past_the_other_s_do_not_wait_for_each_ot
         "one goes first, the other waits for it: {yielding:?}"
     );
 }
+
+#[test]
+fn of_two_uavs_giving_way_only_one_goes_on_when_their_ways_would_meet() {
+    let mut s = station();
+    // Both give way. uav1 (first by right of way: no loads, so by name) waits on the 8 m
+    // corridor, its leg west; uav2 waits 3.4 m up, 4.7 m along and 1.3 m aside of that leg, to
+    // climb to the same corridor where it is.
+    let (first, second) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    let leg = |from: glam::DVec2, to: glam::DVec2| {
+        Some(crate::corridor::Leg {
+            from_m: from,
+            to_m: to,
+            altitude_m: 8.0,
+        })
+    };
+    let at_first = DVec3::new(4.7, -1.3, 8.0);
+    let at_second = DVec3::new(0.0, 0.0, 3.4);
+    for (agent, other, at, to) in [
+        (&first, &second, at_first, glam::DVec2::new(-30.0, -1.3)),
+        (&second, &first, at_second, glam::DVec2::new(0.0, 30.0)),
+    ] {
+        let record = s.agents.get_mut(agent).expect("on the roster");
+        record.mode = Mode::Yielding { to: other.clone() };
+        record.leg = leg(at.truncate(), to);
+    }
+    s.handle(1.0, moving(&first, at_first, DVec3::ZERO));
+    s.handle(1.0, moving(&second, at_second, DVec3::ZERO));
+    let out = s.tick(1.0);
+    let resumed = |agent: &AgentId| {
+        out.iter()
+            .any(|e| e.to == *agent && matches!(e.message, ToVehicle::Command(Command::Resume)))
+    };
+    assert!(resumed(&first), "{out:?}");
+    assert!(!resumed(&second), "its climb meets the other's cruise: {out:?}");
+}
