@@ -35,7 +35,7 @@ const CLIMB_OUT_BELOW_M: f64 = 2.8;
 /// A UAV without a task keeps its column this long (the next task is on its way).
 const IDLE_KEEP_SECS: f64 = 5.0;
 /// Beyond the radius or the top, by this much, a UAV has left its column.
-pub(super) const LEAVE_MARGIN_M: f64 = 0.3;
+const LEAVE_MARGIN_M: f64 = 0.3;
 /// ... and this far inside both, it has gone into it (not just arrived over it in its corridor).
 const ENTER_DEPTH_M: f64 = 0.5;
 
@@ -55,7 +55,7 @@ pub struct Column {
 }
 
 impl Column {
-    pub(super) fn contains(&self, p: DVec3, margin: f64) -> bool {
+    fn contains(&self, p: DVec3, margin: f64) -> bool {
         p.truncate().distance(self.centre_m) < COLUMN_RADIUS_M + margin && p.z < self.top_m + margin
     }
 

@@ -486,21 +486,19 @@ impl GroundStation {
             })
     }
 
-    /// Whether the UAV of column `c`, not yet gone into it, gives way to `me` and has no right
-    /// of way over it: then `me` may pass through the column's air. Two UAVs, each granted a
-    /// column that the way to it from where it waits passes the other's, would otherwise wait
-    /// for each other to the end of the trial (seed 47); the one with the right of way goes.
+    /// Whether the UAV of column `c` gives way to `me` and has no right of way over it: then
+    /// `me` may pass through the column's air, as past any UAV that gives way (whose waiting
+    /// point keeps out of its path). Two UAVs, each on its way to or out of a column past the
+    /// other's, would otherwise wait for each other to the end of the trial (seed 47, both on
+    /// their way in; seed 37, both inside their columns, 18 m apart); the one with the right of
+    /// way goes, the other waits until it has passed.
     fn waits_for(&self, c: &Column, me: &Track) -> bool {
         let Some(owner) = self.agents.get(&c.agent) else {
             return false;
         };
         let yields_to_me = matches!(&owner.mode, Mode::Yielding { to } if *to == me.agent);
-        let outside = !c.contains(owner.position_m(), super::airspace::LEAVE_MARGIN_M);
         let theirs = self.track(owner).priority;
-        yields_to_me
-            && !c.entered
-            && outside
-            && (me.priority, std::cmp::Reverse(&me.agent)) > (theirs, std::cmp::Reverse(&owner.id))
+        yields_to_me && (me.priority, std::cmp::Reverse(&me.agent)) > (theirs, std::cmp::Reverse(&owner.id))
     }
 
     fn set_escape(&mut self, agent: &AgentId, at: Option<DVec3>) {

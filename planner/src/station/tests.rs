@@ -1097,3 +1097,45 @@ fn of_two_uavs_giving_way_only_one_goes_on_when_their_ways_would_meet() {
     assert!(resumed(&first), "{out:?}");
     assert!(!resumed(&second), "its climb meets the other's cruise: {out:?}");
 }
+
+#[test]
+fn two_uavs_each_inside_its_column_on_the_way_through_the_other_s_do_not_wait_for_each_other() {
+    let mut s = station();
+    // A horizon long enough that each, at cruise, reaches the other's column 30 m off.
+    s.mission.planner.separation.horizon_secs = 10.0;
+    let (a, b) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    let pb = pick_and_engage_a_place(&mut s, 1.5, &b).1.xy();
+    let TaskKind::Pick { pose, .. } = engage_next(&mut s, 1.5, &a).1 else {
+        panic!("a pick")
+    };
+    let pa = pose.xy();
+    let along = (pb - pa).normalize();
+    // Low inside its column each, then given its next leg straight through the other's.
+    for now in [2.0, 2.5] {
+        s.handle(now, moving(&a, pa.extend(1.0), DVec3::ZERO));
+        s.handle(now, moving(&b, pb.extend(1.5), DVec3::ZERO));
+        s.tick(now);
+    }
+    for (agent, to, z) in [(&a, pb + along * 10.0, 5.0), (&b, pa - along * 10.0, 3.0)] {
+        let leg = s
+            .agents
+            .get_mut(agent)
+            .and_then(|r| r.leg.as_mut())
+            .expect("a leg");
+        (leg.to_m, leg.altitude_m) = (to, z);
+    }
+    for k in 0..8 {
+        let now = 3.0 + 0.5 * f64::from(k);
+        s.handle(now, moving(&a, pa.extend(1.0), DVec3::ZERO));
+        s.handle(now, moving(&b, pb.extend(1.5), DVec3::ZERO));
+        s.tick(now);
+    }
+    let inside = |agent: &AgentId| s.columns().iter().any(|c| c.agent == *agent && c.entered);
+    assert!(inside(&a) && inside(&b), "{:?}", s.columns());
+    let yielding = [&a, &b].map(|x| matches!(s.agents[x].mode, Mode::Yielding { .. }));
+    assert_eq!(
+        yielding.iter().filter(|y| **y).count(),
+        1,
+        "one goes first, the other waits for it: {yielding:?}"
+    );
+}
