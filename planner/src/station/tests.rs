@@ -942,26 +942,38 @@ fn a_uav_done_low_climbs_to_a_higher_corridor_only_once_nobody_cruises_over_it()
     assert_eq!(top(&s), Some(before + 3.0));
 }
 
+/// A transit leg in the 8 m corridor.
+fn leg_at_8_m(from: glam::DVec2, to: glam::DVec2) -> Option<crate::corridor::Leg> {
+    Some(crate::corridor::Leg {
+        from_m: from,
+        to_m: to,
+        altitude_m: 8.0,
+    })
+}
+
+/// Asserts that of `a` and `b` exactly one gives way: neither waits for the other for ever.
+fn one_of_two_gives_way(s: &GroundStation, a: &AgentId, b: &AgentId) {
+    let yielding = [a, b].map(|x| matches!(s.agents[x].mode, Mode::Yielding { .. }));
+    assert_eq!(
+        yielding.iter().filter(|y| **y).count(),
+        1,
+        "one goes first, the other waits for it: {yielding:?}"
+    );
+}
+
 #[test]
 fn a_uav_waiting_low_goes_on_only_once_its_climb_is_clear_of_one_about_to_cruise_over_it() {
     let mut s = station();
     let (waiter, mover) = (AgentId::new("uav1"), AgentId::new("uav2"));
-    let leg = |from: glam::DVec2, to: glam::DVec2| {
-        Some(crate::corridor::Leg {
-            from_m: from,
-            to_m: to,
-            altitude_m: 8.0,
-        })
-    };
     // The waiter gives way 3.4 m up, its leg north in the 8 m corridor: it will climb where
     // it is. The other is finishing its climb out of a column 4.7 m east, its leg west in
     // the same corridor, 1.3 m off the waiter in plan: it is about to cruise over it.
     let at = DVec3::new(0.0, 0.0, 3.4);
     let record = s.agents.get_mut(&waiter).expect("on the roster");
     record.mode = Mode::Yielding { to: mover.clone() };
-    record.leg = leg(at.truncate(), glam::DVec2::new(0.0, 30.0));
+    record.leg = leg_at_8_m(at.truncate(), glam::DVec2::new(0.0, 30.0));
     s.agents.get_mut(&mover).expect("on the roster").leg =
-        leg(glam::DVec2::new(4.7, -1.3), glam::DVec2::new(-30.0, -1.3));
+        leg_at_8_m(glam::DVec2::new(4.7, -1.3), glam::DVec2::new(-30.0, -1.3));
     let resumed = |out: &[Envelope]| {
         out.iter()
             .any(|e| e.to == waiter && matches!(e.message, ToVehicle::Command(Command::Resume)))
@@ -1055,12 +1067,7 @@ fn two_uavs_each_on_the_way_to_a_column_past_the_other_s_do_not_wait_for_each_ot
     }
     let granted = |agent: &AgentId| s.columns().iter().any(|c| c.agent == *agent && !c.entered);
     assert!(granted(&a) && granted(&b), "{:?}", s.columns());
-    let yielding = [&a, &b].map(|x| matches!(s.agents[x].mode, Mode::Yielding { .. }));
-    assert_eq!(
-        yielding.iter().filter(|y| **y).count(),
-        1,
-        "one goes first, the other waits for it: {yielding:?}"
-    );
+    one_of_two_gives_way(&s, &a, &b);
 }
 
 #[test]
@@ -1070,13 +1077,6 @@ fn of_two_uavs_giving_way_only_one_goes_on_when_their_ways_would_meet() {
     // corridor, its leg west; uav2 waits 3.4 m up, 4.7 m along and 1.3 m aside of that leg, to
     // climb to the same corridor where it is.
     let (first, second) = (AgentId::new("uav1"), AgentId::new("uav2"));
-    let leg = |from: glam::DVec2, to: glam::DVec2| {
-        Some(crate::corridor::Leg {
-            from_m: from,
-            to_m: to,
-            altitude_m: 8.0,
-        })
-    };
     let at_first = DVec3::new(4.7, -1.3, 8.0);
     let at_second = DVec3::new(0.0, 0.0, 3.4);
     for (agent, other, at, to) in [
@@ -1085,7 +1085,7 @@ fn of_two_uavs_giving_way_only_one_goes_on_when_their_ways_would_meet() {
     ] {
         let record = s.agents.get_mut(agent).expect("on the roster");
         record.mode = Mode::Yielding { to: other.clone() };
-        record.leg = leg(at.truncate(), to);
+        record.leg = leg_at_8_m(at.truncate(), to);
     }
     s.handle(1.0, moving(&first, at_first, DVec3::ZERO));
     s.handle(1.0, moving(&second, at_second, DVec3::ZERO));
@@ -1132,10 +1132,5 @@ fn two_uavs_each_inside_its_column_on_the_way_through_the_other_s_do_not_wait_fo
     }
     let inside = |agent: &AgentId| s.columns().iter().any(|c| c.agent == *agent && c.entered);
     assert!(inside(&a) && inside(&b), "{:?}", s.columns());
-    let yielding = [&a, &b].map(|x| matches!(s.agents[x].mode, Mode::Yielding { .. }));
-    assert_eq!(
-        yielding.iter().filter(|y| **y).count(),
-        1,
-        "one goes first, the other waits for it: {yielding:?}"
-    );
+    one_of_two_gives_way(&s, &a, &b);
 }
