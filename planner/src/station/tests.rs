@@ -879,16 +879,9 @@ fn a_uav_done_low_climbs_to_a_higher_corridor_only_once_nobody_cruises_over_it()
     let mut s = station();
     let (worker, cruiser) = (AgentId::new("uav1"), AgentId::new("uav2"));
     let report = moving;
-    let (_, pose) = pick_and_engage_a_place(&mut s, 1.5, &worker);
     // Low over its slot, inside the column there, its next leg to be flown 3 m above the
     // column's top (as one done at the wall goes back empty in the highest corridor).
-    let low = pose.p_m + DVec3::Z * 1.0;
-    let far = DVec3::new(pose.p_m.x, pose.p_m.y + 30.0, 8.0);
-    for now in [2.0, 2.5] {
-        s.handle(now, report(&worker, low, DVec3::ZERO));
-        s.handle(now, report(&cruiser, far, DVec3::ZERO));
-        s.tick(now);
-    }
+    let (pose, low) = low_in_a_place_column(&mut s, &worker, &cruiser);
     let top = |s: &GroundStation| {
         s.columns()
             .iter()
@@ -940,6 +933,24 @@ fn a_uav_done_low_climbs_to_a_higher_corridor_only_once_nobody_cruises_over_it()
         "{out:?}"
     );
     assert_eq!(top(&s), Some(before + 3.0));
+}
+
+/// `worker` picks and engages a place, and reports itself 1 m over the slot (inside the column
+/// it is granted there) while `other` stays far off: the slot's pose, and that low point.
+fn low_in_a_place_column(
+    s: &mut GroundStation,
+    worker: &AgentId,
+    other: &AgentId,
+) -> (crate::geometry::Pose3, DVec3) {
+    let (_, pose) = pick_and_engage_a_place(s, 1.5, worker);
+    let low = pose.p_m + DVec3::Z * 1.0;
+    let far = DVec3::new(pose.p_m.x, pose.p_m.y + 30.0, 8.0);
+    for now in [2.0, 2.5] {
+        s.handle(now, moving(worker, low, DVec3::ZERO));
+        s.handle(now, moving(other, far, DVec3::ZERO));
+        s.tick(now);
+    }
+    (pose, low)
 }
 
 /// A transit leg in the 8 m corridor.
@@ -994,14 +1005,7 @@ fn a_uav_waiting_low_goes_on_only_once_its_climb_is_clear_of_one_about_to_cruise
 fn a_uav_setting_off_towards_another_s_column_gives_way_before_it_speeds_up() {
     let mut s = station();
     let (worker, leaver) = (AgentId::new("uav1"), AgentId::new("uav2"));
-    let (_, pose) = pick_and_engage_a_place(&mut s, 1.5, &worker);
-    let low = pose.p_m + DVec3::Z * 1.0;
-    let far = DVec3::new(pose.p_m.x, pose.p_m.y + 30.0, 8.0);
-    for now in [2.0, 2.5] {
-        s.handle(now, moving(&worker, low, DVec3::ZERO));
-        s.handle(now, moving(&leaver, far, DVec3::ZERO));
-        s.tick(now);
-    }
+    let (pose, low) = low_in_a_place_column(&mut s, &worker, &leaver);
     assert!(s.columns().iter().any(|c| c.agent == worker && c.entered));
     // The other, done 4.4 m off the column and below its top, sets off along its leg
     // straight through it: at 0.1 m/s so far, at cruise speed a second later.
