@@ -292,88 +292,116 @@ impl GroundStation {
             })
             .collect();
         let is_uav = |agent: &AgentId| self.agents.get(agent).is_some_and(|a| a.is_uav);
-        let mut moving: Vec<&Track> = Vec::new();
-        let mut decisions: Vec<(AgentId, Option<YieldTo>)> = Vec::new();
-        for (track, yielding) in &tracks {
-            if let Some((_, gate)) = gates.iter().find(|(a, _)| *a == track.agent) {
-                let there = self
-                    .agents
-                    .get(&gate.blocker)
-                    .map_or(track.position_m, |b| b.position_m());
-                let h = there.truncate().distance(track.position_m.truncate());
-                let v = (there.z - track.position_m.z).abs();
-                decisions.push((track.agent.clone(), Some((gate.blocker.clone(), 0.0, h, v))));
-                continue;
-            }
-            let mut margin = params.clone();
-            if *yielding {
-                // Hysteresis: a stopped agent waits for a clearly free way.
-                margin.min_horizontal_m *= 1.2;
-            }
-            let still = !*yielding && track.velocity_mps.length() < WORKING_SPEED_MPS && busy(track);
-            let obstacles = working
-                .iter()
-                .copied()
-                .filter(|_| !still)
-                .chain(
-                    braking
-                        .iter()
-                        .filter(|(_, to)| *to != track.agent)
-                        .map(|(b, _)| b),
-                )
-                .filter(|o| o.agent != track.agent);
-            let conflict = moving.iter().copied().chain(obstacles).find_map(|other| {
-                separation::first_conflict(track, other, &margin)
-                    .map(|(t, h, v)| (other.agent.clone(), t, h, v))
-            });
-            let conflict = conflict.or_else(|| {
-                if !is_uav(&track.agent) {
-                    return None;
+        // Who gives way to whom, by right of way; `passes` are (agent, column's UAV) pairs in
+        // which the agent may pass through the column. Each answer says whether a column (not
+        // the UAV itself) is what stops the agent.
+        let decide = |passes: &[(AgentId, AgentId)]| {
+            let passes_through =
+                |me: &AgentId, c: &Column| passes.iter().any(|(a, o)| a == me && *o == c.agent);
+            let mut moving: Vec<&Track> = Vec::new();
+            let mut decisions: Vec<(AgentId, Option<YieldTo>, bool)> = Vec::new();
+            for (track, yielding) in &tracks {
+                if let Some((_, gate)) = gates.iter().find(|(a, _)| *a == track.agent) {
+                    let there = self
+                        .agents
+                        .get(&gate.blocker)
+                        .map_or(track.position_m, |b| b.position_m());
+                    let h = there.truncate().distance(track.position_m.truncate());
+                    let v = (there.z - track.position_m.z).abs();
+                    decisions.push((
+                        track.agent.clone(),
+                        Some((gate.blocker.clone(), 0.0, h, v)),
+                        false,
+                    ));
+                    continue;
                 }
-                // Without the hysteresis: a column stands still, so a waiting UAV's way past it
-                // never flickers between clear and not; and with it, two UAVs each waiting
-                // beside the other's column, each just inside the wider margin, wait for ever.
-                self.columns
+                let mut margin = params.clone();
+                if *yielding {
+                    // Hysteresis: a stopped agent waits for a clearly free way.
+                    margin.min_horizontal_m *= 1.2;
+                }
+                let still = !*yielding && track.velocity_mps.length() < WORKING_SPEED_MPS && busy(track);
+                let obstacles = working
                     .iter()
-                    .filter(|c| c.agent != track.agent && !self.waits_for(c, track))
-                    .find_map(|c| {
-                        c.first_conflict(track, &params)
-                            .map(|(t, h, v)| (c.agent.clone(), t, h, v))
-                    })
-            });
-            // A UAV setting off, still slow, is judged by the way it will fly too: at cruise
-            // speed it would be in another's column before the next few ticks told it to stop.
-            // A column whose UAV waits for this one does not count, or the two would wait for
-            // each other (each low in its own column, each on its way through the other's).
-            let conflict = conflict.or_else(|| {
-                let me = self.agents.get(&track.agent).filter(|a| a.is_uav && !*yielding)?;
-                self.columns
-                    .iter()
-                    .filter(|c| c.agent != track.agent)
-                    .filter(|c| {
-                        self.agents
-                            .get(&c.agent)
-                            .is_none_or(|o| !matches!(&o.mode, Mode::Yielding { to } if *to == track.agent))
-                    })
-                    .find_map(|c| {
-                        c.first_conflict_along(|t| flown_way(me, t), &params)
-                            .map(|(t, h, v)| (c.agent.clone(), t, h, v))
-                    })
-            });
-            // A UAV that gives way goes on only once its own way, flown as it will fly it, is
-            // clear of the others' ways flown as they will fly them: one waiting low climbs out
-            // where it waits, into one that is still climbing out of its column but cruises over
-            // a second later.
-            let conflict = conflict.or_else(|| {
-                (*yielding && is_uav(&track.agent))
-                    .then(|| self.resume_meets(&track.agent, &params, &moving))
-                    .flatten()
-            });
-            if conflict.is_none() {
-                moving.push(track);
+                    .copied()
+                    .filter(|_| !still)
+                    .chain(
+                        braking
+                            .iter()
+                            .filter(|(_, to)| *to != track.agent)
+                            .map(|(b, _)| b),
+                    )
+                    .filter(|o| o.agent != track.agent);
+                let conflict = moving.iter().copied().chain(obstacles).find_map(|other| {
+                    separation::first_conflict(track, other, &margin)
+                        .map(|(t, h, v)| (other.agent.clone(), t, h, v))
+                });
+                let by_uav = conflict.is_some();
+                let conflict = conflict.or_else(|| {
+                    if !is_uav(&track.agent) {
+                        return None;
+                    }
+                    // Without the hysteresis: a column stands still, so a waiting UAV's way past it
+                    // never flickers between clear and not; and with it, two UAVs each waiting
+                    // beside the other's column, each just inside the wider margin, wait for ever.
+                    self.columns
+                        .iter()
+                        .filter(|c| c.agent != track.agent && !passes_through(&track.agent, c))
+                        .find_map(|c| {
+                            c.first_conflict(track, &params)
+                                .map(|(t, h, v)| (c.agent.clone(), t, h, v))
+                        })
+                });
+                // A UAV setting off, still slow, is judged by the way it will fly too: at cruise
+                // speed it would be in another's column before the next few ticks told it to stop.
+                // A column whose UAV waits for this one does not count, or the two would wait for
+                // each other (each low in its own column, each on its way through the other's).
+                let conflict = conflict.or_else(|| {
+                    let me = self.agents.get(&track.agent).filter(|a| a.is_uav && !*yielding)?;
+                    self.columns
+                        .iter()
+                        .filter(|c| c.agent != track.agent && !passes_through(&track.agent, c))
+                        .filter(|c| {
+                            self.agents.get(&c.agent).is_none_or(
+                                |o| !matches!(&o.mode, Mode::Yielding { to } if *to == track.agent),
+                            )
+                        })
+                        .find_map(|c| {
+                            c.first_conflict_along(|t| flown_way(me, t), &params)
+                                .map(|(t, h, v)| (c.agent.clone(), t, h, v))
+                        })
+                });
+                let by_column = !by_uav && conflict.is_some();
+                // A UAV that gives way goes on only once its own way, flown as it will fly it, is
+                // clear of the others' ways flown as they will fly them: one waiting low climbs out
+                // where it waits, into one that is still climbing out of its column but cruises over
+                // a second later.
+                let conflict = conflict.or_else(|| {
+                    (*yielding && is_uav(&track.agent))
+                        .then(|| self.resume_meets(&track.agent, &params, &moving))
+                        .flatten()
+                });
+                if conflict.is_none() {
+                    moving.push(track);
+                }
+                decisions.push((track.agent.clone(), conflict, by_column));
             }
-            decisions.push((track.agent.clone(), conflict));
-        }
+            decisions
+        };
+        // UAVs each stopped by the next one's column, round in a circle, would wait for each
+        // other to the end of the trial: the first of the circle by right of way that a column
+        // stops passes through it. (Seed 47: two on their way to columns granted past the
+        // other's. Seed 37: two inside their columns, 18 m apart, each with its next leg through
+        // the other's. The rehearsal's crash test: three, one of them gated from its next column
+        // by the second's.) Its way still keeps clear of the column's UAV itself, which gives
+        // way, and that UAV cannot go down into its column while this one is in it.
+        let first = decide(&[]);
+        let passes = circle_breaks(&first);
+        let decisions: Vec<(AgentId, Option<YieldTo>)> =
+            if passes.is_empty() { first } else { decide(&passes) }
+                .into_iter()
+                .map(|(agent, conflict, _)| (agent, conflict))
+                .collect();
         let movers: Vec<Track> = tracks
             .iter()
             .zip(&decisions)
@@ -484,21 +512,6 @@ impl GroundStation {
                         })
                 })
             })
-    }
-
-    /// Whether the UAV of column `c` gives way to `me` and has no right of way over it: then
-    /// `me` may pass through the column's air, as past any UAV that gives way (whose waiting
-    /// point keeps out of its path). Two UAVs, each on its way to or out of a column past the
-    /// other's, would otherwise wait for each other to the end of the trial (seed 47, both on
-    /// their way in; seed 37, both inside their columns, 18 m apart); the one with the right of
-    /// way goes, the other waits until it has passed.
-    fn waits_for(&self, c: &Column, me: &Track) -> bool {
-        let Some(owner) = self.agents.get(&c.agent) else {
-            return false;
-        };
-        let yields_to_me = matches!(&owner.mode, Mode::Yielding { to } if *to == me.agent);
-        let theirs = self.track(owner).priority;
-        yields_to_me && (me.priority, std::cmp::Reverse(&me.agent)) > (theirs, std::cmp::Reverse(&owner.id))
     }
 
     fn set_escape(&mut self, agent: &AgentId, at: Option<DVec3>) {
@@ -738,6 +751,53 @@ fn meets_on_the_way(from: DVec3, to: DVec3, movers: &[Track], params: &Separatio
     })
 }
 
+/// Of each circle of agents each waiting for the next, the first in `decisions` (their right of
+/// way) that a column stops, and the column's UAV: it may pass through that column.
+fn circle_breaks(decisions: &[(AgentId, Option<YieldTo>, bool)]) -> Vec<(AgentId, AgentId)> {
+    let next = |agent: &AgentId| {
+        decisions
+            .iter()
+            .find(|(a, _, _)| a == agent)
+            .and_then(|(_, c, by_column)| c.as_ref().map(|c| (c.0.clone(), *by_column)))
+    };
+    let mut breaks: Vec<(AgentId, AgentId)> = Vec::new();
+    let mut seen: Vec<AgentId> = Vec::new();
+    for (start, _, _) in decisions {
+        let mut circle = vec![start.clone()];
+        let mut at = start.clone();
+        while let Some((to, _)) = next(&at) {
+            if to == *start {
+                break;
+            }
+            if circle.contains(&to) || circle.len() > decisions.len() {
+                circle.clear();
+                break;
+            }
+            circle.push(to.clone());
+            at = to;
+        }
+        let closed = next(&at).is_some_and(|(to, _)| to == *start);
+        if !closed || circle.iter().any(|a| seen.contains(a)) {
+            continue;
+        }
+        seen.extend(circle.iter().cloned());
+        // The circle's members in right-of-way order are those in `decisions` order.
+        if let Some((agent, blocker)) =
+            decisions
+                .iter()
+                .filter(|(a, _, _)| circle.contains(a))
+                .find_map(|(a, _, _)| {
+                    next(a)
+                        .filter(|(_, by_column)| *by_column)
+                        .map(|(b, _)| (a.clone(), b))
+                })
+        {
+            breaks.push((agent, blocker));
+        }
+    }
+    breaks
+}
+
 /// Where `a` would be `t` seconds on if it flew its leg from where it is now, as a UAV does: up
 /// or down to the leg's corridor where it is, then across at cruise speed to the leg's end. One
 /// over its leg's end works there and stays. `None` without a position or a leg.
@@ -768,6 +828,26 @@ fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn of_a_circle_of_waiting_uavs_the_first_a_column_stops_passes_it() {
+        let id = |n: u32| AgentId::new(&format!("uav{n}"));
+        let waits = |a: u32, b: u32, by_column: bool| (id(a), Some((id(b), 0.0, 0.0, 0.0)), by_column);
+        // As in the rehearsal's crash test: uav1 gated from its next column by uav2's (not a
+        // column it may pass through), uav2 stopped by uav3's column, uav3 by uav1's. Right of
+        // way: uav2, uav1, uav3.
+        let circle = [waits(2, 3, true), waits(1, 2, false), waits(3, 1, true)];
+        assert_eq!(circle_breaks(&circle), vec![(id(2), id(3))]);
+        // No circle: a chain ending at one that goes.
+        let chain = [waits(2, 3, true), waits(1, 2, true), (id(3), None, false)];
+        assert!(circle_breaks(&chain).is_empty());
+        // A circle only UAVs stop, not columns: nothing to pass.
+        let uavs = [waits(1, 2, false), waits(2, 1, false)];
+        assert!(circle_breaks(&uavs).is_empty());
+        // A waiter on a circle, not in it, changes nothing.
+        let tail = [waits(3, 1, true), waits(1, 2, true), waits(2, 1, true)];
+        assert_eq!(circle_breaks(&tail), vec![(id(1), id(2))]);
+    }
 
     #[test]
     fn the_way_to_a_waiting_point_may_not_pass_through_another_uav() {
