@@ -25,8 +25,6 @@ const PARKED_BELOW: i64 = 1_000_000;
 pub const ESCAPE_MIN_Z_M: f64 = 3.0;
 /// ... nor one without lower than this.
 pub const ESCAPE_MIN_Z_EMPTY_M: f64 = 2.4;
-/// A UAV with a brick this far or more below the waiting points' floor waits straight above.
-const LADEN_ASIDE_BELOW_M: f64 = 0.5;
 /// Within this of its leg's end in plan, a UAV works there rather than climbing out to cruise.
 const OVER_LEG_END_M: f64 = 1.0;
 use crate::colour::{Colour, WallKind};
@@ -603,18 +601,10 @@ impl GroundStation {
                 .copied()
                 .filter(|z| *z >= floor && (z - p.z).abs() > 0.5),
         );
-        // With a brick hanging under it below that floor (just lifted off a pile, or over the
-        // wall), it waits straight above or where it is: a way aside from there drags the
-        // brick through what stands beside it (seed 57: a long brick lifted off the pile, taken
-        // 1 m aside on the way up, caught and tipped its UAV over).
-        let aside = !laden || p.z >= floor - LADEN_ASIDE_BELOW_M;
         let mut candidates = Vec::new();
         for z in heights {
             if (z - p.z).abs() > 1e-6 {
                 candidates.push(p.truncate().extend(z));
-            }
-            if !aside {
-                continue;
             }
             for k in 0..8 {
                 let dir = DVec2::from_angle(f64::from(k) * std::f64::consts::FRAC_PI_4);
@@ -838,36 +828,6 @@ fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn a_uav_low_with_a_brick_waits_straight_above_or_where_it_is() {
-        let mut m = crate::mission::Mission::default();
-        m.planner.exploration.layout_known = true;
-        let mut s = GroundStation::new(&m).unwrap();
-        let params = s.mission.planner.separation.clone();
-        let me = AgentId::new("uav1");
-        // Just lifted off a pile, 0.5 m up; another passes over it at 3 m, east at 1 m/s.
-        let low = DVec3::new(10.0, 10.0, 0.5);
-        let track = |agent: &AgentId, p: DVec3, v: DVec3| Track {
-            agent: agent.clone(),
-            position_m: p,
-            velocity_mps: v,
-            leg_end_m: None,
-            priority: 0,
-        };
-        let movers = [track(&AgentId::new("uav2"), DVec3::new(8.0, 10.0, 3.0), DVec3::X)];
-        let at = |s: &GroundStation| s.escape(&track(&me, low, DVec3::ZERO), &movers, &params);
-        // Empty, it may step aside on its way up.
-        let empty = at(&s).expect("somewhere clear");
-        assert!(empty.truncate().distance(low.truncate()) > 0.5, "{empty}");
-        // With a brick under it, only straight up, if anywhere.
-        s.agents.get_mut(&me).expect("on the roster").carrying = vec![crate::layout::PileBrickId(0)];
-        let laden = at(&s);
-        assert!(
-            laden.is_none_or(|q| q.truncate().distance(low.truncate()) < 1e-9),
-            "{laden:?}"
-        );
-    }
 
     #[test]
     fn of_a_circle_of_waiting_uavs_the_first_a_column_stops_passes_it() {
