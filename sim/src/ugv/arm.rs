@@ -89,9 +89,6 @@ pub struct Arm {
     /// Joint speed used for moves, at most `max_speed_rad_s`: lower while a long brick is held,
     /// so its far end does not whip round (and tear off the magnet).
     pub speed_rad_s: f64,
-    /// The gripper holds nothing: a line move may start by turning the last joint back whole
-    /// turns, so that the wrist does not wind up against its limit over a pick and a place.
-    pub wrist_free: bool,
 }
 
 impl Arm {
@@ -111,7 +108,6 @@ impl Arm {
             max_speed_rad_s: model.joint_speed_deg_s.to_radians(),
             speed_rad_s: model.joint_speed_deg_s.to_radians(),
             tool_length_m: model.tool_length_m,
-            wrist_free: false,
         })
     }
 
@@ -133,15 +129,28 @@ impl Arm {
 
     /// Moves the gripper face along the straight line to `face_m`, pointing down, turning
     /// evenly to `yaw_rad`, as joint-space steps of at most `step_m`: what a careful pick or
-    /// place needs, where a plain joint move would sweep the brick sideways.
-    pub fn move_face_down_line(&mut self, face_m: DVec3, yaw_rad: f64, step_m: f64) -> Result<(), ArmError> {
-        self.move_face_down_path(&[(face_m, yaw_rad)], step_m)
+    /// place needs, where a plain joint move would sweep the brick sideways. `wrist_free`: the
+    /// gripper holds nothing, so the move may start by turning the last joint back whole turns
+    /// (the wrist does not then wind up against its limit over a pick and a place).
+    pub fn move_face_down_line(
+        &mut self,
+        face_m: DVec3,
+        yaw_rad: f64,
+        step_m: f64,
+        wrist_free: bool,
+    ) -> Result<(), ArmError> {
+        self.move_face_down_path(&[(face_m, yaw_rad)], step_m, wrist_free)
     }
 
     /// As [`Arm::move_face_down_line`], through several points in turn; nothing moves unless
     /// the whole path is within reach.
-    pub fn move_face_down_path(&mut self, points: &[(DVec3, f64)], step_m: f64) -> Result<(), ArmError> {
-        let mut path = self.plan_face_down_path(points, step_m, self.wrist_free)?;
+    pub fn move_face_down_path(
+        &mut self,
+        points: &[(DVec3, f64)],
+        step_m: f64,
+        wrist_free: bool,
+    ) -> Result<(), ArmError> {
+        let mut path = self.plan_face_down_path(points, step_m, wrist_free)?;
         let first = path.pop_front().unwrap_or(self.q_rad);
         self.trajectory = Some(Trajectory::new(self.q_rad, first, self.speed_rad_s));
         self.queued = path;
@@ -149,8 +158,7 @@ impl Arm {
     }
 
     /// The joints at each step of [`Arm::move_face_down_path`], without moving: the last are
-    /// where the wrist will be wound to. `wrist_free` is [`Arm::wrist_free`] as it will be when
-    /// the move is commanded (the world sets it from the magnet then).
+    /// where the wrist will be wound to. `wrist_free` as for [`Arm::move_face_down_line`].
     pub fn plan_face_down_path(
         &self,
         points: &[(DVec3, f64)],
@@ -322,7 +330,7 @@ mod tests {
         let start = DVec3::new(0.5, 0.1, 0.0);
         a.q_rad = a.solve_face_down(start, 0.2).unwrap();
         let end = DVec3::new(0.5, 0.1, -0.35);
-        a.move_face_down_line(end, 0.2, 0.05).unwrap();
+        a.move_face_down_line(end, 0.2, 0.05, false).unwrap();
         let mut worst: f64 = 0.0;
         while a.moving() {
             a.step(0.005);
@@ -347,17 +355,16 @@ mod tests {
             })
             .expect("some heading winds the wrist near its stop");
         a.q_rad = q;
-        let turns = [yaw + 1.0, yaw - 1.0].map(|to| a.clone().move_face_down_line(start, to, 0.05));
+        let turns = [yaw + 1.0, yaw - 1.0].map(|to| a.clone().move_face_down_line(start, to, 0.05, false));
         assert!(
             turns
                 .iter()
                 .any(|r| matches!(r, Err(ArmError::Discontinuous { .. }))),
             "one way round passes the stop: {turns:?}"
         );
-        a.wrist_free = true;
         for to in [yaw + 1.0, yaw - 1.0] {
             let mut b = a.clone();
-            b.move_face_down_line(start, to, 0.05).unwrap();
+            b.move_face_down_line(start, to, 0.05, true).unwrap();
             while b.moving() {
                 b.step(0.01);
             }

@@ -580,7 +580,10 @@ impl World {
                 {
                     continue;
                 }
-                match u.arm.move_face_down_path(path, ARM_LINE_STEP_M) {
+                match u
+                    .arm
+                    .move_face_down_path(path, ARM_LINE_STEP_M, u.magnet.held.is_none())
+                {
                     Ok(()) => return Ok(()),
                     Err(e) => last = Some(e),
                 }
@@ -643,7 +646,6 @@ impl World {
             None => 0.0,
         };
         let u = self.ugv_mut(agent)?;
-        u.arm.wrist_free = lever == 0.0;
         let reach = lever + u.model.arm.reach_m;
         u.arm.speed_rad_s = u
             .arm

@@ -397,7 +397,6 @@ mod tests {
         let u = world.ugv_mut(&agent).unwrap();
         u.arm.q_rad = q;
         // The last move was made empty-handed; since then the magnet took a brick.
-        u.arm.wrist_free = true;
         u.magnet.held = Some(Held {
             brick,
             plate: 0,
