@@ -1,7 +1,7 @@
 //! Runs a headless trial and compares, slot by slot, what the ground station believes of the
 //! walls with what stands on them, printing each brick that comes to rest in or leaves a slot. A
 //! development aid for the station's count: `MASON_SEED=N cargo run -p mason-sim --example tally
-//! -- [LIMIT]`.
+//! -- [LIMIT]`. At the end it prints the sim time each UGV spent in each kind of stage.
 
 mod common;
 
@@ -20,11 +20,21 @@ fn main() {
     let mut next_ugv = 0.0;
     // MASON_DEMAND=T prints, at T, the station's demand and its picture of the UGV wall.
     let mut demand_at: Option<f64> = std::env::var("MASON_DEMAND").ok().and_then(|t| t.parse().ok());
+    // The sim time each UGV spends in each kind of stage, printed at the end: where its time
+    // goes.
+    let mut stage_secs: BTreeMap<String, f64> = BTreeMap::new();
     let mut stood = BTreeMap::new();
     let mut dropped = BTreeMap::new();
     trial
         .run(limit, |t| {
             let w = t.world();
+            for o in t.onboard() {
+                if let mason_sim::onboard::Machine::Ugv(m) = &o.machine {
+                    let stage = m.stage();
+                    let kind = stage.split([' ', '(']).next().unwrap_or_default();
+                    *stage_secs.entry(format!("{} {kind}", o.agent)).or_default() += w.step_secs();
+                }
+            }
             let mut now = BTreeMap::new();
             for wall in [WallKind::Uav, WallKind::Ugv] {
                 now.extend(w.placed(wall));
@@ -67,6 +77,9 @@ fn main() {
             }
         })
         .unwrap_or_else(|e| panic!("{e}"));
+    for (stage, secs) in &stage_secs {
+        println!("stage {stage}: {secs:.1} s");
+    }
     let window = window_var("MASON_EVENTS");
     for e in trial.station().events() {
         if window.is_some_and(|(a, b)| e.t_secs >= a && e.t_secs <= b) {

@@ -264,11 +264,13 @@ fn every_pickup_spot_can_be_picked_from() {
 }
 
 #[test]
-fn the_ugv_fills_its_deck_with_mixed_bricks_and_lays_neighbours_from_one_pose() {
+fn the_ugv_fills_its_deck_with_mixed_bricks_and_picks_and_lays_neighbours_from_one_pose() {
     let mut world = World::new(&Mission::default()).unwrap();
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("ugv1");
     let mut m = M::Ugv(ugv(&world));
+    let chassis = |world: &World| world.mount_frames(&agent).unwrap().0.p_m;
+    let mut picked_from_here = 0;
     for (k, colour) in [Colour::Red, Colour::Red, Colour::Red, Colour::Blue]
         .into_iter()
         .enumerate()
@@ -289,10 +291,19 @@ fn the_ugv_fills_its_deck_with_mixed_bricks_and_lays_neighbours_from_one_pose() 
             pose: b.pose,
             corridor_m: None,
         };
+        let before = chassis(&world);
         let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &task, 200.0);
-        eprintln!("{colour} #{k}: {r:?} after {t:.1} s; {:?}", world.balance());
+        let moved = chassis(&world).distance(before);
+        eprintln!(
+            "{colour} #{k}: {r:?} after {t:.1} s, the chassis moved {moved:.2} m; {:?}",
+            world.balance()
+        );
         assert_eq!(r, StageResult::Done, "{colour} #{k}");
+        picked_from_here += usize::from(k > 0 && moved < 0.05);
     }
+    // The second red brick lies beside the first, in the arm's reach from where that pick
+    // left the chassis: it is picked from there, without backing out and approaching again.
+    assert!(picked_from_here >= 1, "every pick approached its brick");
     assert_eq!(world.balance().on_deck, 4);
     assert_eq!(world.balance().dropped, 0);
     // And lays them all in one visit to the wall, in the order of segment 1's first layer.
@@ -304,7 +315,6 @@ fn the_ugv_fills_its_deck_with_mixed_bricks_and_lays_neighbours_from_one_pose() 
         .cloned()
         .collect();
     let mut deck = vec![Colour::Red, Colour::Red, Colour::Red, Colour::Blue];
-    let chassis = |world: &World| world.mount_frames(&agent).unwrap().0.p_m;
     let mut stayed = 0;
     for slot in &slots {
         let Some(k) = deck.iter().position(|c| *c == slot.colour) else {

@@ -343,6 +343,66 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
 }
 
 #[test]
+fn the_arm_slows_for_a_long_brick_held_and_not_after_letting_go() {
+    let ugv1 = agent("ugv1");
+    let mut w = world();
+    // The UGV pile's top orange brick, taken by its middle plate from beside it.
+    let spot = w
+        .layout()
+        .spots
+        .iter()
+        .find(|s| s.pile == WallKind::Ugv && s.colour == Colour::Orange)
+        .unwrap();
+    let id = BrickId(spot.bricks[0].0);
+    let target = plate_top(&w, id, 0.0);
+    let yaw = mason_sim::bricks::brick_yaw(&w.brick_frame(id));
+    let heading = yaw + std::f64::consts::FRAC_PI_2;
+    let dir = DVec2::from_angle(heading);
+    let mount_x = match &w.mission().presets["husky-ur5"] {
+        mason_planner::mission::VehicleModel::Ugv(m) => m.arm.mount_xyz_m.x,
+        _ => unreachable!(),
+    };
+    let base_xy = target.truncate() - dir.perp() * 0.55 - dir * mount_x;
+    w.teleport_vehicle(&ugv1, Frame::yaw(base_xy.extend(0.0), heading))
+        .unwrap();
+    w.step(0.05).unwrap();
+    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.15, yaw)
+        .unwrap();
+    w.step(4.0).unwrap();
+    w.set_magnet(&ugv1, true).unwrap();
+    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.002, yaw)
+        .unwrap();
+    w.step(2.0).unwrap();
+    assert_eq!(
+        w.magnet_status(&ugv1).unwrap(),
+        MagnetStatus::Holding { brick: id }
+    );
+    let full = w.ugv(&ugv1).unwrap().arm.max_speed_rad_s;
+    // Held, the 1.8 m brick's ends would whip round at full joint speed.
+    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.05, yaw)
+        .unwrap();
+    let held = w.ugv(&ugv1).unwrap().arm.speed_rad_s;
+    assert!(held < 0.5 * full, "holding a long brick: {held} rad/s of {full}");
+    w.step(2.0).unwrap();
+    w.set_magnet(&ugv1, false).unwrap();
+    w.step(0.5).unwrap();
+    assert_eq!(w.magnet_status(&ugv1).unwrap(), MagnetStatus::Off);
+    // Let go, the arm goes home at its full speed: the move takes the time the largest joint
+    // travel needs at full speed, not at the speed the brick needed.
+    let from = w.ugv(&ugv1).unwrap().arm.q_rad;
+    w.command_arm_joints(&ugv1, mason_sim::ugv::arm::HOME_RAD)
+        .unwrap();
+    let expected = mason_sim::ugv::arm::Trajectory::new(from, mason_sim::ugv::arm::HOME_RAD, full);
+    let got = w.ugv(&ugv1).unwrap().arm.trajectory.clone().unwrap();
+    assert!(
+        (got.duration_secs - expected.duration_secs).abs() < 1e-9,
+        "home takes {:.2} s, {:.2} s at full speed",
+        got.duration_secs,
+        expected.duration_secs
+    );
+}
+
+#[test]
 fn the_same_mission_and_seed_give_identical_state_traces() {
     let trace = |seed: u64| {
         let m = Mission {

@@ -452,6 +452,8 @@ impl World {
     }
 
     pub fn command_arm_joints(&mut self, agent: &AgentId, q_rad: [f64; 6]) -> Result<(), SimError> {
+        // At the speed for what the magnet holds now, not for the last move's load.
+        self.limit_arm_speed(agent)?;
         self.ugv_mut(agent)?.arm.move_joints(q_rad);
         Ok(())
     }
@@ -477,6 +479,7 @@ impl World {
         face_m: DVec3,
         yaw_rad: f64,
     ) -> Result<[f64; 6], SimError> {
+        self.limit_arm_speed(agent)?;
         let u = self.ugv_mut(agent)?;
         let mut q = u
             .solve_face_down(&Frame::IDENTITY, face_m, yaw_rad)

@@ -11,7 +11,9 @@ use mason_planner::mission::{AgentId, UgvModel};
 use std::collections::VecDeque;
 
 use super::super::route::Grid;
-use super::{Ctx, ROUTE_CLEARANCE_M, Target, UgvMachine};
+use super::{
+    Ctx, PICK_GRIP_HEIGHTS_M, PICK_LIFT_FLOOR_M, PICK_LOOK_HEIGHTS_M, ROUTE_CLEARANCE_M, Target, UgvMachine,
+};
 use crate::convert::Frame;
 use crate::perception::CameraId;
 use crate::ugv::Ugv;
@@ -343,6 +345,32 @@ pub fn reaches_from_here(
     off.iter().all(|d| {
         let shifted = Pose2::new(chassis.p_m + *d * REACH_SLACK_M, chassis.yaw_rad);
         reach.reaches_slot(&shifted, axis, grip_offset_m)
+    })
+}
+
+/// Whether the arm takes a pile brick's plate, whose top is at `plate_top`, from where the
+/// chassis stands, and still would were the chassis `REACH_SLACK_M` off in any direction: it
+/// looks from one of the heights the pick's look tries and reaches each height of the grip.
+pub fn picks_from_here(model: &UgvModel, plate_top: DVec3, yaw_rad: f64, chassis: &Pose2) -> bool {
+    let Ok(dh) = <[mason_planner::kinematics::DhRow; 6]>::try_from(model.arm.dh.clone()) else {
+        return false;
+    };
+    let limit = model.arm.joint_limit_deg.to_radians();
+    let off = [DVec2::ZERO, DVec2::X, -DVec2::X, DVec2::Y, -DVec2::Y];
+    off.iter().all(|d| {
+        let c = Pose2::new(chassis.p_m + *d * REACH_SLACK_M, chassis.yaw_rad);
+        let solves = |h: &f64| {
+            mason_planner::reach::solve(&dh, model, &c, plate_top + DVec3::Z * *h, yaw_rad, limit).is_some()
+        };
+        // The arm stage lowers a height it cannot reach, 5 cm at a time, down to 15 cm.
+        let lowered = |up: &f64| {
+            let floor = PICK_LIFT_FLOOR_M.min(*up);
+            (0..)
+                .map(|k| up - 0.05 * f64::from(k))
+                .take_while(|h| *h >= floor - 1e-9)
+                .any(|h| solves(&h))
+        };
+        PICK_LOOK_HEIGHTS_M.iter().any(solves) && PICK_GRIP_HEIGHTS_M.iter().all(lowered)
     })
 }
 

@@ -6,7 +6,7 @@ use std::collections::{BTreeSet, VecDeque};
 
 use glam::{DVec2, DVec3};
 use mason_planner::colour::Colour;
-use mason_planner::geometry::{Pose2, wrap_angle};
+use mason_planner::geometry::{Pose2, Pose3, wrap_angle};
 use mason_planner::layout::{Layout, SlotId};
 use mason_planner::messages::{FailReason, PlaceLook, PlaceReference, TaskKind};
 use mason_planner::mission::{AgentId, UgvModel};
@@ -34,6 +34,14 @@ pub const APPROACH_HOLD_M: f64 = 0.6;
 pub const APPROACH_RUN_M: f64 = 1.5;
 /// Height of the gripper face above a target while the arm camera looks.
 pub const LOOK_HEIGHT_M: f64 = 0.35;
+/// Heights of the gripper face over a pile brick's plate from which the pick's look is tried,
+/// highest (the widest view) first.
+pub const PICK_LOOK_HEIGHTS_M: [f64; 3] = [LOOK_HEIGHT_M, 0.25, 0.15];
+/// Heights of the gripper face over the plate in the pick's grip: over it, on it, lifted off.
+pub const PICK_GRIP_HEIGHTS_M: [f64; 3] = [0.12, 0.002, 0.45];
+/// The lowest the arm comes over a pile or the deck when it cannot reach the height asked (where
+/// it clears the bricks beside).
+pub const PICK_LIFT_FLOOR_M: f64 = 0.15;
 /// The arm looks from this far above the top of any slot it laid within [`LOOK_CLEAR_RADIUS_M`]
 /// in plan.
 pub const LOOK_CLEARANCE_M: f64 = 0.1;
@@ -186,6 +194,10 @@ pub struct UgvMachine {
     /// A place that failed with its brick in the gripper: the reason, reported once the brick
     /// is back on the deck.
     failing: Option<FailReason>,
+    /// The pick under way is made from where the last one left the chassis, without an approach.
+    picking_from_here: bool,
+    /// A pick made from where the last left the chassis failed: the next one approaches.
+    approach_next_pick: bool,
 }
 
 impl UgvMachine {
@@ -210,6 +222,8 @@ impl UgvMachine {
             deck_stuck: vec![false; fixtures],
             placing_from: None,
             failing: None,
+            picking_from_here: false,
+            approach_next_pick: false,
         }
     }
 
@@ -290,19 +304,27 @@ impl UgvMachine {
         let mut here = est.p_m.truncate();
         // A place the arm reaches from where the chassis stands (beside the slot it laid the
         // last brick in, on the same run) is made from there: no backing out, no drive.
+        // So is a pick the arm reaches from where the last pick left it (the next brick of a
+        // pile's level): the seed's front-camera approach is made to the first brick of a visit.
+        let chassis = Pose2::new(here, crate::bricks::brick_yaw(&est));
         let stay = match kind {
-            TaskKind::Place { slot, colour, .. } => {
-                let chassis = Pose2::new(here, crate::bricks::brick_yaw(&est));
-                geometry::reaches_from_here(
-                    world,
-                    &self.model,
-                    *slot,
-                    self.place_grip(world, *colour),
-                    &chassis,
-                )
+            TaskKind::Place { slot, colour, .. } => geometry::reaches_from_here(
+                world,
+                &self.model,
+                *slot,
+                self.place_grip(world, *colour),
+                &chassis,
+            ),
+            TaskKind::Pick { colour, pose, .. } if !self.approach_next_pick => {
+                let (plate, _) = pick_plate(world, *colour, pose, here);
+                geometry::picks_from_here(&self.model, plate, pose.yaw_rad, &chassis)
             }
             _ => false,
         };
+        self.picking_from_here = stay && matches!(kind, TaskKind::Pick { .. });
+        if matches!(kind, TaskKind::Pick { .. }) && !stay {
+            self.approach_next_pick = false;
+        }
         // Close to a pile or a wall (after a pick or a place), back out before routing: at
         // least `BACK_OUT_M`, and on until the routes' clearance round every run and pile, for a
         // turn on the spot nearer than that sweeps the chassis' corners into what it backed away
@@ -322,38 +344,27 @@ impl UgvMachine {
         }
         match kind {
             TaskKind::Pick { colour, pose, .. } => {
-                let t = world.mission().bricks.get(*colour).clone();
-                let axis = DVec2::from_angle(pose.yaw_rad);
-                // Approach the brick's nearer end, facing along it.
-                let end = if (here - pose.xy()).dot(axis) < 0.0 {
-                    -1.0
-                } else {
-                    1.0
-                };
-                let heading = -axis * end;
-                let front = self.model.size_m.x / 2.0;
-                let standoff = pose.xy() - heading * (t.length_m / 2.0 + PILE_STANDOFF_M + front);
-                let entry = standoff - heading * APPROACH_RUN_M;
-                let path = self.route(world, here, entry, entry);
-                self.stages.push_back(Stage::Drive {
-                    path,
-                    final_yaw: Some(heading.to_angle()),
-                    elapsed: 0.0,
-                });
-                self.stages.push_back(Stage::Approach {
-                    colour: *colour,
-                    standoff,
-                    heading: heading.to_angle(),
-                    elapsed: 0.0,
-                });
-                // The plate nearest the approached end.
-                let plate = t
-                    .plates
-                    .iter()
-                    .map(|p| p.offset_m)
-                    .min_by(|a, b| (a * end).total_cmp(&(b * end)).reverse())
-                    .unwrap_or(0.0);
-                let expected = (pose.xy() + axis * plate).extend(pose.p_m.z + t.height_m / 2.0);
+                let (expected, plate) = pick_plate(world, *colour, pose, here);
+                if !stay {
+                    // Approach the brick's nearer end, facing along it.
+                    let t = world.mission().bricks.get(*colour);
+                    let heading = -DVec2::from_angle(pose.yaw_rad) * nearer_end(pose, here);
+                    let front = self.model.size_m.x / 2.0;
+                    let standoff = pose.xy() - heading * (t.length_m / 2.0 + PILE_STANDOFF_M + front);
+                    let entry = standoff - heading * APPROACH_RUN_M;
+                    let path = self.route(world, here, entry, entry);
+                    self.stages.push_back(Stage::Drive {
+                        path,
+                        final_yaw: Some(heading.to_angle()),
+                        elapsed: 0.0,
+                    });
+                    self.stages.push_back(Stage::Approach {
+                        colour: *colour,
+                        standoff,
+                        heading: heading.to_angle(),
+                        elapsed: 0.0,
+                    });
+                }
                 // No usable fixture free (one written off): the pick is not started.
                 let Some(slot) = self.free_fixture() else {
                     self.stages.clear();
@@ -363,16 +374,16 @@ impl UgvMachine {
                     Stage::LookPick {
                         colour: *colour,
                         expected,
-                        plate_offset_m: plate.abs(),
+                        plate_offset_m: plate,
                         expected_yaw: pose.yaw_rad,
                         started: false,
                         elapsed: 0.0,
                     },
-                    Stage::arm(Target::Looked, 0.12),
+                    Stage::arm(Target::Looked, PICK_GRIP_HEIGHTS_M[0]),
                     Stage::magnet(true),
-                    Stage::arm(Target::Looked, 0.002),
+                    Stage::arm(Target::Looked, PICK_GRIP_HEIGHTS_M[1]),
                     Stage::WaitHold { elapsed: 0.0 },
-                    Stage::arm(Target::Looked, 0.45),
+                    Stage::arm(Target::Looked, PICK_GRIP_HEIGHTS_M[2]),
                     Stage::arm(Target::Deck(slot), 0.3),
                     Stage::arm(Target::Deck(slot), 0.01),
                     Stage::magnet(false),
@@ -639,7 +650,7 @@ impl UgvMachine {
                     // wall's top is level), or the height asked, if lower.
                     let floor = match to {
                         Target::Drop => DROP_APPROACH_FLOOR_M,
-                        Target::Looked | Target::Deck(_) => 0.15,
+                        Target::Looked | Target::Deck(_) => PICK_LIFT_FLOOR_M,
                     }
                     .min(up);
                     // Ways that keep a held brick clear of all that stands near first, at any
@@ -689,7 +700,7 @@ impl UgvMachine {
                     let yaw = *expected_yaw - crate::bricks::brick_yaw(&est);
                     let at = est.inverse_transform_point(*expected);
                     // As high as the arm reaches, for the widest view.
-                    let reached = [LOOK_HEIGHT_M, 0.25, 0.15].iter().any(|h| {
+                    let reached = PICK_LOOK_HEIGHTS_M.iter().any(|h| {
                         ctx.world
                             .command_arm_face_down_chassis(agent, at + DVec3::Z * *h, yaw)
                             .is_ok()
@@ -919,6 +930,9 @@ impl UgvMachine {
             }
             StageResult::Failed(reason) => {
                 self.stages.clear();
+                if std::mem::take(&mut self.picking_from_here) {
+                    self.approach_next_pick = true;
+                }
                 let held = matches!(ctx.world.magnet_status(agent)?, MagnetStatus::Holding { .. });
                 if let Some(k) = self.placing_from
                     && let Some(colour) = self.holding
@@ -957,6 +971,32 @@ impl UgvMachine {
             }
         }
     }
+}
+
+/// Which end of a brick lying at `pose` is nearer `from`: 1 for the one along its heading, -1
+/// for the other.
+fn nearer_end(pose: &Pose3, from: DVec2) -> f64 {
+    if (from - pose.xy()).dot(DVec2::from_angle(pose.yaw_rad)) < 0.0 {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
+/// The plate of a pile brick the arm takes, seen from `from`: the one nearest the brick's end
+/// towards it. Its top face's centre, and how far it lies off the brick's centre.
+fn pick_plate(world: &World, colour: Colour, pose: &Pose3, from: DVec2) -> (DVec3, f64) {
+    let t = world.mission().bricks.get(colour);
+    let axis = DVec2::from_angle(pose.yaw_rad);
+    let end = nearer_end(pose, from);
+    let plate = t
+        .plates
+        .iter()
+        .map(|p| p.offset_m)
+        .min_by(|a, b| (a * end).total_cmp(&(b * end)).reverse())
+        .unwrap_or(0.0);
+    let top = (pose.xy() + axis * plate).extend(pose.p_m.z + t.height_m / 2.0);
+    (top, plate.abs())
 }
 
 /// The highest top of the slots in `laid` whose footprint comes within `radius_m` of `at` in
