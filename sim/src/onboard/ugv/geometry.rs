@@ -13,6 +13,7 @@ use std::collections::VecDeque;
 use super::super::route::Grid;
 use super::{
     Ctx, PICK_GRIP_HEIGHTS_M, PICK_LIFT_FLOOR_M, PICK_LOOK_HEIGHTS_M, ROUTE_CLEARANCE_M, Target, UgvMachine,
+    lowered_heights,
 };
 use crate::convert::Frame;
 use crate::perception::CameraId;
@@ -363,13 +364,7 @@ pub fn picks_from_here(model: &UgvModel, plate_top: DVec3, yaw_rad: f64, chassis
             mason_planner::reach::solve(&dh, model, &c, plate_top + DVec3::Z * *h, yaw_rad, limit).is_some()
         };
         // The arm stage lowers a height it cannot reach, 5 cm at a time, down to 15 cm.
-        let lowered = |up: &f64| {
-            let floor = PICK_LIFT_FLOOR_M.min(*up);
-            (0..)
-                .map(|k| up - 0.05 * f64::from(k))
-                .take_while(|h| *h >= floor - 1e-9)
-                .any(|h| solves(&h))
-        };
+        let lowered = |up: &f64| lowered_heights(*up, PICK_LIFT_FLOOR_M.min(*up)).any(|h| solves(&h));
         PICK_LOOK_HEIGHTS_M.iter().any(solves) && PICK_GRIP_HEIGHTS_M.iter().all(lowered)
     })
 }

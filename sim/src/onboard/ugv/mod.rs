@@ -657,8 +657,7 @@ impl UgvMachine {
                     // of those heights; then ways that keep it clear of the walls only.
                     let mut result = StageResult::Failed(FailReason::PlaceAborted);
                     'ways: for strict in [true, false] {
-                        let mut h = up;
-                        loop {
+                        for h in lowered_heights(up, floor) {
                             let targets = self.face_targets(ctx.world, agent, to, h)?;
                             if targets.is_empty() {
                                 break;
@@ -673,10 +672,6 @@ impl UgvMachine {
                                     Err(e) => return Err(e),
                                 }
                             }
-                            if h - 0.05 < floor - 1e-9 {
-                                break;
-                            }
-                            h -= 0.05;
                         }
                     }
                     result
@@ -971,6 +966,12 @@ impl UgvMachine {
             }
         }
     }
+}
+
+/// The heights an arm stage tries for a target `up_m` over it that the arm cannot reach: that
+/// one, then 5 cm lower at a time down to `floor_m`.
+pub(super) fn lowered_heights(up_m: f64, floor_m: f64) -> impl Iterator<Item = f64> {
+    std::iter::successors(Some(up_m), |h| Some(h - 0.05)).take_while(move |h| *h >= floor_m - 1e-9)
 }
 
 /// Which end of a brick lying at `pose` is nearer `from`: 1 for the one along its heading, -1
