@@ -46,7 +46,21 @@ fn main() {
             }
             for (slot, brick) in &stood {
                 if !now.contains_key(slot) {
-                    println!("{:7.1} s {slot}: {brick} left it", w.time_secs());
+                    // What the UGVs were doing: their own arm or chassis is what knocks their
+                    // wall.
+                    let doing: Vec<String> = t
+                        .onboard()
+                        .iter()
+                        .filter_map(|o| match &o.machine {
+                            mason_sim::onboard::Machine::Ugv(m) => Some(format!("{} {}", o.agent, m.stage())),
+                            _ => None,
+                        })
+                        .collect();
+                    println!(
+                        "{:7.1} s {slot}: {brick} left it ({})",
+                        w.time_secs(),
+                        doing.join("; ")
+                    );
                 }
             }
             stood = now;
