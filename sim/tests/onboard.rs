@@ -434,52 +434,6 @@ fn ugv_with_a_red_brick() -> (World, Oracle, AgentId, M, mason_planner::layout::
 }
 
 #[test]
-fn the_ugv_stops_short_of_a_brick_lying_in_its_way_and_gives_the_drive_up() {
-    let mut world = World::new(&Mission::default()).unwrap();
-    let mut oracle = Oracle::new(&world);
-    let agent = AgentId::new("ugv1");
-    let mut m = M::Ugv(ugv(&world));
-    // In the open, facing +x, told to drive 6 m on; a brick fallen across the way 3 m ahead.
-    world
-        .teleport_vehicle(
-            &agent,
-            mason_sim::Frame::yaw(glam::DVec3::new(20.0, 20.0, 0.0), 0.0),
-        )
-        .unwrap();
-    let brick = world
-        .bricks()
-        .iter()
-        .find(|b| b.colour == Colour::Red && b.pile == WallKind::Ugv)
-        .unwrap()
-        .id;
-    let at = glam::DVec3::new(23.0, 20.0, 0.1);
-    world
-        .teleport_brick(brick, mason_sim::Frame::yaw(at, std::f64::consts::FRAC_PI_2))
-        .unwrap();
-    world.step(0.5).unwrap();
-    let task = TaskKind::ReturnHome {
-        position_m: glam::DVec2::new(26.0, 20.0),
-        corridor_m: None,
-        discard: false,
-    };
-    let (r, t) = run(&mut world, &mut oracle, &mut m, &agent, &task, 60.0);
-    world.step(1.0).unwrap();
-    let chassis = world.vehicle_frame(&agent).unwrap().p_m;
-    let moved = world.brick_frame(brick).p_m.distance(at);
-    eprintln!("{r:?} after {t:.1} s, the chassis at {chassis:.2}, the brick moved {moved:.3} m");
-    assert_eq!(r, StageResult::Failed(FailReason::Aborted));
-    assert!(moved < 0.01, "the brick was shoved {moved:.3} m");
-    assert!(
-        chassis.x < 23.0 - 0.1 - 0.495,
-        "the chassis stopped at {chassis:.2}"
-    );
-    assert!(
-        chassis.x > 21.5,
-        "the chassis stopped long before the brick: {chassis:.2}"
-    );
-}
-
-#[test]
 fn a_deck_brick_the_magnet_cannot_take_twice_is_written_off() {
     let (mut world, mut oracle, agent, mut m, first) = ugv_with_a_red_brick();
     let carrying = |m: &M| match m {

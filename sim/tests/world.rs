@@ -403,33 +403,6 @@ fn the_arm_slows_for_a_long_brick_held_and_not_after_letting_go() {
 }
 
 #[test]
-fn the_ugv_bumper_sees_a_loose_brick_in_its_way_and_nothing_beside_it() {
-    let ugv1 = agent("ugv1");
-    let mut w = world();
-    // The UGV in the open, facing +x; its chassis is 0.99 m long and 0.67 m wide.
-    w.teleport_vehicle(&ugv1, Frame::yaw(DVec3::new(20.0, 20.0, 0.0), 0.0))
-        .unwrap();
-    let id = first(&w, Colour::Red, WallKind::Ugv);
-    let lay = |w: &mut World, x: f64, y: f64| {
-        w.teleport_brick(id, Frame::yaw(DVec3::new(x, y, 0.1), std::f64::consts::FRAC_PI_2))
-            .unwrap();
-        w.step(0.05).unwrap();
-        (
-            w.loose_brick_ahead(&ugv1, 0.3, false).unwrap(),
-            w.loose_brick_ahead(&ugv1, 0.3, true).unwrap(),
-        )
-    };
-    // 0.2 m past the front bumper: ahead, not behind.
-    assert_eq!(lay(&mut w, 20.0 + 0.495 + 0.2, 20.0), (Some(id), None));
-    // As far behind the back.
-    assert_eq!(lay(&mut w, 20.0 - 0.495 - 0.2, 20.0), (None, Some(id)));
-    // Farther ahead than the sensor reaches.
-    assert_eq!(lay(&mut w, 20.0 + 0.495 + 0.6, 20.0), (None, None));
-    // Ahead, but beside the chassis' path.
-    assert_eq!(lay(&mut w, 20.0 + 0.495 + 0.2, 20.0 + 0.7), (None, None));
-}
-
-#[test]
 fn the_same_mission_and_seed_give_identical_state_traces() {
     let trace = |seed: u64| {
         let m = Mission {

@@ -847,40 +847,6 @@ impl World {
             .collect()
     }
 
-    /// The UGV's bumper sensor (a short-range obstacle sensor, as the Husky's front laser): the
-    /// first loose brick (dropped, on the ground or lying low) within `reach_m` of the chassis'
-    /// front, or of its back when `behind`, across its width and 5 cm either side. What the
-    /// chassis would shove along if it drove on.
-    pub fn loose_brick_ahead(
-        &self,
-        agent: &AgentId,
-        reach_m: f64,
-        behind: bool,
-    ) -> Result<Option<BrickId>, SimError> {
-        let u = self.ugv(agent)?;
-        let chassis = u.chassis(&self.physics.bodies);
-        let size = u.model.size_m;
-        let yaw = bricks::brick_yaw(&chassis);
-        let sign = if behind { -1.0 } else { 1.0 };
-        let centre = chassis.transform_point(DVec3::new(sign * (size.x + reach_m) / 2.0, 0.0, 0.0));
-        let zone = Rect::new(centre.truncate(), DVec2::new(reach_m, size.y + 0.1), yaw);
-        Ok(self
-            .bricks
-            .iter()
-            .filter(|b| matches!(b.state, BrickState::Dropped { .. }))
-            .find(|b| {
-                let f = self.brick_frame(b.id);
-                // Lying below the chassis' top: what its bumper would hit.
-                f.p_m.z - b.size_m.z.min(b.size_m.y) / 2.0 < size.z
-                    && zone.overlaps(&Rect::new(
-                        f.p_m.truncate(),
-                        b.size_m.truncate(),
-                        bricks::brick_yaw(&f),
-                    ))
-            })
-            .map(|b| b.id))
-    }
-
     /// The frames cameras mount on: the body (UAV) or chassis (UGV), and a UGV's tool mount
     /// frame (x along the flange's x, z back out of the gripper face).
     pub fn mount_frames(&self, agent: &AgentId) -> Result<(Frame, Option<Frame>), SimError> {

@@ -64,9 +64,6 @@ pub const BACK_OUT_MAX_M: f64 = 6.0;
 pub const REVERSE_TIMEOUT_SECS: f64 = 16.0;
 /// Clearance kept around obstacles by routes: the chassis' half diagonal and a margin.
 pub const ROUTE_CLEARANCE_M: f64 = 0.75;
-/// How far ahead of the chassis (behind, backing out) the bumper sensor looks for a loose brick
-/// it would shove along: at 1 m/s and 3 m/s^2 it stops in 0.17 m.
-pub const BUMPER_REACH_M: f64 = 0.3;
 
 /// Where a gripper-face target is, in the chassis frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -545,20 +542,8 @@ impl UgvMachine {
                                 } else {
                                     (0.9 * d.length()).min(1.0) * err.cos()
                                 };
-                                if v > 0.0
-                                    && ctx
-                                        .world
-                                        .loose_brick_ahead(agent, BUMPER_REACH_M, false)?
-                                        .is_some()
-                                {
-                                    // A brick lying in the way, fallen near the wall or the pile:
-                                    // driving on would shove it into what stands there.
-                                    ctx.world.command_drive(agent, 0.0, 0.0)?;
-                                    blocked(kind)
-                                } else {
-                                    ctx.world.command_drive(agent, v, w)?;
-                                    StageResult::Running
-                                }
+                                ctx.world.command_drive(agent, v, w)?;
+                                StageResult::Running
                             }
                         }
                         None => match final_yaw {
@@ -585,13 +570,6 @@ impl UgvMachine {
                 if est.p_m.truncate().distance(*from) >= *distance_m || *elapsed > REVERSE_TIMEOUT_SECS {
                     ctx.world.command_drive(agent, 0.0, 0.0)?;
                     StageResult::Done
-                } else if ctx
-                    .world
-                    .loose_brick_ahead(agent, BUMPER_REACH_M, true)?
-                    .is_some()
-                {
-                    ctx.world.command_drive(agent, 0.0, 0.0)?;
-                    blocked(kind)
                 } else {
                     ctx.world.command_drive(agent, -0.5, 0.0)?;
                     StageResult::Running
@@ -987,15 +965,6 @@ impl UgvMachine {
                 Ok(StageResult::Failed(reason))
             }
         }
-    }
-}
-
-/// How a task ends that a loose brick in the chassis' way stopped: a place as given up before
-/// letting go (the station gives up a slot so stopped twice), anything else aborted.
-fn blocked(kind: &TaskKind) -> StageResult {
-    match kind {
-        TaskKind::Place { .. } => StageResult::Failed(FailReason::PlaceAborted),
-        _ => StageResult::Failed(FailReason::Aborted),
     }
 }
 
