@@ -262,27 +262,24 @@ fn the_ugv_drives_within_its_limits() {
     assert!((turned - 2.0).abs() < 0.01, "2 rad/s: turned {turned}");
 }
 
-#[test]
-fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
+/// Parks the UGV beside its pile's top brick of `colour`, the arm base 0.55 m to its side and
+/// facing along the pile, and grips the brick by its middle plate: the brick, that plate's top
+/// and the brick's heading.
+fn grip_the_top_brick(w: &mut World, colour: Colour) -> (BrickId, DVec3, f64) {
     let ugv1 = agent("ugv1");
-    let mut w = world();
-    // The UGV pile's top red brick, and the UGV parked beside it.
     let spot = w
         .layout()
         .spots
         .iter()
-        .find(|s| s.pile == WallKind::Ugv && s.colour == Colour::Red)
+        .find(|s| s.pile == WallKind::Ugv && s.colour == colour)
         .unwrap();
-    let pb = spot.bricks[0];
-    let id = BrickId(pb.0);
-    let target = plate_top(&w, id, 0.0);
+    let id = BrickId(spot.bricks[0].0);
+    let target = plate_top(w, id, 0.0);
     let yaw = mason_sim::bricks::brick_yaw(&w.brick_frame(id));
-    let mount = w.mission().presets["husky-ur5"].clone();
-    let mount_x = match mount {
+    let mount_x = match &w.mission().presets["husky-ur5"] {
         mason_planner::mission::VehicleModel::Ugv(m) => m.arm.mount_xyz_m.x,
         _ => unreachable!(),
     };
-    // Park with the arm base 0.5 m to the side of the brick, facing along the pile.
     let heading = yaw + std::f64::consts::FRAC_PI_2;
     let dir = DVec2::from_angle(heading);
     let base_xy = target.truncate() - dir.perp() * 0.55 - dir * mount_x;
@@ -301,6 +298,14 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
         w.magnet_status(&ugv1).unwrap(),
         MagnetStatus::Holding { brick: id }
     );
+    (id, target, yaw)
+}
+
+#[test]
+fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
+    let ugv1 = agent("ugv1");
+    let mut w = world();
+    let (id, target, yaw) = grip_the_top_brick(&mut w, Colour::Red);
     // Lift, swing over deck slot 0, lower into the fixture, let go.
     w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.2, yaw)
         .unwrap();
@@ -346,37 +351,7 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
 fn the_arm_slows_for_a_long_brick_held_and_not_after_letting_go() {
     let ugv1 = agent("ugv1");
     let mut w = world();
-    // The UGV pile's top orange brick, taken by its middle plate from beside it.
-    let spot = w
-        .layout()
-        .spots
-        .iter()
-        .find(|s| s.pile == WallKind::Ugv && s.colour == Colour::Orange)
-        .unwrap();
-    let id = BrickId(spot.bricks[0].0);
-    let target = plate_top(&w, id, 0.0);
-    let yaw = mason_sim::bricks::brick_yaw(&w.brick_frame(id));
-    let heading = yaw + std::f64::consts::FRAC_PI_2;
-    let dir = DVec2::from_angle(heading);
-    let mount_x = match &w.mission().presets["husky-ur5"] {
-        mason_planner::mission::VehicleModel::Ugv(m) => m.arm.mount_xyz_m.x,
-        _ => unreachable!(),
-    };
-    let base_xy = target.truncate() - dir.perp() * 0.55 - dir * mount_x;
-    w.teleport_vehicle(&ugv1, Frame::yaw(base_xy.extend(0.0), heading))
-        .unwrap();
-    w.step(0.05).unwrap();
-    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.15, yaw)
-        .unwrap();
-    w.step(4.0).unwrap();
-    w.set_magnet(&ugv1, true).unwrap();
-    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.002, yaw)
-        .unwrap();
-    w.step(2.0).unwrap();
-    assert_eq!(
-        w.magnet_status(&ugv1).unwrap(),
-        MagnetStatus::Holding { brick: id }
-    );
+    let (_, target, yaw) = grip_the_top_brick(&mut w, Colour::Orange);
     let full = w.ugv(&ugv1).unwrap().arm.max_speed_rad_s;
     // Held, the 1.8 m brick's ends would whip round at full joint speed.
     w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.05, yaw)
