@@ -342,11 +342,15 @@ pub fn reaches_from_here(
         return false;
     };
     let axis = run.dir.extend(0.0);
-    let off = [DVec2::ZERO, DVec2::X, -DVec2::X, DVec2::Y, -DVec2::Y];
-    off.iter().all(|d| {
-        let shifted = Pose2::new(chassis.p_m + *d * REACH_SLACK_M, chassis.yaw_rad);
-        reach.reaches_slot(&shifted, axis, grip_offset_m)
-    })
+    within_slack(chassis, |c| reach.reaches_slot(c, axis, grip_offset_m))
+}
+
+/// Whether `holds` for the chassis where it stands and `REACH_SLACK_M` off it in each of four
+/// directions (the estimate's GPS error).
+fn within_slack(chassis: &Pose2, holds: impl Fn(&Pose2) -> bool) -> bool {
+    [DVec2::ZERO, DVec2::X, -DVec2::X, DVec2::Y, -DVec2::Y]
+        .iter()
+        .all(|d| holds(&Pose2::new(chassis.p_m + *d * REACH_SLACK_M, chassis.yaw_rad)))
 }
 
 /// Whether the arm takes a pile brick's plate, whose top is at `plate_top`, from where the
@@ -357,11 +361,9 @@ pub fn picks_from_here(model: &UgvModel, plate_top: DVec3, yaw_rad: f64, chassis
         return false;
     };
     let limit = model.arm.joint_limit_deg.to_radians();
-    let off = [DVec2::ZERO, DVec2::X, -DVec2::X, DVec2::Y, -DVec2::Y];
-    off.iter().all(|d| {
-        let c = Pose2::new(chassis.p_m + *d * REACH_SLACK_M, chassis.yaw_rad);
+    within_slack(chassis, |c| {
         let solves = |h: &f64| {
-            mason_planner::reach::solve(&dh, model, &c, plate_top + DVec3::Z * *h, yaw_rad, limit).is_some()
+            mason_planner::reach::solve(&dh, model, c, plate_top + DVec3::Z * *h, yaw_rad, limit).is_some()
         };
         // The arm stage lowers a height it cannot reach, 5 cm at a time, down to 15 cm.
         let lowered = |up: &f64| lowered_heights(*up, PICK_LIFT_FLOOR_M.min(*up)).any(|h| solves(&h));
