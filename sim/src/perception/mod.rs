@@ -199,8 +199,14 @@ fn covered(world: &World, brick: &Brick, p: DVec3) -> bool {
         if other.id == brick.id {
             return false;
         }
-        let local = world.brick_frame(other.id).inverse_transform_point(p);
         let h = other.size_m / 2.0;
+        // Every point the test below accepts lies within this of the other brick's centre: a
+        // brick farther off is passed over without turning `p` into its frame.
+        let reach_sq = h.x * h.x + h.y * h.y + (h.z + 0.05) * (h.z + 0.05);
+        if world.brick_position(other.id).distance_squared(p) > reach_sq * (1.0 + 1e-9) {
+            return false;
+        }
+        let local = world.brick_frame(other.id).inverse_transform_point(p);
         local.x.abs() <= h.x && local.y.abs() <= h.y && local.z >= -h.z - 0.05 && local.z <= h.z
     })
 }
@@ -245,12 +251,15 @@ pub fn true_pick(
         }
         for plate in &b.plates {
             let (hl, hw, z) = (plate.length_m / 2.0, plate.width_m / 2.0, b.size_m.z / 2.0);
-            if covered(world, b, pose.transform_point(DVec3::new(plate.offset_m, 0.0, z))) {
-                continue;
-            }
             let corners = [(-hl, -hw), (hl, -hw), (hl, hw), (-hl, hw)]
                 .map(|(x, y)| pose.transform_point(DVec3::new(plate.offset_m + x, y, z)));
-            blobs.extend(project_polygon(&cam, &optical, &corners));
+            // The image first: most plates are out of view, and the cover check reads every brick.
+            let Some(blob) = project_polygon(&cam, &optical, &corners) else {
+                continue;
+            };
+            if !covered(world, b, pose.transform_point(DVec3::new(plate.offset_m, 0.0, z))) {
+                blobs.push(blob);
+            }
         }
     }
     Ok(right_candidate(blobs, DVec2::new(cam.cx_px, cam.cy_px)))

@@ -365,6 +365,11 @@ impl World {
         Frame::from_pose(self.physics.bodies[self.bricks[id.0 as usize].body].position())
     }
 
+    /// The centre of a brick, without its attitude.
+    pub fn brick_position(&self, id: BrickId) -> DVec3 {
+        crate::convert::v64(self.physics.bodies[self.bricks[id.0 as usize].body].translation())
+    }
+
     pub fn vehicle(&self, agent: &AgentId) -> Result<&Vehicle, SimError> {
         self.index
             .get(agent)
