@@ -331,7 +331,14 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
             slot: 0
         }
     );
-    // Drive: the brick rides along.
+    // Drive: the brick rides along, held rigidly where the fixture took it.
+    let on_chassis = |w: &World| {
+        w.vehicle_frame(&ugv1)
+            .unwrap()
+            .inverse()
+            .compose(&w.brick_frame(id))
+    };
+    let clamped = on_chassis(&w);
     w.command_arm_joints(&ugv1, mason_sim::ugv::arm::HOME_RAD)
         .unwrap();
     w.command_drive(&ugv1, 1.0, 0.3).unwrap();
@@ -344,7 +351,30 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
         w.brick_frame(id).p_m,
         expected.p_m
     );
+    let ridden = on_chassis(&w);
+    assert!(
+        ridden.p_m.distance(clamped.p_m) < 1e-3 && ridden.q.angle_between(clamped.q) < 1e-3,
+        "the clamped brick moved on the deck: {:?} -> {:?}",
+        clamped,
+        ridden
+    );
     assert_eq!(w.balance().on_deck, 1);
+    // Out of the fixture (the crew unloading it) it is a free body again: with the chassis
+    // stopped it stays on the deck where it was, not flung off by the change.
+    w.command_drive(&ugv1, 0.0, 0.0).unwrap();
+    w.step(2.0).unwrap();
+    w.unclamp(&ugv1, id).unwrap();
+    w.step(2.0).unwrap();
+    let free = on_chassis(&w);
+    assert!(
+        free.p_m.distance(ridden.p_m) < 0.02,
+        "unclamped on a still chassis, the brick moved {:.3} m",
+        free.p_m.distance(ridden.p_m)
+    );
+    assert!(!matches!(
+        w.bricks()[id.0 as usize].state,
+        BrickState::OnDeck { .. }
+    ));
 }
 
 #[test]

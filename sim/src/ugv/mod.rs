@@ -64,11 +64,25 @@ impl Drive {
     }
 }
 
-/// A deck fixture and the brick clamped in it.
+/// Moves a kinematic body to `to` over the next step.
+fn follow(bodies: &mut RigidBodySet, body: RigidBodyHandle, to: Frame) {
+    let mut pose = to.to_pose();
+    // The same rotation as -q: keep the sign of the present one, or rapier reads the flip as a
+    // whole turn in one step and spins whatever the body holds.
+    if pose.rotation.dot(*bodies[body].rotation()) < 0.0 {
+        pose.rotation = -pose.rotation;
+    }
+    bodies[body].set_next_kinematic_position(pose);
+}
+
+/// A deck fixture and the brick clamped in it. A clamped brick is a kinematic body carried
+/// rigidly at `local` in the chassis frame (a fixture does not give), and dynamic again once
+/// it leaves the fixture.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeckItem {
     pub brick: BrickId,
-    pub joint: ImpulseJointHandle,
+    pub body: RigidBodyHandle,
+    pub local: Frame,
 }
 
 #[derive(Debug, Clone)]
@@ -218,13 +232,10 @@ impl Ugv {
             chassis.p_m + flat * self.drive.v_mps * dt,
             (DQuat::from_rotation_z(self.drive.w_rad_s * dt) * chassis.q).normalize(),
         );
-        let mut tool = self.tool_frame(&next).to_pose();
-        // The same rotation as -q: keep the sign of the present one, or rapier reads the flip as
-        // a whole turn in one step and spins whatever the tool holds.
-        if tool.rotation.dot(*bodies[self.tool].rotation()) < 0.0 {
-            tool.rotation = -tool.rotation;
+        follow(bodies, self.tool, self.tool_frame(&next));
+        for item in self.deck.iter().flatten() {
+            follow(bodies, item.body, next.compose(&item.local));
         }
-        bodies[self.tool].set_next_kinematic_position(tool);
     }
 
     /// The DH base and every link frame (1 to 6, the last the flange) in the world, to draw the arm.

@@ -46,7 +46,7 @@ impl World {
             return Ok(());
         };
         if let Some(item) = u.deck[slot].take() {
-            self.physics.remove_impulse_joint(item.joint);
+            self.physics.bodies[item.body].set_body_type(RigidBodyType::Dynamic, true);
         }
         let at = self.brick_frame(brick).p_m;
         self.bricks[brick.0 as usize].state = BrickState::Dropped { at_m: at };
@@ -99,7 +99,7 @@ impl World {
                 _ => None,
             };
             if let Some(item) = item {
-                self.physics.remove_impulse_joint(item.joint);
+                self.physics.bodies[item.body].set_body_type(RigidBodyType::Dynamic, true);
             }
             self.event(WorldEventKind::Unstowed {
                 agent: owner,
@@ -168,10 +168,11 @@ impl World {
                     <= DECK_CAPTURE_M
         });
         let Some(slot) = slot else { return };
-        let base = u.base;
-        let joint = self.fix(base, self.bricks[brick.0 as usize].body);
+        let body = self.bricks[brick.0 as usize].body;
+        let local = chassis.inverse().compose(&frame);
+        self.physics.bodies[body].set_body_type(RigidBodyType::KinematicPositionBased, true);
         if let Vehicle::Ugv(u) = &mut self.vehicles[i] {
-            u.deck[slot as usize] = Some(DeckItem { brick, joint });
+            u.deck[slot as usize] = Some(DeckItem { brick, body, local });
         }
         self.bricks[brick.0 as usize].state = BrickState::OnDeck {
             agent: agent.clone(),
