@@ -396,7 +396,7 @@ impl GroundStation {
         // by the second's.) Its way still keeps clear of the column's UAV itself, which gives
         // way, and that UAV cannot go down into its column while this one is in it.
         let first = decide(&[]);
-        let passes = circle_breaks(&first);
+        let passes = circle_breaks(&first, |agent| self.tasks.live(agent).is_some());
         let decisions: Vec<(AgentId, Option<YieldTo>)> =
             if passes.is_empty() { first } else { decide(&passes) }
                 .into_iter()
@@ -664,9 +664,22 @@ impl GroundStation {
             .filter(|m| m.agent != track.agent)
             .cloned()
             .collect();
+        // Nor climb or sink to within the box of the height a mover nearby flies at, or
+        // through it: a UAV below a corridor's traffic stays below it. (Seed 1: a UAV waiting
+        // low with a brick, 2.4 m under one setting off in the 3 m corridor, was sent up to 3 m
+        // to give way to it, and came within 1.13 m of it.)
+        let crosses = |q: &DVec3| {
+            let (lo, hi) = if q.z >= p.z {
+                (p.z, q.z + lift)
+            } else {
+                (q.z - lift, p.z)
+            };
+            (q.z - p.z).abs() > 1e-6 && near_z.iter().any(|z| *z > lo && *z < hi)
+        };
         candidates.into_iter().find(|q| {
             inside(*q)
                 && !through(q)
+                && !crosses(q)
                 && !meets_on_the_way(from, *q, &movers_near, params)
                 && self.clear_of(*q, movers, &track.agent, params)
         })
@@ -752,8 +765,15 @@ fn meets_on_the_way(from: DVec3, to: DVec3, movers: &[Track], params: &Separatio
 }
 
 /// Of each circle of agents each waiting for the next, the first in `decisions` (their right of
-/// way) that a column stops, and the column's UAV: it may pass through that column.
-fn circle_breaks(decisions: &[(AgentId, Option<YieldTo>, bool)]) -> Vec<(AgentId, AgentId)> {
+/// way) that a column stops and that has work to go to (`has_work`), and the column's UAV: it
+/// may pass through that column. One without work would only stay where it is, in the column,
+/// and the circle would never open: it gives way to the column instead, moved aside like any
+/// other. (Seed 39: a UAV that picked a brick with no slot ready for it waited low beside the
+/// pile, in the column of the next UAV to pick there, for 1,100 s.)
+fn circle_breaks(
+    decisions: &[(AgentId, Option<YieldTo>, bool)],
+    has_work: impl Fn(&AgentId) -> bool,
+) -> Vec<(AgentId, AgentId)> {
     let next = |agent: &AgentId| {
         decisions
             .iter()
@@ -782,15 +802,15 @@ fn circle_breaks(decisions: &[(AgentId, Option<YieldTo>, bool)]) -> Vec<(AgentId
         }
         seen.extend(circle.iter().cloned());
         // The circle's members in right-of-way order are those in `decisions` order.
-        if let Some((agent, blocker)) =
-            decisions
-                .iter()
-                .filter(|(a, _, _)| circle.contains(a))
-                .find_map(|(a, _, _)| {
-                    next(a)
-                        .filter(|(_, by_column)| *by_column)
-                        .map(|(b, _)| (a.clone(), b))
-                })
+        if let Some((agent, blocker)) = decisions
+            .iter()
+            .filter(|(a, _, _)| circle.contains(a))
+            .filter(|(a, _, _)| has_work(a))
+            .find_map(|(a, _, _)| {
+                next(a)
+                    .filter(|(_, by_column)| *by_column)
+                    .map(|(b, _)| (a.clone(), b))
+            })
         {
             breaks.push((agent, blocker));
         }
@@ -830,23 +850,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn of_a_circle_of_waiting_uavs_the_first_a_column_stops_passes_it() {
+    fn of_a_circle_of_waiting_uavs_the_first_a_column_stops_with_work_to_go_to_passes_it() {
         let id = |n: u32| AgentId::new(&format!("uav{n}"));
         let waits = |a: u32, b: u32, by_column: bool| (id(a), Some((id(b), 0.0, 0.0, 0.0)), by_column);
         // As in the rehearsal's crash test: uav1 gated from its next column by uav2's (not a
         // column it may pass through), uav2 stopped by uav3's column, uav3 by uav1's. Right of
         // way: uav2, uav1, uav3.
         let circle = [waits(2, 3, true), waits(1, 2, false), waits(3, 1, true)];
-        assert_eq!(circle_breaks(&circle), vec![(id(2), id(3))]);
+        let all = |_: &AgentId| true;
+        assert_eq!(circle_breaks(&circle, all), vec![(id(2), id(3))]);
+        // ... but uav2 has no task: it would only hover in uav3's column. The next that a
+        // column stops and that has work passes instead.
+        assert_eq!(circle_breaks(&circle, |a| *a != id(2)), vec![(id(3), id(1))]);
         // No circle: a chain ending at one that goes.
         let chain = [waits(2, 3, true), waits(1, 2, true), (id(3), None, false)];
-        assert!(circle_breaks(&chain).is_empty());
+        assert!(circle_breaks(&chain, all).is_empty());
         // A circle only UAVs stop, not columns: nothing to pass.
         let uavs = [waits(1, 2, false), waits(2, 1, false)];
-        assert!(circle_breaks(&uavs).is_empty());
+        assert!(circle_breaks(&uavs, all).is_empty());
         // A waiter on a circle, not in it, changes nothing.
         let tail = [waits(3, 1, true), waits(1, 2, true), waits(2, 1, true)];
-        assert_eq!(circle_breaks(&tail), vec![(id(1), id(2))]);
+        assert_eq!(circle_breaks(&tail, all), vec![(id(1), id(2))]);
+        // Seed 39: uav2 gated from its pick's column by uav3, which picked a brick with no slot
+        // ready and waits in that column without a task. Nobody passes: uav3 gives way to the
+        // column, and is moved aside.
+        let idle = [waits(2, 3, false), waits(3, 2, true)];
+        assert!(circle_breaks(&idle, |a| *a != id(3)).is_empty());
     }
 
     #[test]

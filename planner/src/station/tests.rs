@@ -1138,3 +1138,127 @@ fn two_uavs_each_inside_its_column_on_the_way_through_the_other_s_do_not_wait_fo
     assert!(inside(&a) && inside(&b), "{:?}", s.columns());
     one_of_two_gives_way(&s, &a, &b);
 }
+
+#[test]
+fn a_uav_waiting_low_with_no_slot_for_its_brick_is_moved_out_of_the_column_of_one_with_work() {
+    // Seed 39: uav3 picked a brick whose slots wait for other layers and stayed low beside the
+    // pile with no task; uav2, sent to pick 3.3 m away, waited before its column for uav3 to
+    // leave, and uav3, let through the column to break the circle, had nowhere to go.
+    let mut s = station();
+    let (worker, idle) = (AgentId::new("uav2"), AgentId::new("uav3"));
+    let (_, kind) = engage_next(&mut s, 1.0, &worker);
+    let TaskKind::Pick { pose, corridor_m, .. } = kind else {
+        panic!("{kind:?}")
+    };
+    let target = pose.xy();
+    let blue = s
+        .dashboard
+        .bricks
+        .iter()
+        .position(|b| b.colour == Colour::Blue)
+        .map(|i| PileBrickId(i as u32))
+        .unwrap();
+    s.agents.get_mut(&idle).unwrap().carrying.push(blue);
+    assert!(s.tasks.live(&idle).is_none());
+    let low = (target + glam::DVec2::new(2.8, 1.6)).extend(0.5);
+    let short = (target - glam::DVec2::new(2.0, 0.0)).extend(corridor_m.unwrap_or(8.0));
+    let laden = |p: DVec3| ToStation::Telemetry {
+        agent: idle.clone(),
+        telemetry: Telemetry {
+            position_m: p,
+            velocity_mps: DVec3::ZERO,
+            yaw_rad: 0.0,
+            carrying: vec![Colour::Blue],
+            stopped: false,
+        },
+    };
+    let mut hold = None;
+    for k in 0..10 {
+        let now = 2.0 + 0.1 * f64::from(k);
+        s.handle(now, laden(low));
+        s.handle(now, moving(&worker, short, DVec3::ZERO));
+        for e in s.tick(now) {
+            if let (true, ToVehicle::Command(Command::Yield { hold_at_m, .. })) = (e.to == idle, &e.message) {
+                hold = hold.or(*hold_at_m);
+            }
+        }
+    }
+    assert!(
+        matches!(s.agents[&worker].mode, Mode::Yielding { .. }),
+        "uav2 may not go down with uav3 beside its target"
+    );
+    let hold = hold.expect("the idle UAV is told to give way, with a point to wait at");
+    let column = s.columns().iter().find(|c| c.agent == worker).cloned().unwrap();
+    let params = s.mission.planner.separation.clone();
+    assert!(
+        column.clear_of(hold, &params, 0.0),
+        "{hold} is in uav2's column {column:?}"
+    );
+    assert!(
+        hold.z >= super::supervise::ESCAPE_MIN_Z_M,
+        "laden, it waits above the piles: {hold}"
+    );
+    // Once there, both go on: uav3 waits on without a task, uav2 goes down.
+    let mut resumed = false;
+    for k in 0..20 {
+        let now = 3.0 + 0.1 * f64::from(k);
+        s.handle(now, laden(hold));
+        s.handle(now, moving(&worker, short, DVec3::ZERO));
+        resumed |= s
+            .tick(now)
+            .iter()
+            .any(|e| e.to == worker && matches!(e.message, ToVehicle::Command(Command::Resume)));
+    }
+    assert!(resumed, "uav2 goes on once uav3 is out of its column");
+}
+
+#[test]
+fn a_uav_low_under_one_passing_in_a_corridor_is_not_sent_up_into_it_to_give_way() {
+    // Seed 1: uav2 waited 0.57 m up with a brick and no slot ready for it; uav3 set off in the
+    // 3 m corridor over it, 2.4 m higher, just inside the box. uav2 had to give way, and was sent to
+    // wait at 3 m (a laden UAV waits no lower), climbing into uav3's way: 1.13 m.
+    let mut s = station();
+    let (low, mover) = (AgentId::new("uav2"), AgentId::new("uav3"));
+    let (_, kind) = engage_next(&mut s, 1.0, &mover);
+    assert!(matches!(kind, TaskKind::Pick { .. }), "{kind:?}");
+    s.agents.get_mut(&mover).unwrap().leg = Some(crate::corridor::Leg {
+        from_m: glam::DVec2::new(3.0, 31.4),
+        to_m: glam::DVec2::new(35.0, 31.0),
+        altitude_m: 3.0,
+    });
+    let params = s.mission.planner.separation.clone();
+    let mut hold = None;
+    for k in 0..5 {
+        let now = 2.0 + 0.1 * f64::from(k);
+        s.handle(
+            now,
+            ToStation::Telemetry {
+                agent: low.clone(),
+                telemetry: Telemetry {
+                    position_m: DVec3::new(8.1, 30.8, 0.57),
+                    velocity_mps: DVec3::ZERO,
+                    yaw_rad: 0.0,
+                    carrying: vec![Colour::Green],
+                    stopped: false,
+                },
+            },
+        );
+        s.handle(
+            now,
+            moving(&mover, DVec3::new(3.2, 31.4, 2.95), DVec3::new(2.0, 0.0, 0.0)),
+        );
+        for e in s.tick(now) {
+            if let (true, ToVehicle::Command(Command::Yield { hold_at_m, .. })) = (e.to == low, &e.message) {
+                hold = Some(*hold_at_m);
+            }
+        }
+    }
+    let hold = hold.expect("uav2 is in uav3's box and gives way");
+    // It waits where it is, or somewhere that keeps it below the corridor's box.
+    if let Some(at) = hold {
+        assert!(
+            at.z <= 3.0 - params.min_vertical_m,
+            "sent up into the corridor: {at}"
+        );
+    }
+}
