@@ -87,6 +87,9 @@ pub const CORRIDOR_HALF_WIDTHS: f64 = 0.7;
 
 /// An edge found this close to the image border is cut by it, and refused.
 pub const BORDER_PX: f64 = 3.0;
+/// The run's line beyond a last brick's end is fitted from this far past the end, clear of
+/// the end's own blurred pixels.
+pub const LINE_GAP_PX: f64 = 3.0;
 
 /// A place answer further than this from the truth counts as off.
 pub const PLACE_OFF_M: f64 = 0.05;
@@ -266,9 +269,9 @@ impl RenderedPerception {
         };
         let (img, cam, optical) = self.image(world, camera)?;
         let started = Instant::now();
-        let found = find_edge(world, &cam, &optical, img, target);
+        let found = find_edge_and_line(world, &cam, &optical, img, target);
         self.stats.detect += started.elapsed();
-        let Some(found) = found else {
+        let Some((found, line_px)) = found else {
             return Ok(None);
         };
         let plane_z = if (optical.p_m - exp.point).truncate().dot(run.dir) > 0.0 {
@@ -287,14 +290,22 @@ impl RenderedPerception {
         let point = DVec3::new(p.x, p.y, exp.point.z);
         let (body, _) = world.mount_frames(&camera.agent)?;
         let run_dir = body.q.conjugate() * (q - p).normalize_or(run.dir.extend(0.0));
+        // The line's point, level with the edge's: in the plane the last brick stands on (the
+        // channel's floor or the layer below's top), or for a channel's start in the edge's own.
+        let line_z = match exp.kind {
+            EdgeKind::Channel => plane_z,
+            EdgeKind::BrickEdge => exp.plane_z,
+        };
+        let line = line_px
+            .and_then(|px| ray_to_plane(&cam, &optical, px, line_z))
+            .map(|l| DVec3::new(l.x, l.y, exp.point.z));
         Ok(Some(EdgeDetection {
             kind: exp.kind,
             point_px: found.point_px,
             angle_deg: found.angle_deg,
             point_body_m: body.inverse_transform_point(point),
             yaw_body_rad: run_dir.y.atan2(run_dir.x),
-            // The line through the run's centres is fitted on the last brick: no separate line.
-            line_body_m: None,
+            line_body_m: line.map(|l| body.inverse_transform_point(l)),
         }))
     }
 }
@@ -310,6 +321,22 @@ pub fn find_edge(
     img: &RgbaImage,
     target: PlaceTarget,
 ) -> Option<EdgeFound> {
+    find_edge_and_line(world, cam, optical, img, target).map(|(edge, _)| edge)
+}
+
+/// As [`find_edge`], with the point of the run's centre line across from the edge where the
+/// pixels measure it apart from the last brick: for a channel's start, the line fitted through
+/// the channel's (or the layer below's) centres just inside it, which gave the edge's place
+/// across; for a last brick's end, the line fitted through what lies just beyond it, where the
+/// next brick goes (the bare channel, or the layer below). So a brick laid off the line does
+/// not hand its error on to the next.
+pub fn find_edge_and_line(
+    world: &World,
+    cam: &PinholeCamera,
+    optical: &Frame,
+    img: &RgbaImage,
+    target: PlaceTarget,
+) -> Option<(EdgeFound, Option<DVec2>)> {
     let exp = expected(world, target)?;
     let run = world.layout().run(target.wall, target.run)?;
     let dir = run.dir.extend(0.0);
@@ -348,14 +375,39 @@ pub fn find_edge(
         near_px: end.point_px,
         ..query
     };
-    let found = detect_line(img, at_end, inside.0, inside.1).unwrap_or(end);
+    let fitted = detect_line(img, at_end, inside.0, inside.1);
+    let found = fitted.clone().unwrap_or(end);
     // An extreme on the image border is where the view ends, not where the blob does.
     let (w, h) = (f64::from(cam.width_px), f64::from(cam.height_px));
-    let p = found.point_px;
-    if p.x < BORDER_PX || p.y < BORDER_PX || p.x > w - BORDER_PX || p.y > h - BORDER_PX {
+    let on_border =
+        |p: DVec2| p.x < BORDER_PX || p.y < BORDER_PX || p.x > w - BORDER_PX || p.y > h - BORDER_PX;
+    if on_border(found.point_px) {
         return None;
     }
-    Some(found)
+    let line = match exp.kind {
+        EdgeKind::Channel => fitted.map(|f| f.point_px),
+        EdgeKind::BrickEdge => {
+            // Beyond the end, where the next brick goes: the channel on the first layer of the
+            // UAV wall, the layer below on the others (any colour: it is not this layer's).
+            let beyond = EdgeTarget {
+                class: if target.layer <= 1 {
+                    EdgeClass::Steel
+                } else {
+                    EdgeClass::AnyBrick
+                },
+                near_px: found.point_px,
+                ..query
+            };
+            let (from, to) = match exp.end {
+                EdgeEnd::End => (LINE_GAP_PX, band * 4.0),
+                EdgeEnd::Start => (-band * 4.0, -LINE_GAP_PX),
+            };
+            detect_line(img, beyond, from, to)
+                .map(|l| l.point_px)
+                .filter(|p| !on_border(*p))
+        }
+    };
+    Some((found, line))
 }
 
 impl Perception for RenderedPerception {

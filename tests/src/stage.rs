@@ -64,8 +64,22 @@ fn first_run_slots(world: &World) -> Vec<mason_planner::layout::Slot> {
 /// The first `n` slots of the UAV wall's first run and layer filled with bricks moved there
 /// from the pile, then a simulated second for them to settle and count as placed.
 pub fn fill_wall(world: &mut World, n: usize) {
+    fill_wall_last_off(world, n, 0.0);
+}
+
+/// As [`fill_wall`], the last brick laid `across_m` to the left of the run's line (a channel
+/// leaves a brick 2.5 cm either way).
+pub fn fill_wall_last_off(world: &mut World, n: usize, across_m: f64) {
     let mut used = Vec::new();
-    for slot in first_run_slots(world).iter().take(n) {
+    let across = world
+        .layout()
+        .run(WallKind::Uav, 1)
+        .unwrap()
+        .dir
+        .perp()
+        .extend(0.0)
+        * across_m;
+    for (i, slot) in first_run_slots(world).iter().take(n).enumerate() {
         let brick = world
             .bricks()
             .iter()
@@ -73,8 +87,9 @@ pub fn fill_wall(world: &mut World, n: usize) {
             .map(|b| b.id)
             .unwrap();
         used.push(brick);
+        let off = if i + 1 == n { across } else { DVec3::ZERO };
         let to = Frame::new(
-            slot.pose.p_m + DVec3::Z * 0.005,
+            slot.pose.p_m + DVec3::Z * 0.005 + off,
             DQuat::from_rotation_z(slot.pose.yaw_rad),
         );
         world.teleport_brick(brick, to).unwrap();

@@ -128,6 +128,58 @@ fn place_detector_finds_the_last_brick_and_the_channel_start() {
                 yaw.abs() < 3.0,
                 "{n} bricks at {height} m: heading {yaw:.2} deg off"
             );
+            let line = found
+                .line_body_m
+                .unwrap_or_else(|| panic!("{n} bricks at {height} m: no centre line"));
+            let line_err = across_off(&world, line, truth.line_body_m.unwrap());
+            println!("  the run's centre line {line_err:.3} m across from the truth");
+            assert!(
+                line_err.abs() < 0.02,
+                "{n} bricks at {height} m: the line is {line_err:.3} m off"
+            );
         }
+    }
+}
+
+/// How far `line` lies across the first run from `truth` (both in uav1's body frame).
+fn across_off(world: &mason_sim::World, line: DVec3, truth: DVec3) -> f64 {
+    let body = world.vehicle_frame(&stage::uav1()).unwrap();
+    let run = world.layout().run(WallKind::Uav, 1).unwrap();
+    (body.transform_point(line) - body.transform_point(truth))
+        .truncate()
+        .dot(run.dir.perp())
+}
+
+/// A last brick laid 2 cm off the run's line: its edge is off across with it, the line beyond
+/// it (the bare channel) is not, so the next brick goes on the line.
+#[test]
+fn place_detector_measures_the_run_s_line_apart_from_a_last_brick_off_it() {
+    use mason::sensors::RenderedPerception;
+    use mason_sim::Perception;
+    use mason_sim::perception::{PlaceTarget, true_place};
+    let mut p = RenderedPerception::headless().unwrap_or_else(|e| panic!("{e}"));
+    let camera = CameraId::new(&stage::uav1(), "side");
+    let target = PlaceTarget {
+        wall: WallKind::Uav,
+        run: 1,
+        layer: 1,
+    };
+    for height in [1.2, 1.8] {
+        let mut world = stage::default_world();
+        stage::fill_wall_last_off(&mut world, 2, 0.02);
+        assert_eq!(
+            world.placed(WallKind::Uav).len(),
+            2,
+            "staged bricks did not settle in their slots"
+        );
+        stage::uav_above_slot(&mut world, 2, height);
+        let truth = true_place(&world, &camera, target).unwrap().unwrap();
+        let found = p.place(&world, &camera, target).unwrap().unwrap();
+        let edge = across_off(&world, found.point_body_m, truth.line_body_m.unwrap());
+        let line = found.line_body_m.expect("the line beyond the last brick");
+        let line = across_off(&world, line, truth.line_body_m.unwrap());
+        println!("{height} m: the edge {edge:.3} m across the line, the line measured {line:.3} m off");
+        assert!(edge.abs() > 0.012, "the edge follows the brick: {edge:.3} m");
+        assert!(line.abs() < 0.008, "the line does not: {line:.3} m");
     }
 }
