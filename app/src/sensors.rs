@@ -42,6 +42,8 @@ pub struct SensorStats {
     pub place: TruthCheck,
     /// The pick detector against the oracle's truth, pixels of centre.
     pub pick: TruthCheck,
+    /// The place detector's line of the run against the truth's, metres across the run.
+    pub line: TruthCheck,
 }
 
 /// How a detector's answers compared with the truth over a run: the debugging figure behind a
@@ -91,6 +93,8 @@ pub const BORDER_PX: f64 = 3.0;
 /// the end's own blurred pixels.
 pub const LINE_GAP_PX: f64 = 3.0;
 
+/// A line of the run further across than this from the truth's counts as off.
+pub const LINE_OFF_M: f64 = 0.02;
 /// A place answer further than this from the truth counts as off.
 pub const PLACE_OFF_M: f64 = 0.05;
 /// A pick centre further than this from the truth counts as off.
@@ -254,8 +258,10 @@ fn expected(world: &World, target: PlaceTarget) -> Option<Expected> {
 }
 
 impl RenderedPerception {
-    /// The place camera's edge, measured on the rendered image.
-    fn measure_place(
+    /// The place camera's edge, measured on the rendered image, with the run's line where it
+    /// is measured ([`find_edge_and_line`]); the trial's answers ([`Perception::place`]) leave
+    /// the line out.
+    pub fn measure_place(
         &mut self,
         world: &World,
         camera: &CameraId,
@@ -385,16 +391,14 @@ pub fn find_edge_and_line(
         return None;
     }
     let line = match exp.kind {
+        // Only the steel channel of the first layer: the layer below's bricks show one side
+        // face as well as their tops, and a brick dropped beyond the last joins them.
+        _ if target.layer > 1 => None,
         EdgeKind::Channel => fitted.map(|f| f.point_px),
         EdgeKind::BrickEdge => {
-            // Beyond the end, where the next brick goes: the channel on the first layer of the
-            // UAV wall, the layer below on the others (any colour: it is not this layer's).
+            // Beyond the end, where the next brick goes: the bare channel.
             let beyond = EdgeTarget {
-                class: if target.layer <= 1 {
-                    EdgeClass::Steel
-                } else {
-                    EdgeClass::AnyBrick
-                },
+                class: EdgeClass::Steel,
                 near_px: found.point_px,
                 ..query
             };
@@ -443,7 +447,25 @@ impl Perception for RenderedPerception {
         self.stats
             .place
             .record(error, truth.is_some(), found.is_some(), PLACE_OFF_M);
-        Ok(found)
+        // The line across the run from the truth's, where both have one.
+        let line = |d: Option<EdgeDetection>| d.and_then(|d| d.line_body_m.map(|l| (l, d.yaw_body_rad)));
+        let line_error = line(truth).zip(line(found)).map(|((t, yaw), (f, _))| {
+            let across = DVec2::from_angle(yaw).perp();
+            (f - t).truncate().dot(across).abs()
+        });
+        self.stats.line.record(
+            line_error,
+            line(truth).is_some() && found.is_some(),
+            line(found).is_some(),
+            LINE_OFF_M,
+        );
+        // Measured, not yet handed to the behaviour: in rendered trials that placed across the
+        // run from it, the UAVs laid fewer bricks (seeds 2020 and 1: 33 and 28 of 46 against 34
+        // and 32; followed down as well, 30 of 46). See the README.
+        Ok(found.map(|f| EdgeDetection {
+            line_body_m: None,
+            ..f
+        }))
     }
 
     fn front(

@@ -89,7 +89,6 @@ fn pick_detector_accuracy_on_rendered_plates() {
 #[test]
 fn place_detector_finds_the_last_brick_and_the_channel_start() {
     use mason::sensors::RenderedPerception;
-    use mason_sim::Perception;
     use mason_sim::perception::{EdgeKind, PlaceTarget, true_place};
     let mut p = RenderedPerception::headless().unwrap_or_else(|e| panic!("{e}"));
     let camera = CameraId::new(&stage::uav1(), "side");
@@ -113,7 +112,7 @@ fn place_detector_finds_the_last_brick_and_the_channel_start() {
             );
             let truth = true_place(&world, &camera, target).unwrap().unwrap();
             let found = p
-                .place(&world, &camera, target)
+                .measure_place(&world, &camera, target)
                 .unwrap()
                 .unwrap_or_else(|| panic!("{n} bricks, {height} m: nothing found"));
             assert_eq!(found.kind, kind);
@@ -174,12 +173,16 @@ fn place_detector_measures_the_run_s_line_apart_from_a_last_brick_off_it() {
         );
         stage::uav_above_slot(&mut world, 2, height);
         let truth = true_place(&world, &camera, target).unwrap().unwrap();
-        let found = p.place(&world, &camera, target).unwrap().unwrap();
+        let found = p.measure_place(&world, &camera, target).unwrap().unwrap();
         let edge = across_off(&world, found.point_body_m, truth.line_body_m.unwrap());
         let line = found.line_body_m.expect("the line beyond the last brick");
         let line = across_off(&world, line, truth.line_body_m.unwrap());
         println!("{height} m: the edge {edge:.3} m across the line, the line measured {line:.3} m off");
         assert!(edge.abs() > 0.012, "the edge follows the brick: {edge:.3} m");
         assert!(line.abs() < 0.008, "the line does not: {line:.3} m");
+        // The trial's answer leaves the line out (measured, not yet used: see the README).
+        let answer = p.place(&world, &camera, target).unwrap().unwrap();
+        assert_eq!(answer.point_body_m, found.point_body_m);
+        assert!(answer.line_body_m.is_none());
     }
 }

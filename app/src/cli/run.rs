@@ -13,8 +13,7 @@ use serde::Serialize;
 use super::{EXIT_INVALID, TrialArgs, write_output};
 use mason::record::Recorder;
 use mason::sensors::{
-    PICK_OFF_PX, PLACE_OFF_M, RenderedPerception, SensorStats, SharedPerception, TruthCheck,
-};
+    PICK_OFF_PX, PLACE_OFF_M, RenderedPerception, SensorStats, SharedPerception, TruthCheck, LINE_OFF_M};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -55,6 +54,8 @@ pub struct CameraFrames {
     pub place_vs_truth: TruthReport,
     /// The pick detector's centres against the truth (pixels).
     pub pick_vs_truth: TruthReport,
+    /// The place detector's line of the run across from the truth's (metres).
+    pub line_vs_truth: TruthReport,
 }
 
 #[derive(Debug, Serialize)]
@@ -89,6 +90,7 @@ impl CameraFrames {
             detect_ms_per_frame: per(s.detect),
             place_vs_truth: TruthReport::of(&s.place),
             pick_vs_truth: TruthReport::of(&s.pick),
+            line_vs_truth: TruthReport::of(&s.line),
         }
     }
 }
@@ -176,6 +178,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         println!(
             "pick detector against the truth: {} compared, centre error mean {:.2} px, max {:.2} px, {} off by more than {PICK_OFF_PX} px, {} missed, {} spurious",
             k.compared, k.mean_error, k.max_error, k.off, k.missed, k.spurious
+        );
+        let l = &f.line_vs_truth;
+        println!(
+            "the run's line against the truth (measured, not used): {} compared, across error mean {:.3} m, max {:.3} m, {} off by more than {LINE_OFF_M} m, {} missed, {} spurious",
+            l.compared, l.mean_error, l.max_error, l.off, l.missed, l.spurious
         );
     }
     if let Some(path) = &args.report {
