@@ -25,6 +25,10 @@ const PARKED_BELOW: i64 = 1_000_000;
 pub const ESCAPE_MIN_Z_M: f64 = 3.0;
 /// ... nor one without lower than this.
 pub const ESCAPE_MIN_Z_EMPTY_M: f64 = 2.4;
+/// A UAV climbing with a brick, told to give way, stops no lower than this, so that the brick
+/// hanging under it clears the pile it was taken from (a brick 0.2 m high, 0.27 m under the
+/// UAV, over bricks whose tops stand 0.2 m up, with 0.3 m to spare).
+pub const LADEN_CLIMB_STOP_Z_M: f64 = 1.0;
 /// Within this of its leg's end in plan, a UAV works there rather than climbing out to cruise.
 const OVER_LEG_END_M: f64 = 1.0;
 use crate::colour::{Colour, WallKind};
@@ -572,6 +576,18 @@ impl GroundStation {
         // Where it comes to a stop from its speed now: the station then knows where it waits.
         let v = track.velocity_mps;
         let p = track.position_m + v * (v.length() / (2.0 * BRAKE_MPS2));
+        let laden = self
+            .agents
+            .get(&track.agent)
+            .is_some_and(|a| !a.carrying.is_empty());
+        // Climbing off a pile with a brick, it goes on up until the brick is clear of the pile's:
+        // held where it stopped, 0.6 m up, the brick among them dragged and tipped the UAV
+        // (seed 24, 580 s), and it never rose again.
+        let p = if laden && v.z > 0.0 && p.z < LADEN_CLIMB_STOP_Z_M {
+            p.truncate().extend(LADEN_CLIMB_STOP_Z_M)
+        } else {
+            p
+        };
         if self.clear_of(p, movers, &track.agent, params) {
             return Some(p);
         }
@@ -579,10 +595,6 @@ impl GroundStation {
         let arena = self.mission.arena.size_m;
         // Sideways at its own height, never over the arena's edge or lower than walls and piles
         // with a brick hanging under it.
-        let laden = self
-            .agents
-            .get(&track.agent)
-            .is_some_and(|a| !a.carrying.is_empty());
         let floor = if laden {
             ESCAPE_MIN_Z_M
         } else {
@@ -876,6 +888,39 @@ mod tests {
         // column, and is moved aside.
         let idle = [waits(2, 3, false), waits(3, 2, true)];
         assert!(circle_breaks(&idle, |a| *a != id(3)).is_empty());
+    }
+
+    #[test]
+    fn a_uav_climbing_off_a_pile_with_a_brick_waits_only_once_the_brick_is_clear_of_the_pile() {
+        let mut mission = crate::mission::Mission::default();
+        mission.planner.exploration.layout_known = true;
+        let mut s = GroundStation::new(&mission).unwrap();
+        let params = s.mission.planner.separation.clone();
+        let uav = AgentId::new("uav2");
+        // Just lifted off the UAV pile, climbing at 0.4 m/s: it would stop 0.53 m up, its brick
+        // among the pile's.
+        let track = Track {
+            agent: uav.clone(),
+            position_m: DVec3::new(7.0, 29.7, 0.5),
+            velocity_mps: DVec3::new(0.0, 0.0, 0.4),
+            leg_end_m: None,
+            priority: 0,
+        };
+        s.agents
+            .get_mut(&uav)
+            .unwrap()
+            .carrying
+            .push(crate::layout::PileBrickId(0));
+        let at = s.escape(&track, &[], &params).unwrap();
+        assert!(at.z >= LADEN_CLIMB_STOP_Z_M, "{at}");
+        assert!(
+            at.truncate().distance(track.position_m.truncate()) < 1e-9,
+            "straight up: {at}"
+        );
+        // Empty-handed it stops where it would.
+        s.agents.get_mut(&uav).unwrap().carrying.clear();
+        let at = s.escape(&track, &[], &params).unwrap();
+        assert!(at.z < 0.6, "{at}");
     }
 
     #[test]
