@@ -13,7 +13,8 @@ use serde::Serialize;
 use super::{EXIT_INVALID, TrialArgs, write_output};
 use mason::record::Recorder;
 use mason::sensors::{
-    PICK_OFF_PX, PLACE_OFF_M, RenderedPerception, SensorStats, SharedPerception, TruthCheck, LINE_OFF_M};
+    LINE_OFF_M, PICK_OFF_PX, PLACE_OFF_M, RenderedPerception, SensorStats, SharedPerception, TruthCheck,
+};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
