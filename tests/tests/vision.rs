@@ -142,8 +142,12 @@ fn place_detector_finds_the_last_brick_and_the_channel_start() {
 
 /// How far `line` lies across the first run from `truth` (both in uav1's body frame).
 fn across_off(world: &mason_sim::World, line: DVec3, truth: DVec3) -> f64 {
-    let body = world.vehicle_frame(&stage::uav1()).unwrap();
-    let run = world.layout().run(WallKind::Uav, 1).unwrap();
+    let body = world
+        .vehicle_frame(&stage::uav1())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let Some(run) = world.layout().run(WallKind::Uav, 1) else {
+        panic!("the mission has no first run on the UAV wall")
+    };
     (body.transform_point(line) - body.transform_point(truth))
         .truncate()
         .dot(run.dir.perp())
