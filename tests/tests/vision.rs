@@ -88,15 +88,8 @@ fn pick_detector_accuracy_on_rendered_plates() {
 /// last laid brick, and the channel's start of an empty run.
 #[test]
 fn place_detector_finds_the_last_brick_and_the_channel_start() {
-    use mason::sensors::RenderedPerception;
-    use mason_sim::perception::{EdgeKind, PlaceTarget, true_place};
-    let mut p = RenderedPerception::headless().unwrap_or_else(|e| panic!("{e}"));
-    let camera = CameraId::new(&stage::uav1(), "side");
-    let target = PlaceTarget {
-        wall: WallKind::Uav,
-        run: 1,
-        layer: 1,
-    };
+    use mason_sim::perception::{EdgeKind, true_place};
+    let (mut p, camera, target) = side_camera_on_the_first_run();
     for (n, kind) in [
         (2, EdgeKind::BrickEdge),
         (1, EdgeKind::BrickEdge),
@@ -140,6 +133,21 @@ fn place_detector_finds_the_last_brick_and_the_channel_start() {
     }
 }
 
+/// Rendered perception, uav1's side camera, and the first layer of the UAV wall's first run.
+fn side_camera_on_the_first_run() -> (
+    mason::sensors::RenderedPerception,
+    CameraId,
+    mason_sim::perception::PlaceTarget,
+) {
+    let p = mason::sensors::RenderedPerception::headless().unwrap_or_else(|e| panic!("{e}"));
+    let target = mason_sim::perception::PlaceTarget {
+        wall: WallKind::Uav,
+        run: 1,
+        layer: 1,
+    };
+    (p, CameraId::new(&stage::uav1(), "side"), target)
+}
+
 /// How far `line` lies across the first run from `truth` (both in uav1's body frame).
 fn across_off(world: &mason_sim::World, line: DVec3, truth: DVec3) -> f64 {
     let body = world
@@ -157,16 +165,9 @@ fn across_off(world: &mason_sim::World, line: DVec3, truth: DVec3) -> f64 {
 /// it (the bare channel) is not, so the next brick goes on the line.
 #[test]
 fn place_detector_measures_the_run_s_line_apart_from_a_last_brick_off_it() {
-    use mason::sensors::RenderedPerception;
     use mason_sim::Perception;
-    use mason_sim::perception::{PlaceTarget, true_place};
-    let mut p = RenderedPerception::headless().unwrap_or_else(|e| panic!("{e}"));
-    let camera = CameraId::new(&stage::uav1(), "side");
-    let target = PlaceTarget {
-        wall: WallKind::Uav,
-        run: 1,
-        layer: 1,
-    };
+    use mason_sim::perception::true_place;
+    let (mut p, camera, target) = side_camera_on_the_first_run();
     for height in [1.2, 1.8] {
         let mut world = stage::default_world();
         stage::fill_wall_last_off(&mut world, 2, 0.02);

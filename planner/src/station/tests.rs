@@ -600,14 +600,7 @@ fn an_agent_with_work_has_the_right_of_way_over_a_parked_one_whatever_it_carries
         "{out:?}"
     );
     // The parked UAV holds the heaviest brick there is and has no task.
-    let blue = s
-        .dashboard
-        .bricks
-        .iter()
-        .position(|b| b.colour == Colour::Blue)
-        .map(|i| PileBrickId(i as u32))
-        .unwrap();
-    s.agents.get_mut(&parked).unwrap().carrying.push(blue);
+    give_a_blue_brick(&mut s, &parked);
     assert!(s.tasks.live(&parked).is_none());
     let track = |s: &GroundStation, a: &AgentId| s.track(&s.agents[a]);
     assert!(
@@ -623,6 +616,18 @@ fn an_agent_with_work_has_the_right_of_way_over_a_parked_one_whatever_it_carries
         "{out:?}"
     );
     assert!(track(&s, &worker).priority > track(&s, &parked).priority);
+}
+
+/// `agent` holds a blue brick, the heaviest there is, as far as the station knows.
+fn give_a_blue_brick(s: &mut GroundStation, agent: &AgentId) {
+    let blue = s
+        .dashboard
+        .bricks
+        .iter()
+        .position(|b| b.colour == Colour::Blue)
+        .map(|i| PileBrickId(i as u32))
+        .unwrap();
+    s.agents.get_mut(agent).unwrap().carrying.push(blue);
 }
 
 /// `agent` picks (at 1 s), then is given a place at `now` and engages it: its slot and pose.
@@ -1151,14 +1156,7 @@ fn a_uav_waiting_low_with_no_slot_for_its_brick_is_moved_out_of_the_column_of_on
         panic!("{kind:?}")
     };
     let target = pose.xy();
-    let blue = s
-        .dashboard
-        .bricks
-        .iter()
-        .position(|b| b.colour == Colour::Blue)
-        .map(|i| PileBrickId(i as u32))
-        .unwrap();
-    s.agents.get_mut(&idle).unwrap().carrying.push(blue);
+    give_a_blue_brick(&mut s, &idle);
     assert!(s.tasks.live(&idle).is_none());
     let low = (target + glam::DVec2::new(2.8, 1.6)).extend(0.5);
     let short = (target - glam::DVec2::new(2.0, 0.0)).extend(corridor_m.unwrap_or(8.0));
