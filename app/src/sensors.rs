@@ -297,7 +297,7 @@ impl RenderedPerception {
         let (body, _) = world.mount_frames(&camera.agent)?;
         let run_dir = body.q.conjugate() * (q - p).normalize_or(run.dir.extend(0.0));
         // The line's point, level with the edge's: in the plane the last brick stands on (the
-        // channel's floor or the layer below's top), or for a channel's start in the edge's own.
+        // channel's floor), or for a channel's start in the edge's own.
         let line_z = match exp.kind {
             EdgeKind::Channel => plane_z,
             EdgeKind::BrickEdge => exp.plane_z,
@@ -331,11 +331,11 @@ pub fn find_edge(
 }
 
 /// As [`find_edge`], with the point of the run's centre line across from the edge where the
-/// pixels measure it apart from the last brick: for a channel's start, the line fitted through
-/// the channel's (or the layer below's) centres just inside it, which gave the edge's place
-/// across; for a last brick's end, the line fitted through what lies just beyond it, where the
-/// next brick goes (the bare channel, or the layer below). So a brick laid off the line does
-/// not hand its error on to the next.
+/// pixels measure it apart from the last brick, on the first layer: for a channel's start, the
+/// line fitted through the channel's centres just inside it, which gave the edge's place
+/// across; for a last brick's end, the line fitted through the bare channel just beyond it,
+/// where the next brick goes. A brick laid off the line then need not hand its error on to the
+/// next (the trial does not use it yet: see [`RenderedPerception::measure_place`]).
 pub fn find_edge_and_line(
     world: &World,
     cam: &PinholeCamera,
