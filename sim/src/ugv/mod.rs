@@ -8,7 +8,7 @@ use glam::{DMat4, DQuat, DVec3, Vec3};
 use mason_planner::mission::{AgentId, UgvLimits, UgvModel};
 use rapier3d::prelude::*;
 
-use crate::bricks::BrickId;
+use crate::bricks::{Brick, BrickId};
 use crate::convert::{Frame, v32};
 use crate::magnet::{Face, Magnet};
 use crate::noise::Drift;
@@ -81,7 +81,6 @@ fn follow(bodies: &mut RigidBodySet, body: RigidBodyHandle, to: Frame) {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeckItem {
     pub brick: BrickId,
-    pub body: RigidBodyHandle,
     pub local: Frame,
 }
 
@@ -218,7 +217,7 @@ impl Ugv {
 
     /// One step: drive the base within its limits and move the arm along its trajectory; the
     /// tool body follows the arm.
-    pub fn actuate(&mut self, bodies: &mut RigidBodySet, dt: f64) {
+    pub fn actuate(&mut self, bodies: &mut RigidBodySet, bricks: &[Brick], dt: f64) {
         self.drive.step(&self.model.limits, dt);
         self.arm.step(dt);
         let chassis = self.chassis(bodies);
@@ -234,7 +233,11 @@ impl Ugv {
         );
         follow(bodies, self.tool, self.tool_frame(&next));
         for item in self.deck.iter().flatten() {
-            follow(bodies, item.body, next.compose(&item.local));
+            follow(
+                bodies,
+                bricks[item.brick.0 as usize].body,
+                next.compose(&item.local),
+            );
         }
     }
 

@@ -46,7 +46,8 @@ impl World {
             return Ok(());
         };
         if let Some(item) = u.deck[slot].take() {
-            self.physics.bodies[item.body].set_body_type(RigidBodyType::Dynamic, true);
+            let body = self.bricks[item.brick.0 as usize].body;
+            self.physics.bodies[body].set_body_type(RigidBodyType::Dynamic, true);
         }
         let at = self.brick_frame(brick).p_m;
         self.bricks[brick.0 as usize].state = BrickState::Dropped { at_m: at };
@@ -99,7 +100,8 @@ impl World {
                 _ => None,
             };
             if let Some(item) = item {
-                self.physics.bodies[item.body].set_body_type(RigidBodyType::Dynamic, true);
+                let body = self.bricks[item.brick.0 as usize].body;
+                self.physics.bodies[body].set_body_type(RigidBodyType::Dynamic, true);
             }
             self.event(WorldEventKind::Unstowed {
                 agent: owner,
@@ -172,7 +174,7 @@ impl World {
         let local = chassis.inverse().compose(&frame);
         self.physics.bodies[body].set_body_type(RigidBodyType::KinematicPositionBased, true);
         if let Vehicle::Ugv(u) = &mut self.vehicles[i] {
-            u.deck[slot as usize] = Some(DeckItem { brick, body, local });
+            u.deck[slot as usize] = Some(DeckItem { brick, local });
         }
         self.bricks[brick.0 as usize].state = BrickState::OnDeck {
             agent: agent.clone(),

@@ -726,7 +726,7 @@ impl World {
         for v in &mut self.vehicles {
             match v {
                 Vehicle::Uav(u) => u.actuate(&mut self.physics.bodies, dt),
-                Vehicle::Ugv(u) => u.actuate(&mut self.physics.bodies, dt),
+                Vehicle::Ugv(u) => u.actuate(&mut self.physics.bodies, &self.bricks, dt),
             }
         }
         self.physics.step();
