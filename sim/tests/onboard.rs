@@ -536,3 +536,97 @@ fn a_uav_resumed_on_its_climb_climbs_where_it_waited_not_where_it_set_off() {
     );
     assert!(p.z > aside.z + 1.0, "it climbs: {p}");
 }
+
+/// The slots of the UGV wall's run 2 (the orange run), in laying order.
+fn orange_run(world: &World) -> Vec<mason_planner::layout::Slot> {
+    let mut run: Vec<_> = world
+        .layout()
+        .slots
+        .iter()
+        .filter(|s| s.wall == WallKind::Ugv && s.colour == Colour::Orange)
+        .cloned()
+        .collect();
+    run.sort_by_key(|s| (s.layer, s.index));
+    run
+}
+
+#[test]
+fn a_place_whose_reference_is_out_of_the_arms_reach_to_look_at_is_driven_to() {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("ugv1");
+    let mut m = M::Ugv(ugv(&world));
+    let run = orange_run(&world);
+    let (first, second, above_first) = (&run[0], &run[1], &run[2]);
+    assert_eq!((first.layer, second.layer, above_first.layer), (1, 1, 2));
+    // The first orange brick of layer 1 stands in its slot already.
+    let spot = world
+        .layout()
+        .spots
+        .iter()
+        .find(|s| s.pile == WallKind::Ugv && s.colour == Colour::Orange)
+        .unwrap()
+        .clone();
+    let pile_brick = *spot.bricks.last().unwrap();
+    let laid = world
+        .bricks()
+        .iter()
+        .find(|b| b.pile_brick == pile_brick)
+        .unwrap()
+        .id;
+    world
+        .teleport_brick(laid, mason_sim::Frame::yaw(first.pose.p_m, first.pose.yaw_rad))
+        .unwrap();
+    world.step(1.0).unwrap();
+    assert_eq!(
+        world.bricks()[laid.0 as usize].state,
+        BrickState::Placed { slot: first.id }
+    );
+    // Two oranges on the deck.
+    for k in 0..2 {
+        let b = world.layout().pile_bricks[spot.bricks[k].0 as usize].clone();
+        let task = TaskKind::Pick {
+            spot: spot.id,
+            brick: b.id,
+            colour: Colour::Orange,
+            pose: b.pose,
+            corridor_m: None,
+        };
+        let (r, t) = run_ugv(&mut world, &mut oracle, &mut m, &agent, &task);
+        eprintln!("pick #{k}: {r:?} after {t:.1} s");
+        assert_eq!(r, StageResult::Done);
+    }
+    let chassis = |world: &World| world.mount_frames(&agent).unwrap().0.p_m;
+    let place = place_task(&world, second.id, None);
+    let (r, _) = run_ugv(&mut world, &mut oracle, &mut m, &agent, &place);
+    assert_eq!(r, StageResult::Done);
+    // The slot over the first starts at the run's start, where the arm looks for the channel:
+    // from beside the second slot that is out of its reach, though the drop is not.
+    let before = chassis(&world);
+    let place = place_task(&world, above_first.id, None);
+    let (r, t) = run_ugv(&mut world, &mut oracle, &mut m, &agent, &place);
+    let moved = chassis(&world).distance(before);
+    eprintln!("place over the first: {r:?} after {t:.1} s, the chassis moved {moved:.2} m");
+    assert_eq!(r, StageResult::Done);
+    assert!(
+        moved > 0.5,
+        "placed from beside the second slot, {moved:.2} m from it"
+    );
+    world.step(2.0).unwrap();
+    let on_wall = world
+        .bricks()
+        .iter()
+        .filter(|b| matches!(b.state, BrickState::Placed { .. }))
+        .count();
+    assert_eq!(on_wall, 3, "{:?}", world.balance());
+}
+
+fn run_ugv(
+    world: &mut World,
+    oracle: &mut Oracle,
+    m: &mut M,
+    agent: &AgentId,
+    task: &TaskKind,
+) -> (StageResult, f64) {
+    run(world, oracle, m, agent, task, 300.0)
+}

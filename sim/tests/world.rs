@@ -266,6 +266,11 @@ fn the_ugv_drives_within_its_limits() {
 /// facing along the pile, and grips the brick by its middle plate: the brick, that plate's top
 /// and the brick's heading.
 fn grip_the_top_brick(w: &mut World, colour: Colour) -> (BrickId, DVec3, f64) {
+    grip_the_top_brick_from(w, colour, 0.002)
+}
+
+/// As [`grip_the_top_brick`], the magnet's face brought down to `above_m` over the plate.
+fn grip_the_top_brick_from(w: &mut World, colour: Colour, above_m: f64) -> (BrickId, DVec3, f64) {
     let ugv1 = agent("ugv1");
     let spot = w
         .layout()
@@ -291,7 +296,7 @@ fn grip_the_top_brick(w: &mut World, colour: Colour) -> (BrickId, DVec3, f64) {
         .unwrap();
     w.step(4.0).unwrap();
     w.set_magnet(&ugv1, true).unwrap();
-    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.002, yaw)
+    w.command_arm_face_down(&ugv1, target + DVec3::Z * above_m, yaw)
         .unwrap();
     w.step(2.0).unwrap();
     assert_eq!(
@@ -299,6 +304,35 @@ fn grip_the_top_brick(w: &mut World, colour: Colour) -> (BrickId, DVec3, f64) {
         MagnetStatus::Holding { brick: id }
     );
     (id, target, yaw)
+}
+
+#[test]
+fn the_magnet_pulls_a_plate_within_its_reach_up_against_the_face() {
+    let ugv1 = agent("ugv1");
+    let mut w = world();
+    // The face stops 1.5 cm over the plate, within the magnet's 2 cm reach.
+    let (id, target, yaw) = grip_the_top_brick_from(&mut w, Colour::Red, 0.015);
+    let face = |w: &World| w.mount_frames(&ugv1).unwrap().1.unwrap().p_m;
+    let top = plate_top(&w, id, 0.0);
+    assert!(
+        (top.z - face(&w).z).abs() < 0.002,
+        "the plate's top at {:.4} m, the face at {:.4} m",
+        top.z,
+        face(&w).z
+    );
+    assert!(top.z > target.z + 0.01, "the brick was not lifted to the face");
+    // And held so: lifted, it stays against the face.
+    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.15, yaw)
+        .unwrap();
+    w.step(2.0).unwrap();
+    let top = plate_top(&w, id, 0.0);
+    assert!(top.z > target.z + 0.1, "not lifted: {:.3}", top.z);
+    assert!(
+        (top.z - face(&w).z).abs() < 0.002,
+        "{:.4} against {:.4}",
+        top.z,
+        face(&w).z
+    );
 }
 
 #[test]
@@ -392,18 +426,14 @@ fn the_arm_slows_for_a_long_brick_held_and_not_after_letting_go() {
     w.set_magnet(&ugv1, false).unwrap();
     w.step(0.5).unwrap();
     assert_eq!(w.magnet_status(&ugv1).unwrap(), MagnetStatus::Off);
-    // Let go, the arm goes home at its full speed: the move takes the time the largest joint
-    // travel needs at full speed, not at the speed the brick needed.
-    let from = w.ugv(&ugv1).unwrap().arm.q_rad;
+    // Let go, the arm goes home at its full speed, not at the speed the brick needed.
     w.command_arm_joints(&ugv1, mason_sim::ugv::arm::HOME_RAD)
         .unwrap();
-    let expected = mason_sim::ugv::arm::Trajectory::new(from, mason_sim::ugv::arm::HOME_RAD, full);
-    let got = w.ugv(&ugv1).unwrap().arm.trajectory.clone().unwrap();
-    assert!(
-        (got.duration_secs - expected.duration_secs).abs() < 1e-9,
-        "home takes {:.2} s, {:.2} s at full speed",
-        got.duration_secs,
-        expected.duration_secs
+    let got = w.ugv(&ugv1).unwrap().arm.motion.clone().unwrap();
+    assert_eq!(
+        got.max_speed_rad_s, full,
+        "home at {} rad/s of {full}",
+        got.max_speed_rad_s
     );
 }
 

@@ -124,8 +124,7 @@ impl GroundStation {
                     if record.aborts >= ABORTS_BEFORE_GIVING_UP
                         && matches!(record.status, SlotStatus::Open | SlotStatus::Reserved { .. })
                     {
-                        record.status = SlotStatus::GivenUp;
-                        self.log(now, None, EventKind::SlotGivenUp { slot });
+                        self.give_up(now, slot);
                     }
                 }
                 if let FailReason::BrickSlipped { dropped_at_m, intact } = reason

@@ -857,18 +857,14 @@ impl GroundStation {
                 let record = self.dashboard.slot_mut(slot);
                 record.falls += 1;
                 let given_up = record.falls >= FALLS_BEFORE_GIVING_UP;
-                record.status = if given_up {
-                    SlotStatus::GivenUp
-                } else {
-                    SlotStatus::Open
-                };
+                record.status = SlotStatus::Open;
                 let at_m = record.pose.p_m;
                 if let Some(brick) = brick {
                     self.dashboard.set_brick(brick, BrickState::Dropped { at_m });
                 }
                 self.log(now, Some(agent), EventKind::PlaceFell { task, slot, low_m });
                 if given_up {
-                    self.log(now, None, EventKind::SlotGivenUp { slot });
+                    self.give_up(now, slot);
                 }
                 return;
             }
@@ -921,6 +917,29 @@ impl GroundStation {
             // the event log shows rather than a panic.
             if let Err(e) = self.scores.release(row, col) {
                 self.log(now, None, EventKind::Rejected { why: e.to_string() });
+            }
+        }
+    }
+
+    /// Gives a slot up, and with it every open slot above that it leaves without support: one
+    /// whose supports are all given up or unfillable would only take a brick that falls.
+    pub(super) fn give_up(&mut self, now: f64, slot: SlotId) {
+        let mut next = vec![slot];
+        while let Some(slot) = next.pop() {
+            self.dashboard.slot_mut(slot).status = SlotStatus::GivenUp;
+            self.log(now, None, EventKind::SlotGivenUp { slot });
+            for s in &self.dashboard.slots {
+                let unsupported = s.status == SlotStatus::Open
+                    && s.slot.supports.contains(&slot)
+                    && s.slot.supports.iter().all(|k| {
+                        matches!(
+                            self.dashboard.slot(*k).status,
+                            SlotStatus::GivenUp | SlotStatus::Unfillable
+                        ) || next.contains(k)
+                    });
+                if unsupported && !next.contains(&s.id) {
+                    next.push(s.id);
+                }
             }
         }
     }

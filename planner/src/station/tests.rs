@@ -706,6 +706,48 @@ fn a_brick_gone_while_the_link_was_down_far_from_its_slot_was_dropped() {
 }
 
 #[test]
+fn a_slot_given_up_takes_with_it_the_open_slots_it_leaves_without_support() {
+    let mut s = station();
+    // The UGV wall's orange run: each brick lies wholly on the one below it.
+    let mut run: Vec<_> = s
+        .dashboard()
+        .slots
+        .iter()
+        .filter(|r| r.wall == WallKind::Ugv && r.colour == Colour::Orange)
+        .map(|r| (r.layer, r.slot.index, r.id))
+        .collect();
+    run.sort();
+    let first = run[0].2;
+    let over: Vec<SlotId> = run
+        .iter()
+        .map(|r| r.2)
+        .filter(|id| s.dashboard().slot(*id).slot.supports == vec![first])
+        .collect();
+    assert_eq!(over.len(), 1, "one slot lies on the first: {run:?}");
+    s.give_up(10.0, first);
+    // The whole stack on the first goes, the one on the second stays.
+    let given_up: Vec<SlotId> = run
+        .iter()
+        .map(|r| r.2)
+        .filter(|id| s.dashboard().slot(*id).status == SlotStatus::GivenUp)
+        .collect();
+    let layers = run.iter().map(|r| r.0).max().unwrap_or(0) as usize;
+    assert_eq!(given_up.len(), layers, "{given_up:?}");
+    assert!(given_up.contains(&over[0]));
+    assert!(
+        run.iter()
+            .filter(|r| !given_up.contains(&r.2))
+            .all(|r| s.dashboard().slot(r.2).status == SlotStatus::Open)
+    );
+    let logged = s
+        .events()
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::SlotGivenUp { .. }))
+        .count();
+    assert_eq!(logged, layers);
+}
+
+#[test]
 fn a_slot_out_of_reach_twice_is_given_up_and_the_brick_kept_goes_elsewhere() {
     let mut s = station();
     let a = AgentId::new("uav1");

@@ -39,40 +39,142 @@ pub const MAX_TURN_STEP_RAD: f64 = 0.1;
 /// points then strays off the line for a moment); a wrist at its stop turns back a whole turn.
 pub const MAX_JOINT_STEP_RAD: f64 = 4.0;
 
-/// A joint-space move: every joint starts and stops together, on a cubic so velocity is zero at
-/// both ends and peaks at 1.5 times the mean.
+/// Time a path move takes to reach its joint speed from rest, and to stop from it: the
+/// joints accelerate at the speed over this.
+pub const ARM_RAMP_SECS: f64 = 0.25;
+/// How long a change of direction at a point of a path move may take: the joints may turn a
+/// corner no faster than the acceleration changes their speed in this time.
+pub const ARM_BLEND_SECS: f64 = 0.1;
+
+/// A move through joint-space points in turn, as a controller that blends its waypoints moves:
+/// every joint starts and stops together, the joints go straight (in joint space) from point
+/// to point, the speed ramps up and down at a bounded acceleration, runs on at the joint speed
+/// through points where the path goes on nearly straight (the steps of a Cartesian line), slows
+/// where it bends, and stops where it turns back by more than a right angle.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
-    pub from: [f64; 6],
-    pub to: [f64; 6],
-    pub duration_secs: f64,
-    pub elapsed_secs: f64,
+pub struct PathMove {
+    /// The points, the first where the move started.
+    points: Vec<[f64; 6]>,
+    /// Each leg's length, the largest single-joint travel from one point to the next: at a
+    /// path speed of 1 rad/s no joint turns faster than 1 rad/s.
+    lengths: Vec<f64>,
+    /// The fastest the move may pass each point (zero at the last).
+    pass_rad_s: Vec<f64>,
+    /// The joint speed the move keeps to.
+    pub max_speed_rad_s: f64,
+    accel_rad_s2: f64,
+    leg: usize,
+    along: f64,
+    speed: f64,
 }
 
-impl Trajectory {
-    pub fn new(from: [f64; 6], to: [f64; 6], max_speed_rad_s: f64) -> Self {
-        let largest = from
-            .iter()
-            .zip(&to)
-            .map(|(a, b)| (b - a).abs())
-            .fold(0.0, f64::max);
+impl PathMove {
+    pub fn new(from: [f64; 6], points: impl IntoIterator<Item = [f64; 6]>, max_speed_rad_s: f64) -> Self {
+        let mut all = vec![from];
+        for q in points {
+            // A point where the path already is adds no leg.
+            if largest_travel(all.last().unwrap_or(&from), &q) > 1e-12 {
+                all.push(q);
+            }
+        }
+        let lengths: Vec<f64> = all.windows(2).map(|w| largest_travel(&w[0], &w[1])).collect();
+        let accel = max_speed_rad_s / ARM_RAMP_SECS;
+        let direction = |i: usize| -> [f64; 6] {
+            let d: [f64; 6] = std::array::from_fn(|j| all[i + 1][j] - all[i][j]);
+            let n = d.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
+            d.map(|x| x / n)
+        };
+        let mut pass = vec![0.0; all.len()];
+        for (i, p) in pass
+            .iter_mut()
+            .enumerate()
+            .take(all.len().saturating_sub(1))
+            .skip(1)
+        {
+            let (a, b) = (direction(i - 1), direction(i));
+            let cos: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+            *p = if cos <= 0.0 {
+                0.0
+            } else {
+                // The change of the joints' velocity, per unit speed, is |b - a|.
+                let change = (2.0 - 2.0 * cos).max(0.0).sqrt();
+                (accel * ARM_BLEND_SECS / change.max(1e-12)).min(max_speed_rad_s)
+            };
+        }
         Self {
-            from,
-            to,
-            duration_secs: (1.5 * largest / max_speed_rad_s).max(1e-3),
-            elapsed_secs: 0.0,
+            points: all,
+            lengths,
+            pass_rad_s: pass,
+            max_speed_rad_s,
+            accel_rad_s2: accel,
+            leg: 0,
+            along: 0.0,
+            speed: 0.0,
         }
     }
 
-    pub fn at(&self, t_secs: f64) -> [f64; 6] {
-        let s = (t_secs / self.duration_secs).clamp(0.0, 1.0);
-        let blend = s * s * (3.0 - 2.0 * s);
-        std::array::from_fn(|i| self.from[i] + (self.to[i] - self.from[i]) * blend)
+    pub fn done(&self) -> bool {
+        self.leg >= self.lengths.len()
     }
 
-    pub fn done(&self) -> bool {
-        self.elapsed_secs >= self.duration_secs
+    /// Where the move ends.
+    pub fn end(&self) -> [f64; 6] {
+        self.points.last().copied().unwrap_or([0.0; 6])
     }
+
+    /// The joints now.
+    pub fn at(&self) -> [f64; 6] {
+        if self.done() {
+            return self.end();
+        }
+        let (a, b) = (&self.points[self.leg], &self.points[self.leg + 1]);
+        let t = self.along / self.lengths[self.leg];
+        std::array::from_fn(|j| a[j] + (b[j] - a[j]) * t)
+    }
+
+    /// Advances the move by `dt`.
+    pub fn step(&mut self, dt: f64) {
+        if self.done() {
+            return;
+        }
+        // The fastest it may go now and still slow to each point ahead in time for it.
+        let mut allowed = self.max_speed_rad_s;
+        let mut ahead = self.lengths[self.leg] - self.along;
+        for k in self.leg + 1..self.points.len() {
+            let pass = self.pass_rad_s[k];
+            allowed = allowed.min((pass * pass + 2.0 * self.accel_rad_s2 * ahead).sqrt());
+            if (2.0 * self.accel_rad_s2 * ahead).sqrt() >= self.max_speed_rad_s || k >= self.lengths.len() {
+                break;
+            }
+            ahead += self.lengths[k];
+        }
+        self.speed = (self.speed + self.accel_rad_s2 * dt).min(allowed);
+        // A step that would reach a point where the move stops ends there (the move then
+        // sets off again from rest, or is done).
+        let mut travel = self.speed * dt;
+        while travel > 0.0 && !self.done() {
+            let left = self.lengths[self.leg] - self.along;
+            if travel < left {
+                self.along += travel;
+                break;
+            }
+            travel -= left;
+            self.leg += 1;
+            self.along = 0.0;
+            if self.pass_rad_s[self.leg] == 0.0 {
+                self.speed = 0.0;
+                break;
+            }
+        }
+        if self.done() {
+            self.speed = 0.0;
+        }
+    }
+}
+
+/// The largest single-joint difference between two sets of joints.
+fn largest_travel(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (y - x).abs()).fold(0.0, f64::max)
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -80,9 +182,8 @@ pub struct Arm {
     pub dh: [DhRow; 6],
     pub q_rad: [f64; 6],
     pub q_rate_rad_s: [f64; 6],
-    pub trajectory: Option<Trajectory>,
-    /// Further moves after the one in progress (a Cartesian line as joint-space steps).
-    pub queued: std::collections::VecDeque<[f64; 6]>,
+    /// The move under way, if any.
+    pub motion: Option<PathMove>,
     pub limit_rad: f64,
     pub max_speed_rad_s: f64,
     pub tool_length_m: f64,
@@ -102,8 +203,7 @@ impl Arm {
             dh,
             q_rad: HOME_RAD,
             q_rate_rad_s: [0.0; 6],
-            trajectory: None,
-            queued: std::collections::VecDeque::new(),
+            motion: None,
             limit_rad: model.joint_limit_deg.to_radians(),
             max_speed_rad_s: model.joint_speed_deg_s.to_radians(),
             speed_rad_s: model.joint_speed_deg_s.to_radians(),
@@ -123,8 +223,7 @@ impl Arm {
 
     /// Starts a joint-space move to `q_rad`.
     pub fn move_joints(&mut self, q_rad: [f64; 6]) {
-        self.queued.clear();
-        self.trajectory = Some(Trajectory::new(self.q_rad, q_rad, self.speed_rad_s));
+        self.motion = Some(PathMove::new(self.q_rad, [q_rad], self.speed_rad_s));
     }
 
     /// Moves the gripper face along the straight line to `face_m`, pointing down, turning
@@ -150,20 +249,43 @@ impl Arm {
         step_m: f64,
         wrist_free: bool,
     ) -> Result<(), ArmError> {
-        let mut path = self.plan_face_down_path(points, step_m, wrist_free)?;
-        let first = path.pop_front().unwrap_or(self.q_rad);
-        self.trajectory = Some(Trajectory::new(self.q_rad, first, self.speed_rad_s));
-        self.queued = path;
+        let path = self.plan_face_down_path(points, step_m, wrist_free)?;
+        self.motion = Some(PathMove::new(self.q_rad, path, self.speed_rad_s));
         Ok(())
     }
 
     /// The joints at each step of [`Arm::move_face_down_path`], without moving: the last are
     /// where the wrist will be wound to. `wrist_free` as for [`Arm::move_face_down_line`].
+    ///
+    /// An empty gripper that would end its move with the wrist wound past half a turn turns
+    /// the other way round instead, where that leaves it less wound: the next move would
+    /// otherwise start by spinning the wrist back a whole turn, over the brick it is to take.
     pub fn plan_face_down_path(
         &self,
         points: &[(DVec3, f64)],
         step_m: f64,
         wrist_free: bool,
+    ) -> Result<std::collections::VecDeque<[f64; 6]>, ArmError> {
+        let path = self.plan_turning(points, step_m, wrist_free, false)?;
+        let wound = |p: &std::collections::VecDeque<[f64; 6]>| p.back().map_or(0.0, |q| q[5].abs());
+        if wrist_free
+            && wound(&path) > std::f64::consts::PI
+            && let Ok(other) = self.plan_turning(points, step_m, wrist_free, true)
+            && wound(&other) < wound(&path)
+        {
+            return Ok(other);
+        }
+        Ok(path)
+    }
+
+    /// The steps of a face-down path; `long_way`: each turn of the face of over a right angle
+    /// goes the other way round.
+    fn plan_turning(
+        &self,
+        points: &[(DVec3, f64)],
+        step_m: f64,
+        wrist_free: bool,
+        long_way: bool,
     ) -> Result<std::collections::VecDeque<[f64; 6]>, ArmError> {
         let tool = self.tool();
         let mut from = tool.w_axis.truncate();
@@ -172,7 +294,10 @@ impl Arm {
         let mut path = std::collections::VecDeque::new();
         let mut first = true;
         for &(face_m, yaw_rad) in points {
-            let dyaw = wrap_angle(yaw_rad - from_yaw);
+            let mut dyaw = wrap_angle(yaw_rad - from_yaw);
+            if long_way && dyaw.abs() > std::f64::consts::FRAC_PI_2 {
+                dyaw -= std::f64::consts::TAU.copysign(dyaw);
+            }
             // Steps short in distance and in turn: a long brick held by one end sweeps far.
             let by_turn = (dyaw.abs() / MAX_TURN_STEP_RAD).ceil() as usize;
             let n = ((face_m.distance(from) / step_m).ceil() as usize)
@@ -209,7 +334,7 @@ impl Arm {
     }
 
     pub fn moving(&self) -> bool {
-        self.trajectory.as_ref().is_some_and(|t| !t.done()) || !self.queued.is_empty()
+        self.motion.as_ref().is_some_and(|m| !m.done())
     }
 
     /// Joint angles that put the gripper face at `face_m` (DH base frame) pointing straight down,
@@ -241,14 +366,9 @@ impl Arm {
     /// Advances the move in progress by `dt`.
     pub fn step(&mut self, dt: f64) {
         let before = self.q_rad;
-        if let Some(t) = &mut self.trajectory {
-            t.elapsed_secs += dt;
-            self.q_rad = t.at(t.elapsed_secs);
-            if t.done()
-                && let Some(next) = self.queued.pop_front()
-            {
-                self.trajectory = Some(Trajectory::new(self.q_rad, next, self.speed_rad_s));
-            }
+        if let Some(m) = &mut self.motion {
+            m.step(dt);
+            self.q_rad = m.at();
         }
         self.q_rate_rad_s = std::array::from_fn(|i| (self.q_rad[i] - before[i]) / dt);
     }
@@ -339,6 +459,105 @@ mod tests {
         }
         assert!(worst < 0.005, "strays {worst} m off the line");
         assert!((a.tool().w_axis.truncate() - end).length() < 1e-9);
+    }
+
+    /// Steps `m` to its end; returns the time it took and its fastest joint speed.
+    fn run_to_end(m: &mut PathMove, dt: f64) -> (f64, f64) {
+        let (mut t, mut peak, mut q) = (0.0, 0.0_f64, m.at());
+        while !m.done() {
+            m.step(dt);
+            t += dt;
+            let now = m.at();
+            peak = peak.max(largest_travel(&q, &now) / dt);
+            q = now;
+        }
+        (t, peak)
+    }
+
+    #[test]
+    fn a_path_move_runs_through_a_line_of_steps_and_stops_where_it_turns_back() {
+        let v = 1.0;
+        // Forty collinear steps of 0.05 rad: one ramp up, the joint speed, one ramp down.
+        let line: Vec<[f64; 6]> = (1..=40)
+            .map(|k| [0.05 * f64::from(k), 0.0, 0.0, 0.0, 0.0, 0.0])
+            .collect();
+        let mut m = PathMove::new([0.0; 6], line.clone(), v);
+        let (t, peak) = run_to_end(&mut m, 0.005);
+        let ideal = 2.0 / v + ARM_RAMP_SECS;
+        assert!(
+            (t - ideal).abs() < 0.05,
+            "{t:.3} s for 2 rad at {v} rad/s, {ideal:.3} s ideal"
+        );
+        assert!(peak <= v * 1.001, "{peak} rad/s over {v}");
+        assert_eq!(m.at(), line[39]);
+        // Stopping and starting at every step (as separate moves) would take half as long again.
+        let mut apart = 0.0;
+        let mut from = [0.0; 6];
+        for q in &line {
+            let (t, _) = run_to_end(&mut PathMove::new(from, [*q], v), 0.005);
+            apart += t;
+            from = *q;
+        }
+        assert!(apart > 1.5 * t, "apart {apart:.2} s, through {t:.2} s");
+        // Out and back: the move stops at the far point before it turns.
+        let out_back = [[1.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0; 6]];
+        let mut m = PathMove::new([0.0; 6], out_back, v);
+        let mut slowest_at_far: f64 = f64::INFINITY;
+        let mut q = m.at();
+        while !m.done() {
+            m.step(0.005);
+            let now = m.at();
+            if (now[0] - 1.0).abs() < 0.02 {
+                slowest_at_far = slowest_at_far.min(largest_travel(&q, &now) / 0.005);
+            }
+            q = now;
+        }
+        assert!(
+            slowest_at_far < 0.2,
+            "passes the turning point at {slowest_at_far:.2} rad/s"
+        );
+        // A bend: slower through the corner than on the straight, but it does not stop.
+        let bend = [[1.0, 0.0, 0.0, 0.0, 0.0, 0.0], [2.0, 0.6, 0.0, 0.0, 0.0, 0.0]];
+        let m = PathMove::new([0.0; 6], bend, v);
+        assert!(m.pass_rad_s[1] > 0.0 && m.pass_rad_s[1] < v, "{:?}", m.pass_rad_s);
+    }
+
+    #[test]
+    fn an_empty_gripper_turns_whichever_way_leaves_its_wrist_within_half_a_turn() {
+        let mut a = arm();
+        let (from, to) = (DVec3::new(0.5, 0.1, 0.2), DVec3::new(0.5, -0.1, 0.2));
+        // A start with the wrist turned about a quarter turn one way.
+        let (q, yaw0) = (0..64)
+            .map(|k| f64::from(k) * 0.1 - 3.2)
+            .find_map(|y| {
+                let q = a.solve_face_down(from, y).ok()?;
+                (1.2..2.0).contains(&q[5]).then_some((q, y))
+            })
+            .unwrap_or_else(|| panic!("no start with the wrist a quarter turn round"));
+        a.q_rad = q;
+        // Nearly half a turn of the face either way: one of the two, the short way round,
+        // would wind the wrist past half a turn.
+        for turn in [2.8, -2.8] {
+            let path = a.plan_face_down_path(&[(to, yaw0 + turn)], 0.04, true).unwrap();
+            let end = path.back().unwrap();
+            assert!(
+                end[5].abs() <= std::f64::consts::PI + 1e-6,
+                "turning {turn}: wrist at {:.2}",
+                end[5]
+            );
+            let face = kinematics::forward(&a.dh, end) * DMat4::from_translation(DVec3::Z * a.tool_length_m);
+            assert!((face.w_axis.truncate() - to).length() < 1e-6);
+            let yaw = face.x_axis.y.atan2(face.x_axis.x);
+            assert!(wrap_angle(yaw - (yaw0 + turn)).abs() < 1e-6, "face at {yaw:.3}");
+            // Holding a brick, the wrist keeps to the short way (the brick would sweep round).
+            let held = a.plan_face_down_path(&[(to, yaw0 + turn)], 0.04, false).unwrap();
+            let step = held
+                .iter()
+                .zip(held.iter().skip(1))
+                .map(|(p, q)| (q[5] - p[5]).abs())
+                .fold(0.0, f64::max);
+            assert!(step < 0.2, "{step}");
+        }
     }
 
     #[test]

@@ -12,7 +12,7 @@ use crate::bricks::{Brick, BrickId};
 use crate::convert::{Frame, v32};
 use crate::magnet::{Face, Magnet};
 use crate::noise::Drift;
-pub use arm::{Arm, ArmError, Trajectory};
+pub use arm::{Arm, ArmError, PathMove};
 
 /// Ground clearance under the chassis box.
 pub const CLEARANCE_M: f64 = 0.03;

@@ -2,6 +2,7 @@
 //! UGV's deck fixture when one is under the brick), injected failures, and bricks torn off when
 //! they jam.
 
+use glam::DVec3;
 use rand::Rng;
 use rapier3d::prelude::*;
 
@@ -113,6 +114,15 @@ impl World {
             self.vehicles[i].gripper_body(),
             self.bricks[brick.0 as usize].body,
         );
+        // The magnet pulls the plate the last of its reach up against the face: held, the
+        // brick's top lies on the face, where the vehicles take it to be.
+        let pose = Frame::from_pose(self.physics.bodies[body].position());
+        let gap =
+            pose.inverse_transform_point(face.centre_m).z - self.bricks[brick.0 as usize].size_m.z / 2.0;
+        if gap > 0.0 {
+            let flush = Frame::new(pose.p_m + pose.q * DVec3::Z * gap, pose.q);
+            self.physics.bodies[body].set_position(flush.to_pose(), true);
+        }
         let local = Frame::from_pose(self.physics.bodies[gripper].position())
             .inverse()
             .compose(&Frame::from_pose(self.physics.bodies[body].position()));

@@ -12,8 +12,8 @@ use std::collections::VecDeque;
 
 use super::super::route::Grid;
 use super::{
-    Ctx, PICK_GRIP_HEIGHTS_M, PICK_LIFT_FLOOR_M, PICK_LOOK_HEIGHTS_M, ROUTE_CLEARANCE_M, Target, UgvMachine,
-    lowered_heights,
+    Ctx, PICK_GRIP_HEIGHTS_M, PICK_LIFT_FLOOR_M, PICK_LOOK_HEIGHTS_M, ROUTE_CLEARANCE_M, TURN_MARGIN_M,
+    Target, UgvMachine, lowered_heights,
 };
 use crate::convert::Frame;
 use crate::perception::CameraId;
@@ -30,32 +30,59 @@ const ALONGSIDE_SHIFTS: u32 = 20;
 const REACH_SLACK_M: f64 = 0.1;
 
 impl UgvMachine {
-    pub(super) fn grid(&mut self, world: &World) -> &Grid {
-        self.grid.get_or_insert_with(|| {
-            let m = world.mission();
-            let layout = world.layout();
-            let mut obstacles: Vec<Rect> = layout.runs.iter().map(|r| r.footprint()).collect();
-            for b in &layout.pile_bricks {
-                let t = m.bricks.get(b.colour);
-                obstacles.push(Rect::new(
-                    b.pose.xy(),
-                    DVec2::new(t.length_m, t.width_m),
-                    b.pose.yaw_rad,
-                ));
-            }
-            Grid::new(
-                DVec2::ZERO,
-                m.arena.size_m.truncate(),
-                &obstacles,
-                ROUTE_CLEARANCE_M,
-            )
-        })
+    /// The clearance routes keep round the runs and piles: the chassis' half diagonal, or the
+    /// furthest a corner of a brick it believes on its deck stands from its centre, and
+    /// [`TURN_MARGIN_M`]; never under [`ROUTE_CLEARANCE_M`].
+    pub(super) fn clearance(&self, world: &World, agent: &AgentId) -> Result<f64, SimError> {
+        let u = world.ugv(agent)?;
+        let mut radius = (self.model.size_m.truncate() / 2.0).length();
+        for (k, colour) in self.deck.iter().enumerate() {
+            let Some(colour) = colour else { continue };
+            let t = world.mission().bricks.get(*colour);
+            let at = u.deck_slot(k as u32, t.length_m, t.height_m).p_m.truncate();
+            let corner = DVec2::new(at.x.abs() + t.length_m / 2.0, at.y.abs() + t.width_m / 2.0);
+            radius = radius.max(corner.length());
+        }
+        // In whole centimetres, so that loads alike share a grid.
+        let clearance = ((radius + TURN_MARGIN_M) * 100.0).ceil() / 100.0;
+        Ok(clearance.max(ROUTE_CLEARANCE_M))
     }
 
-    /// A route to `entry` (then straight on to `goal`).
-    pub(super) fn route(&mut self, world: &World, from: DVec2, entry: DVec2, goal: DVec2) -> VecDeque<DVec2> {
+    /// The route grid that keeps `clearance_m` round the runs and the pile bricks.
+    pub(super) fn grid(&mut self, world: &World, clearance_m: f64) -> &Grid {
+        let k = match self.grids.iter().position(|(c, _)| *c == clearance_m) {
+            Some(k) => k,
+            None => {
+                let m = world.mission();
+                let layout = world.layout();
+                let mut obstacles: Vec<Rect> = layout.runs.iter().map(|r| r.footprint()).collect();
+                for b in &layout.pile_bricks {
+                    let t = m.bricks.get(b.colour);
+                    obstacles.push(Rect::new(
+                        b.pose.xy(),
+                        DVec2::new(t.length_m, t.width_m),
+                        b.pose.yaw_rad,
+                    ));
+                }
+                let grid = Grid::new(DVec2::ZERO, m.arena.size_m.truncate(), &obstacles, clearance_m);
+                self.grids.push((clearance_m, grid));
+                self.grids.len() - 1
+            }
+        };
+        &self.grids[k].1
+    }
+
+    /// A route to `entry` (then straight on to `goal`), keeping `clearance_m`.
+    pub(super) fn route(
+        &mut self,
+        world: &World,
+        clearance_m: f64,
+        from: DVec2,
+        entry: DVec2,
+        goal: DVec2,
+    ) -> VecDeque<DVec2> {
         let mut path: VecDeque<DVec2> = self
-            .grid(world)
+            .grid(world, clearance_m)
             .route(from, entry)
             .unwrap_or_else(|| vec![from, entry])
             .into_iter()

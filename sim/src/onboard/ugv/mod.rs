@@ -47,6 +47,11 @@ pub const PICK_LIFT_FLOOR_M: f64 = 0.15;
 pub const LOOK_CLEARANCE_M: f64 = 0.1;
 /// How far in plan from the point it looks at the arm's wrist and camera reach.
 pub const LOOK_CLEAR_RADIUS_M: f64 = 0.3;
+/// How far short of the reference (towards the arm's base) the look at a wall may be taken.
+pub const LOOK_SHIFTS_M: [f64; 4] = [0.0, 0.1, 0.2, 0.3];
+/// A look taken short of its reference by at most this times its height keeps the reference
+/// well inside the arm camera's view (70 degrees wide: 0.7 times the height either side).
+pub const LOOK_SHIFT_PER_HEIGHT: f64 = 0.5;
 /// A deck fixture whose brick the magnet failed to take this many times in a row is written off:
 /// the brick stays clamped there, no longer counted as carried, and the fixture is not used again.
 pub const DECK_MISS_LIMIT: u32 = 2;
@@ -64,6 +69,9 @@ pub const BACK_OUT_MAX_M: f64 = 6.0;
 pub const REVERSE_TIMEOUT_SECS: f64 = 16.0;
 /// Clearance kept around obstacles by routes: the chassis' half diagonal and a margin.
 pub const ROUTE_CLEARANCE_M: f64 = 0.75;
+/// Margin kept between what a turn on the spot sweeps (the chassis, and the ends of long bricks
+/// on its deck) and the runs and piles round it.
+pub const TURN_MARGIN_M: f64 = 0.15;
 
 /// Where a gripper-face target is, in the chassis frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -179,7 +187,8 @@ pub struct UgvMachine {
     drop: Option<(DVec3, f64)>,
     pd_yaw: Pd,
     next_frame: f64,
-    grid: Option<Grid>,
+    /// Route grids, each with the clearance it keeps (see [`UgvMachine::clearance`]).
+    grids: Vec<(f64, Grid)>,
     slipped: Option<DVec3>,
     /// What the look after the last place found, for its report.
     pub look: Option<PlaceLook>,
@@ -198,6 +207,10 @@ pub struct UgvMachine {
     picking_from_here: bool,
     /// A pick made from where the last left the chassis failed: the next one approaches.
     approach_next_pick: bool,
+    /// The place under way is made from where the chassis stood, without a drive.
+    placing_from_here: bool,
+    /// A place made from where the chassis stood failed: the next one drives to its base pose.
+    drive_next_place: bool,
 }
 
 impl UgvMachine {
@@ -214,7 +227,7 @@ impl UgvMachine {
             grip_offset: DVec2::ZERO,
             drop: None,
             next_frame: 0.0,
-            grid: None,
+            grids: Vec::new(),
             slipped: None,
             look: None,
             laid: BTreeSet::new(),
@@ -224,6 +237,8 @@ impl UgvMachine {
             failing: None,
             picking_from_here: false,
             approach_next_pick: false,
+            placing_from_here: false,
+            drive_next_place: false,
         }
     }
 
@@ -308,13 +323,26 @@ impl UgvMachine {
         // pile's level): the seed's front-camera approach is made to the first brick of a visit.
         let chassis = Pose2::new(here, crate::bricks::brick_yaw(&est));
         let stay = match kind {
-            TaskKind::Place { slot, colour, .. } => geometry::reaches_from_here(
-                world,
-                &self.model,
-                *slot,
-                self.place_grip(world, *colour),
-                &chassis,
-            ),
+            // Not after a place from here failed, and not where the reference is out of the
+            // arm's reach to look at (the place would be made by the GPS alone).
+            TaskKind::Place {
+                slot,
+                colour,
+                reference,
+                ..
+            } if !self.drive_next_place => {
+                let s = world.layout().slot(*slot);
+                let r = nominal_reference(world, world.layout(), s.wall, s.run, s.layer, *reference);
+                let arm = est.transform_point(self.model.arm.mount_xyz_m);
+                r.truncate().distance(arm.truncate()) <= self.model.arm.reach_m
+                    && geometry::reaches_from_here(
+                        world,
+                        &self.model,
+                        *slot,
+                        self.place_grip(world, *colour),
+                        &chassis,
+                    )
+            }
             TaskKind::Pick { colour, pose, .. } if !self.approach_next_pick => {
                 let (plate, _) = pick_plate(world, *colour, pose, here);
                 geometry::picks_from_here(&self.model, plate, pose.yaw_rad, &chassis)
@@ -322,6 +350,10 @@ impl UgvMachine {
             _ => false,
         };
         self.picking_from_here = stay && matches!(kind, TaskKind::Pick { .. });
+        self.placing_from_here = stay && matches!(kind, TaskKind::Place { .. });
+        if matches!(kind, TaskKind::Place { .. }) && !stay {
+            self.drive_next_place = false;
+        }
         if matches!(kind, TaskKind::Pick { .. }) && !stay {
             self.approach_next_pick = false;
         }
@@ -329,10 +361,13 @@ impl UgvMachine {
         // least `BACK_OUT_M`, and on until the routes' clearance round every run and pile, for a
         // turn on the spot nearer than that sweeps the chassis' corners into what it backed away
         // from (alongside a run, the end of a long brick just laid).
-        if !stay && !self.grid(world).is_free(here) {
+        // Long bricks on the deck stand out past the chassis, and a turn on the spot sweeps
+        // their ends round: the routes, and the backing out, keep clear of that too.
+        let clearance = self.clearance(world, agent)?;
+        if !stay && !self.grid(world, clearance).is_free(here) {
             let behind = -DVec2::from_angle(crate::bricks::brick_yaw(&est));
             let mut back = BACK_OUT_M;
-            while back < BACK_OUT_MAX_M && !self.grid(world).is_free(here + behind * back) {
+            while back < BACK_OUT_MAX_M && !self.grid(world, clearance).is_free(here + behind * back) {
                 back += 0.1;
             }
             self.stages.push_back(Stage::Reverse {
@@ -352,7 +387,7 @@ impl UgvMachine {
                     let front = self.model.size_m.x / 2.0;
                     let standoff = pose.xy() - heading * (t.length_m / 2.0 + PILE_STANDOFF_M + front);
                     let entry = standoff - heading * APPROACH_RUN_M;
-                    let path = self.route(world, here, entry, entry);
+                    let path = self.route(world, clearance, here, entry, entry);
                     self.stages.push_back(Stage::Drive {
                         path,
                         final_yaw: Some(heading.to_angle()),
@@ -418,21 +453,17 @@ impl UgvMachine {
                         self.stages.clear();
                         return Ok(());
                     };
-                    let path = self.route(world, here, entry, base.p_m);
+                    let path = self.route(world, clearance, here, entry, base.p_m);
                     self.stages.push_back(Stage::Drive {
                         path,
                         final_yaw: Some(base.yaw_rad),
                         elapsed: 0.0,
                     });
                 }
+                // The look at the wall comes first, with the gripper empty: the arm then
+                // reaches higher over the bricks laid round the reference than with a long
+                // brick held, and what it finds holds until the chassis moves.
                 self.stages.extend([
-                    Stage::ChooseDeckPlate { slot: k as u32 },
-                    Stage::arm(Target::Deck(k as u32), 0.25),
-                    Stage::magnet(true),
-                    Stage::arm(Target::Deck(k as u32), 0.002),
-                    Stage::WaitHold { elapsed: 0.0 },
-                    Stage::arm(Target::Deck(k as u32), 0.35),
-                    Stage::Unstowed { slot: k as u32 },
                     Stage::LookPlace {
                         slot: *slot,
                         reference: *reference,
@@ -440,6 +471,13 @@ impl UgvMachine {
                         samples: Vec::new(),
                         elapsed: 0.0,
                     },
+                    Stage::ChooseDeckPlate { slot: k as u32 },
+                    Stage::arm(Target::Deck(k as u32), 0.25),
+                    Stage::magnet(true),
+                    Stage::arm(Target::Deck(k as u32), 0.002),
+                    Stage::WaitHold { elapsed: 0.0 },
+                    Stage::arm(Target::Deck(k as u32), 0.35),
+                    Stage::Unstowed { slot: k as u32 },
                     Stage::arm(Target::Drop, 0.2),
                     Stage::arm(Target::Drop, 0.015),
                     Stage::magnet(false),
@@ -453,7 +491,7 @@ impl UgvMachine {
                 ]);
             }
             TaskKind::ReturnHome { position_m, .. } => {
-                let path = self.route(world, here, *position_m, *position_m);
+                let path = self.route(world, clearance, here, *position_m, *position_m);
                 self.stages.push_back(Stage::Drive {
                     path,
                     final_yaw: None,
@@ -762,13 +800,25 @@ impl UgvMachine {
                         wall_top_near(ctx.world, ctx.layout, &self.laid, near, LOOK_CLEAR_RADIUS_M)
                             .map_or(0.0, |top| top + LOOK_CLEARANCE_M - nominal_ref.z);
                     let heights = [clear_up.max(LOOK_HEIGHT_M), LOOK_HEIGHT_M, 0.28, 0.22, 0.16];
+                    // Over the reference, or short of it towards the arm's base, the reference
+                    // then off the middle of the view but in it: high over a tall stack, or
+                    // at the edge of the reach, the point over it is out of the arm's reach.
+                    let towards_arm = (self.model.arm.mount_xyz_m.truncate() - at.truncate())
+                        .normalize_or_zero()
+                        .extend(0.0);
                     let reached = [true, false].into_iter().any(|strict| {
                         heights.iter().filter(|h| **h >= clear_up).any(|h| {
-                            yaws.iter().any(|(_, yaw)| {
-                                ctx.world
-                                    .command_arm_line_chassis(agent, at + DVec3::Z * *h, *yaw, strict)
-                                    .is_ok()
-                            })
+                            LOOK_SHIFTS_M
+                                .iter()
+                                .filter(|shift| **shift <= LOOK_SHIFT_PER_HEIGHT * *h)
+                                .any(|shift| {
+                                    yaws.iter().any(|(_, yaw)| {
+                                        let over = at + towards_arm * *shift + DVec3::Z * *h;
+                                        ctx.world
+                                            .command_arm_line_chassis(agent, over, *yaw, strict)
+                                            .is_ok()
+                                    })
+                                })
                         })
                     });
                     if !reached {
@@ -928,6 +978,9 @@ impl UgvMachine {
                 if std::mem::take(&mut self.picking_from_here) {
                     self.approach_next_pick = true;
                 }
+                if std::mem::take(&mut self.placing_from_here) {
+                    self.drive_next_place = true;
+                }
                 let held = matches!(ctx.world.magnet_status(agent)?, MagnetStatus::Holding { .. });
                 if let Some(k) = self.placing_from
                     && let Some(colour) = self.holding
@@ -1027,6 +1080,36 @@ mod tests {
     use super::*;
     use mason_planner::colour::WallKind;
     use mason_planner::mission::Mission;
+
+    #[test]
+    fn long_bricks_on_the_deck_widen_the_clearance_routes_keep() {
+        let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let agent = AgentId::new("ugv1");
+        let Some(mason_planner::mission::VehicleModel::Ugv(model)) = world.mission().model(&agent) else {
+            panic!("no ugv1")
+        };
+        let mut m = UgvMachine::new(model.clone());
+        let clearance = |m: &UgvMachine| m.clearance(&world, &agent).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(clearance(&m), ROUTE_CLEARANCE_M);
+        // A short brick lies within the chassis' turning circle.
+        m.deck[0] = Some(Colour::Red);
+        assert_eq!(clearance(&m), ROUTE_CLEARANCE_M);
+        // An orange one stands out 0.8 m behind it, and a turn on the spot sweeps its end round.
+        m.deck[1] = Some(Colour::Orange);
+        let wide = clearance(&m);
+        assert!(wide > 1.4 && wide < 1.6, "{wide}");
+        // So a point 1.2 m beyond the end of the orange run is on a route for the bare chassis,
+        // and not with the orange brick on the deck.
+        let run = world
+            .layout()
+            .runs
+            .iter()
+            .find(|r| r.wall == WallKind::Ugv && r.number == 2)
+            .unwrap_or_else(|| panic!("no run 2"));
+        let beyond = run.point(run.length_m + 1.2, 0.0).truncate();
+        assert!(m.grid(&world, ROUTE_CLEARANCE_M).is_free(beyond));
+        assert!(!m.grid(&world, wide).is_free(beyond));
+    }
 
     #[test]
     fn the_arm_looks_from_above_the_bricks_it_laid_around_the_reference() {
