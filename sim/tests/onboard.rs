@@ -392,7 +392,8 @@ fn every_ugv_base_pose_keeps_the_chassis_off_the_walls_other_runs() {
     for slot in layout.slots.iter().filter(|s| s.wall == WallKind::Ugv) {
         // Held by the centre plate (placed facing the wall) and by an end plate (alongside).
         for grip in [0.0, 0.805] {
-            let Some((base, _)) = mason_sim::onboard::ugv::base_pose(&world, &model, slot.id, grip) else {
+            let Some((base, _)) = mason_sim::onboard::ugv::base_pose(&world, &model, slot.id, grip, [0.0; 2])
+            else {
                 continue;
             };
             // The base clearance to spare all round, as from the run it serves: the chassis
@@ -629,4 +630,31 @@ fn run_ugv(
     task: &TaskKind,
 ) -> (StageResult, f64) {
     run(world, oracle, m, agent, task, 300.0)
+}
+
+#[test]
+fn an_alongside_base_pose_stands_off_the_run_by_what_overhangs_the_chassis_on_its_side() {
+    let world = World::new(&Mission::default()).unwrap();
+    let model = ugv(&world).model;
+    let run = orange_run(&world);
+    let slot = &run[2];
+    let line = world
+        .layout()
+        .runs
+        .iter()
+        .find(|r| r.wall == WallKind::Ugv && r.number == slot.run)
+        .unwrap()
+        .clone();
+    let off_line = |overhang: [f64; 2]| {
+        let (base, _) = mason_sim::onboard::ugv::base_pose(&world, &model, slot.id, 0.805, overhang).unwrap();
+        (base.p_m - line.start_m.truncate()).perp_dot(line.dir).abs()
+    };
+    let bare = off_line([0.0; 2]);
+    // Beside run 2, heading back to its start at the L's corner, the chassis has the run on its
+    // left: an outer fixture loaded there puts it that much further out; one on its right, no
+    // further.
+    let left = off_line([0.2, 0.0]);
+    let right = off_line([0.0, 0.2]);
+    assert!((left - bare - 0.2).abs() < 1e-9, "{bare:.3} -> {left:.3}");
+    assert!((right - bare).abs() < 1e-9, "{bare:.3} -> {right:.3}");
 }

@@ -48,6 +48,23 @@ impl UgvMachine {
         Ok(clearance.max(ROUTE_CLEARANCE_M))
     }
 
+    /// How far the bricks it believes on its deck stand out past the chassis' left and right
+    /// sides (the outer two fixtures overhang them).
+    pub(super) fn overhang(&self, world: &World, agent: &AgentId) -> Result<[f64; 2], SimError> {
+        let u = world.ugv(agent)?;
+        let half = self.model.size_m.y / 2.0;
+        let mut out = [0.0_f64; 2];
+        for (k, colour) in self.deck.iter().enumerate() {
+            let Some(colour) = colour else { continue };
+            let t = world.mission().bricks.get(*colour);
+            let y = u.deck_slot(k as u32, t.length_m, t.height_m).p_m.y;
+            let beyond = y.abs() + t.width_m / 2.0 - half;
+            let side = usize::from(y < 0.0);
+            out[side] = out[side].max(beyond);
+        }
+        Ok(out)
+    }
+
     /// The route grid that keeps `clearance_m` round the runs and the pile bricks.
     pub(super) fn grid(&mut self, world: &World, clearance_m: f64) -> &Grid {
         let k = match self.grids.iter().position(|(c, _)| *c == clearance_m) {
@@ -297,11 +314,15 @@ impl<'a> SlotReach<'a> {
 /// from. A brick held by its centre is placed facing the wall (the outer side of the L first, the
 /// slot ahead or 0.2 m to either side); one held `grip_offset_m` off centre (the orange brick by an
 /// end plate) is placed from alongside the run, driven in straight from beyond its far end.
+///
+/// `overhang_m`: how far the bricks on the deck stand out past the chassis' left and right
+/// sides. Alongside the run, the chassis keeps that much further off it on the run's side.
 pub fn base_pose(
     world: &World,
     model: &UgvModel,
     slot: SlotId,
     grip_offset_m: f64,
+    overhang_m: [f64; 2],
 ) -> Option<(Pose2, DVec2)> {
     let (reach, run) = SlotReach::new(world, model, slot)?;
     let s = world.layout().slot(slot);
@@ -336,7 +357,10 @@ pub fn base_pose(
     // the edge of the reach, and the GPS error of the pose driven to then puts the slot out of it.
     for sign in [outer, -outer] {
         for extra in [0.0, 0.05, 0.1] {
-            let lateral = run.width_m / 2.0 + ALONGSIDE_CLEARANCE_M + extra + model.size_m.y / 2.0;
+            // Heading back towards the run's start, the run is on the chassis' left on the
+            // outer side (`sign` 1).
+            let overhang = if sign > 0.0 { overhang_m[0] } else { overhang_m[1] };
+            let lateral = run.width_m / 2.0 + ALONGSIDE_CLEARANCE_M + extra + overhang + model.size_m.y / 2.0;
             let at = |k: u32| {
                 let shift = -1.0 + ALONGSIDE_SHIFT_STEP_M * f64::from(k);
                 let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * lateral);

@@ -447,9 +447,13 @@ impl UgvMachine {
                 };
                 self.placing_from = Some(k as u32);
                 if !stay {
-                    let Some((base, entry)) =
-                        base_pose(world, &self.model, *slot, self.place_grip(world, *colour))
-                    else {
+                    let Some((base, entry)) = base_pose(
+                        world,
+                        &self.model,
+                        *slot,
+                        self.place_grip(world, *colour),
+                        self.overhang(world, agent)?,
+                    ) else {
                         self.stages.clear();
                         return Ok(());
                     };
