@@ -23,16 +23,32 @@ impl Grid {
     pub fn new(min: DVec2, max: DVec2, obstacles: &[Rect], clearance_m: f64) -> Self {
         let nx = ((max.x - min.x) / CELL_M).ceil() as i32;
         let ny = ((max.y - min.y) / CELL_M).ceil() as i32;
+        let centre = |ix: i32, iy: i32| min + DVec2::new(f64::from(ix) + 0.5, f64::from(iy) + 0.5) * CELL_M;
         let mut blocked = vec![false; (nx * ny) as usize];
         for iy in 0..ny {
             for ix in 0..nx {
-                let c = min + DVec2::new(f64::from(ix) + 0.5, f64::from(iy) + 0.5) * CELL_M;
-                let near_edge = c.x - min.x < clearance_m
+                let c = centre(ix, iy);
+                blocked[(iy * nx + ix) as usize] = c.x - min.x < clearance_m
                     || c.y - min.y < clearance_m
                     || max.x - c.x < clearance_m
                     || max.y - c.y < clearance_m;
-                blocked[(iy * nx + ix) as usize] =
-                    near_edge || obstacles.iter().any(|r| rect_distance(r, c) < clearance_m);
+            }
+        }
+        // Each obstacle marks the cells near it: none outside the square round its bounding
+        // circle grown by the clearance is within the clearance of it.
+        for r in obstacles {
+            let reach = r.half_extents_m.length() + clearance_m;
+            let lo = ((r.centre_m - min - DVec2::splat(reach)) / CELL_M - DVec2::splat(0.5)).floor();
+            let hi = ((r.centre_m - min + DVec2::splat(reach)) / CELL_M - DVec2::splat(0.5)).ceil();
+            let (x0, x1) = ((lo.x as i32).max(0), (hi.x as i32).min(nx - 1));
+            let (y0, y1) = ((lo.y as i32).max(0), (hi.y as i32).min(ny - 1));
+            for iy in y0..=y1 {
+                for ix in x0..=x1 {
+                    let k = (iy * nx + ix) as usize;
+                    if !blocked[k] && rect_distance(r, centre(ix, iy)) < clearance_m {
+                        blocked[k] = true;
+                    }
+                }
             }
         }
         Self { min, nx, ny, blocked }
@@ -155,6 +171,38 @@ pub fn rect_distance(r: &Rect, p: DVec2) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_blocks_exactly_the_cells_within_the_clearance_of_an_obstacle_or_the_edge() {
+        let (min, max) = (DVec2::new(-2.0, 1.0), DVec2::new(18.0, 13.0));
+        let obstacles: Vec<Rect> = (0..12)
+            .map(|k| {
+                let k = f64::from(k);
+                Rect::new(
+                    DVec2::new(1.3 * k - 1.0, 2.0 + (k * 0.7).sin() * 4.0 + 4.0),
+                    DVec2::new(0.2 + 0.3 * k, 1.8 - 0.1 * k),
+                    0.4 * k,
+                )
+            })
+            .collect();
+        for clearance in [0.3, 0.75, 1.52] {
+            let grid = Grid::new(min, max, &obstacles, clearance);
+            let mut blocked = 0;
+            for iy in 0..grid.ny {
+                for ix in 0..grid.nx {
+                    let c = grid.centre((ix, iy));
+                    let expected = c.x - min.x < clearance
+                        || c.y - min.y < clearance
+                        || max.x - c.x < clearance
+                        || max.y - c.y < clearance
+                        || obstacles.iter().any(|r| rect_distance(r, c) < clearance);
+                    assert_eq!(grid.free((ix, iy)), !expected, "cell {ix}, {iy} at {clearance} m");
+                    blocked += usize::from(expected);
+                }
+            }
+            assert!(blocked > 0 && blocked < (grid.nx * grid.ny) as usize);
+        }
+    }
 
     #[test]
     fn routes_go_around_an_obstacle_and_keep_clear() {
