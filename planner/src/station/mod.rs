@@ -923,7 +923,7 @@ impl GroundStation {
 
     /// Gives a slot up, and with it every open slot above that it leaves without support: one
     /// whose supports are all given up or unfillable would only take a brick that falls.
-    pub(super) fn give_up(&mut self, now: f64, slot: SlotId) {
+    fn give_up(&mut self, now: f64, slot: SlotId) {
         let mut next = vec![slot];
         while let Some(slot) = next.pop() {
             self.dashboard.slot_mut(slot).status = SlotStatus::GivenUp;

@@ -30,19 +30,31 @@ const ALONGSIDE_SHIFTS: u32 = 20;
 const REACH_SLACK_M: f64 = 0.1;
 
 impl UgvMachine {
+    /// Each brick it believes on its deck as the centre and half extents of its footprint in the
+    /// chassis frame (a brick lies along the chassis).
+    fn deck_footprints(&self, world: &World, agent: &AgentId) -> Result<Vec<(DVec2, DVec2)>, SimError> {
+        let u = world.ugv(agent)?;
+        Ok(self
+            .deck
+            .iter()
+            .enumerate()
+            .filter_map(|(k, colour)| {
+                let t = world.mission().bricks.get((*colour)?);
+                let at = u.deck_slot(k as u32, t.length_m, t.height_m).p_m.truncate();
+                Some((at, DVec2::new(t.length_m, t.width_m) / 2.0))
+            })
+            .collect())
+    }
+
     /// The clearance routes keep round the runs and piles: the chassis' half diagonal, or the
     /// furthest a corner of a brick it believes on its deck stands from its centre, and
     /// [`TURN_MARGIN_M`]; never under [`ROUTE_CLEARANCE_M`].
     pub(super) fn clearance(&self, world: &World, agent: &AgentId) -> Result<f64, SimError> {
-        let u = world.ugv(agent)?;
-        let mut radius = (self.model.size_m.truncate() / 2.0).length();
-        for (k, colour) in self.deck.iter().enumerate() {
-            let Some(colour) = colour else { continue };
-            let t = world.mission().bricks.get(*colour);
-            let at = u.deck_slot(k as u32, t.length_m, t.height_m).p_m.truncate();
-            let corner = DVec2::new(at.x.abs() + t.length_m / 2.0, at.y.abs() + t.width_m / 2.0);
-            radius = radius.max(corner.length());
-        }
+        let radius = self
+            .deck_footprints(world, agent)?
+            .into_iter()
+            .map(|(at, half)| (at.abs() + half).length())
+            .fold((self.model.size_m.truncate() / 2.0).length(), f64::max);
         // In whole centimetres, so that loads alike share a grid.
         let clearance = ((radius + TURN_MARGIN_M) * 100.0).ceil() / 100.0;
         Ok(clearance.max(ROUTE_CLEARANCE_M))
@@ -51,16 +63,11 @@ impl UgvMachine {
     /// How far the bricks it believes on its deck stand out past the chassis' left and right
     /// sides (the outer two fixtures overhang them).
     pub(super) fn overhang(&self, world: &World, agent: &AgentId) -> Result<[f64; 2], SimError> {
-        let u = world.ugv(agent)?;
         let half = self.model.size_m.y / 2.0;
         let mut out = [0.0_f64; 2];
-        for (k, colour) in self.deck.iter().enumerate() {
-            let Some(colour) = colour else { continue };
-            let t = world.mission().bricks.get(*colour);
-            let y = u.deck_slot(k as u32, t.length_m, t.height_m).p_m.y;
-            let beyond = y.abs() + t.width_m / 2.0 - half;
-            let side = usize::from(y < 0.0);
-            out[side] = out[side].max(beyond);
+        for (at, extent) in self.deck_footprints(world, agent)? {
+            let side = usize::from(at.y < 0.0);
+            out[side] = out[side].max(at.y.abs() + extent.y - half);
         }
         Ok(out)
     }

@@ -359,10 +359,9 @@ impl UgvMachine {
         }
         // Close to a pile or a wall (after a pick or a place), back out before routing: at
         // least `BACK_OUT_M`, and on until the routes' clearance round every run and pile, for a
-        // turn on the spot nearer than that sweeps the chassis' corners into what it backed away
-        // from (alongside a run, the end of a long brick just laid).
-        // Long bricks on the deck stand out past the chassis, and a turn on the spot sweeps
-        // their ends round: the routes, and the backing out, keep clear of that too.
+        // turn on the spot nearer than that sweeps the chassis' corners, and the ends of the long
+        // bricks on its deck, into what it backed away from (alongside a run, the end of a long
+        // brick just laid).
         let clearance = self.clearance(world, agent)?;
         if !stay && !self.grid(world, clearance).is_free(here) {
             let behind = -DVec2::from_angle(crate::bricks::brick_yaw(&est));
