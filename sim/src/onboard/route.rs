@@ -2,13 +2,29 @@
 //! piles and walls grown by the chassis' radius, then shortened to the corners that matter.
 
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BinaryHeap, HashMap, VecDeque};
 
 use glam::DVec2;
-use mason_planner::geometry::Rect;
+use mason_planner::geometry::{Rect, wrap_angle};
+use mason_planner::mission::UgvLimits;
 
 /// Grid cell size.
 pub const CELL_M: f64 = 0.25;
+/// A waypoint is passed this near it, and the next one steered for.
+pub const WAYPOINT_PASS_M: f64 = 0.3;
+/// The route's end is reached this near it.
+pub const ARRIVE_M: f64 = 0.05;
+/// A waypoint that turns the route by more than this is taken at rest, turning on the spot; a
+/// heading error this large stops the chassis to turn on the spot.
+pub const SHARP_TURN_RAD: f64 = 0.5;
+/// A turn on the spot goes on until the heading is this near: setting off further off it
+/// swings the chassis off the line it is to follow (by about a fifth of a metre from 0.5 rad).
+pub const ALIGNED_RAD: f64 = 0.05;
+/// The drive slows for a stop, and a turn on the spot for its heading, at this fraction of the
+/// vehicle's acceleration limits, so that it arrives without braking hard.
+pub const BRAKE_FRACTION: f64 = 1.0 / 3.0;
+/// Gain of the yaw rate on the heading error while driving.
+pub const STEER_GAIN: f64 = 2.5;
 
 #[derive(Debug, Clone)]
 pub struct Grid {
@@ -161,6 +177,57 @@ impl Grid {
     }
 }
 
+/// The speed and yaw rate that follow `path` (the waypoints ahead, nearest first) from `at`
+/// facing `heading`, within `limits`. The chassis turns on the spot towards a waypoint more
+/// than [`SHARP_TURN_RAD`] off its heading, until it faces it within [`ALIGNED_RAD`]
+/// (`turning` holds that it is); otherwise it steers by the heading error and drives as fast
+/// as it can while still able to stop, braking at [`BRAKE_FRACTION`] of its limit, where it
+/// must: at the route's end or at the next waypoint that turns the route sharply. Gentle turns
+/// are taken at speed.
+pub fn follow(
+    path: &VecDeque<DVec2>,
+    at: DVec2,
+    heading: f64,
+    limits: &UgvLimits,
+    turning: &mut bool,
+) -> (f64, f64) {
+    let Some(&next) = path.front() else {
+        return (0.0, 0.0);
+    };
+    let d = next - at;
+    let err = wrap_angle(d.to_angle() - heading);
+    let w = (STEER_GAIN * err).clamp(-limits.max_yaw_rate_rad_s, limits.max_yaw_rate_rad_s);
+    if err.abs() > SHARP_TURN_RAD {
+        *turning = true;
+    } else if err.abs() < ALIGNED_RAD {
+        *turning = false;
+    }
+    if *turning {
+        return (0.0, turn_rate(err, limits));
+    }
+    // How far on the route to the next place it must stop.
+    let mut to_stop = d.length();
+    let mut before = at;
+    for (&p, &after) in path.iter().zip(path.iter().skip(1)) {
+        let (into, out) = (p - before, after - p);
+        if into.length() > 1e-9 && out.length() > 1e-9 && into.angle_to(out).abs() > SHARP_TURN_RAD {
+            break;
+        }
+        to_stop += out.length();
+        before = p;
+    }
+    let brake = BRAKE_FRACTION * limits.max_accel_mps2;
+    let v = limits.max_speed_mps.min((2.0 * brake * to_stop).sqrt());
+    (v * err.cos(), w)
+}
+
+/// The yaw rate that turns the chassis on the spot through `err`, as fast as its limits allow
+/// while still able to stop at the heading, braking at [`BRAKE_FRACTION`] of its limit.
+pub fn turn_rate(err: f64, limits: &UgvLimits) -> f64 {
+    let brake = BRAKE_FRACTION * limits.max_yaw_accel_rad_s2;
+    err.signum() * limits.max_yaw_rate_rad_s.min((2.0 * brake * err.abs()).sqrt())
+}
+
 /// Distance from a point to a rectangle (0 inside).
 pub fn rect_distance(r: &Rect, p: DVec2) -> f64 {
     let local = DVec2::from_angle(-r.yaw_rad).rotate(p - r.centre_m);
@@ -171,6 +238,95 @@ pub fn rect_distance(r: &Rect, p: DVec2) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ugv::Drive;
+    use mason_planner::mission::husky_ur5;
+
+    /// Drives the Husky's rate model along `route` from its first point, facing `heading`, as
+    /// the UGV's drive stage does: each waypoint passed within [`WAYPOINT_PASS_M`], the end
+    /// within [`ARRIVE_M`]. Returns the sim time taken, the farthest it strayed from the route
+    /// and the slowest it went between leaving the start and nearing the end.
+    fn drive(route: &[DVec2], heading: f64) -> (f64, f64, f64) {
+        let limits = husky_ur5().limits;
+        let dt = 0.005;
+        let (mut at, mut yaw, mut t) = (route[0], heading, 0.0);
+        let mut path: VecDeque<DVec2> = route[1..].iter().copied().collect();
+        let mut rates = Drive::default();
+        let mut turning = false;
+        let (mut strayed, mut slowest) = (0.0_f64, f64::INFINITY);
+        let end = route[route.len() - 1];
+        while let Some(&next) = path.front() {
+            let pass = if path.len() == 1 { ARRIVE_M } else { WAYPOINT_PASS_M };
+            if next.distance(at) < pass {
+                path.pop_front();
+                continue;
+            }
+            (rates.cmd_v_mps, rates.cmd_w_rad_s) = follow(&path, at, yaw, &limits, &mut turning);
+            rates.step(&limits, dt);
+            at += DVec2::from_angle(yaw) * rates.v_mps * dt;
+            yaw += rates.w_rad_s * dt;
+            t += dt;
+            let off = route
+                .windows(2)
+                .map(|w| {
+                    let (a, b) = (w[0], w[1]);
+                    let k = ((at - a).dot(b - a) / (b - a).length_squared()).clamp(0.0, 1.0);
+                    at.distance(a.lerp(b, k))
+                })
+                .fold(f64::INFINITY, f64::min);
+            strayed = strayed.max(off);
+            if at.distance(route[0]) > 1.0 && at.distance(end) > 1.0 {
+                slowest = slowest.min(rates.v_mps);
+            }
+            assert!(t < 120.0, "never arrived: at {at}, {} waypoints left", path.len());
+        }
+        (t, strayed, slowest)
+    }
+
+    #[test]
+    fn a_gentle_bend_is_taken_at_speed_and_the_route_ends_within_reach_of_its_point() {
+        let bend = 0.3_f64;
+        let route = [
+            DVec2::ZERO,
+            DVec2::new(10.0, 0.0),
+            DVec2::new(10.0, 0.0) + DVec2::from_angle(bend) * 10.0,
+        ];
+        let (t, strayed, slowest) = drive(&route, 0.0);
+        // 20 m at 1 m/s, a second to reach speed and one to brake at a third of the limit.
+        assert!(t > 20.0 && t < 22.5, "{t} s");
+        assert!(slowest > 0.9, "slowed to {slowest} m/s at the bend");
+        assert!(strayed < 0.1, "strayed {strayed} m");
+    }
+
+    #[test]
+    fn a_sharp_corner_is_taken_at_rest_turning_on_the_spot_near_it() {
+        let route = [DVec2::ZERO, DVec2::new(8.0, 0.0), DVec2::new(8.0, 6.0)];
+        let (t, strayed, _) = drive(&route, 0.0);
+        // 14 m with two stops and a quarter turn between: under 14 s plus a second per start
+        // and stop and two for the turn.
+        assert!(t > 14.0 && t < 20.0, "{t} s");
+        // It stops short of the corner, where it passes the waypoint, and heads for the end
+        // from there: the corner is cut by less than the passing distance, never swung wide.
+        assert!(strayed < WAYPOINT_PASS_M, "strayed {strayed} m");
+    }
+
+    #[test]
+    fn a_turn_on_the_spot_settles_on_its_heading() {
+        let limits = husky_ur5().limits;
+        let (dt, target) = (0.005, 2.5_f64);
+        let (mut yaw, mut t) = (0.0_f64, 0.0);
+        let mut rates = Drive::default();
+        while wrap_angle(target - yaw).abs() > 0.01 || rates.w_rad_s.abs() > 1e-9 {
+            let err = wrap_angle(target - yaw);
+            rates.cmd_w_rad_s = if err.abs() > 0.01 { turn_rate(err, &limits) } else { 0.0 };
+            rates.step(&limits, dt);
+            yaw += rates.w_rad_s * dt;
+            t += dt;
+            assert!(t < 10.0, "still turning at {yaw} rad");
+        }
+        assert!(wrap_angle(target - yaw).abs() < 0.015, "ended at {yaw} rad");
+        // 2.5 rad at 2 rad/s, with a second to brake at a third of the 6 rad/s² limit.
+        assert!(t < 2.5, "{t} s");
+    }
 
     #[test]
     fn a_grid_blocks_exactly_the_cells_within_the_clearance_of_an_obstacle_or_the_edge() {

@@ -29,6 +29,10 @@ const ALONGSIDE_SHIFTS: u32 = 20;
 /// How far off its estimate a chassis may stand for [`reaches_from_here`] to hold.
 const REACH_SLACK_M: f64 = 0.1;
 
+/// A chassis this near the line of a drive in (beside it, between its entry and its end) drives
+/// straight on along it.
+pub const ON_RUN_IN_M: f64 = 0.05;
+
 impl UgvMachine {
     /// Each brick it believes on its deck as the centre and half extents of its footprint in the
     /// chassis frame (a brick lies along the chassis).
@@ -96,7 +100,8 @@ impl UgvMachine {
         &self.grids[k].1
     }
 
-    /// A route to `entry` (then straight on to `goal`), keeping `clearance_m`.
+    /// A route to `entry` (then straight on to `goal`), keeping `clearance_m`. Starting on the
+    /// line from `entry` to `goal` already (backed out along it), it goes straight on to `goal`.
     pub(super) fn route(
         &mut self,
         world: &World,
@@ -105,6 +110,14 @@ impl UgvMachine {
         entry: DVec2,
         goal: DVec2,
     ) -> VecDeque<DVec2> {
+        let run_in = goal - entry;
+        if run_in.length() > 1e-6 {
+            let along = (from - entry).dot(run_in) / run_in.length_squared();
+            let off = (from - entry).perp_dot(run_in).abs() / run_in.length();
+            if (0.0..1.0).contains(&along) && off < ON_RUN_IN_M {
+                return VecDeque::from([goal]);
+            }
+        }
         let mut path: VecDeque<DVec2> = self
             .grid(world, clearance_m)
             .route(from, entry)
