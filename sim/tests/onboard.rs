@@ -38,6 +38,21 @@ fn run_with(
     limit: f64,
     layout: &Layout,
 ) -> (StageResult, f64) {
+    run_checking(world, oracle, m, agent, kind, limit, layout, |_| {})
+}
+
+/// As [`run_with`], with `check` called on the machine after every step.
+#[allow(clippy::too_many_arguments)]
+fn run_checking(
+    world: &mut World,
+    oracle: &mut Oracle,
+    m: &mut M,
+    agent: &AgentId,
+    kind: &TaskKind,
+    limit: f64,
+    layout: &Layout,
+    mut check: impl FnMut(&M),
+) -> (StageResult, f64) {
     match m {
         M::Uav(u) => u.start(world, agent, kind).unwrap(),
         M::Ugv(u) => u.start(world, agent, kind).unwrap(),
@@ -60,6 +75,7 @@ fn run_with(
             M::Uav(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
             M::Ugv(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
         };
+        check(m);
         for e in world.drain_events() {
             if matches!(
                 e.kind,
@@ -494,6 +510,60 @@ fn a_place_given_up_with_the_brick_in_the_gripper_puts_it_back_on_the_deck() {
     // The slot as it is: the brick kept is laid.
     let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &place, 200.0);
     assert_eq!(r, StageResult::Done);
+}
+
+#[test]
+fn a_place_taken_back_with_the_brick_in_the_gripper_puts_it_back_before_the_next_task() {
+    let (mut world, mut oracle, agent, mut m, first) = ugv_with_a_red_brick();
+    let layout = world.layout().clone();
+    let M::Ugv(u) = &mut m else { unreachable!() };
+    let place = place_task(&world, first.id, None);
+    u.start(&mut world, &agent, &place).unwrap();
+    // On until the brick is off the deck and on its way to the wall.
+    let mut control = ControlSample::default();
+    let mut out = Vec::new();
+    let dt = world.step_secs();
+    let on_deck = |w: &World| {
+        w.bricks()
+            .iter()
+            .filter(|b| matches!(&b.state, BrickState::OnDeck { agent: a, .. } if *a == agent))
+            .count()
+    };
+    while on_deck(&world) > 0 || !u.stage().starts_with("Arm { to: Drop") {
+        let mut ctx = Ctx {
+            now: world.time_secs(),
+            dt,
+            world: &mut world,
+            perception: &mut oracle,
+            layout: &layout,
+            out: &mut out,
+        };
+        assert_eq!(u.step(&mut ctx, &agent, &place, &mut control).unwrap(), StageResult::Running);
+        world.step(dt).unwrap();
+        assert!(world.time_secs() < 400.0, "never took the brick: {}", u.stage());
+    }
+    // Still carried, in the gripper.
+    assert_eq!(u.carrying(), vec![Colour::Red]);
+    // The station takes the place back and gives a place of a colour it does not carry: the
+    // red brick goes back to its fixture, and the place then fails for want of a brick.
+    let green = place_task(&world, first_ugv_slot(&world, Colour::Green).id, None);
+    let (r, _) = run_checking(&mut world, &mut oracle, &mut m, &agent, &green, 200.0, &layout, |m| {
+        let M::Ugv(u) = m else { unreachable!() };
+        assert_eq!(u.carrying(), vec![Colour::Red], "at {}", u.stage());
+    });
+    assert_eq!(r, StageResult::Failed(FailReason::PlaceAborted));
+    assert_eq!(on_deck(&world), 1, "the red brick is back on the deck");
+    assert!(
+        !world
+            .bricks()
+            .iter()
+            .any(|b| matches!(b.state, BrickState::Dropped { .. } | BrickState::Gripped { .. }))
+    );
+    // And the red place, given again, lays it.
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &place, 300.0);
+    assert_eq!(r, StageResult::Done);
+    let M::Ugv(u) = &m else { unreachable!() };
+    assert!(u.carrying().is_empty());
 }
 
 #[test]

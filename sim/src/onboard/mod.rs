@@ -25,6 +25,8 @@ use crate::world::{SimError, World};
 pub const QUERY_RESEND_SECS: f64 = 3.0;
 /// A task's final status is sent this many times, a telemetry period apart, before the
 /// vehicle asks for new work: one lost report must not look like a vehicle that forgot its task.
+/// So is its engagement: the station takes back a task it does not hear engaged in time, and a
+/// task can take longer than that.
 pub const STATUS_REPEATS: u32 = 3;
 
 /// What a vehicle's controller is doing now, for plots and the report: the seed's image errors
@@ -89,7 +91,7 @@ pub struct Onboard {
     pub home_m: DVec2,
     query_at: f64,
     next_telemetry: f64,
-    /// The last final status, still being repeated.
+    /// The last status (a task's engagement or its end), still being repeated.
     unconfirmed: Option<(ToStation, u32)>,
     telemetry_period: f64,
 }
@@ -146,11 +148,13 @@ impl Onboard {
                     }
                     self.task = Some((task, kind));
                 }
-                out.push(ToStation::TaskStatus {
+                let engaged = ToStation::TaskStatus {
                     agent: self.agent.clone(),
                     task,
                     status: ReportedStatus::Engaged,
-                });
+                };
+                out.push(engaged.clone());
+                self.unconfirmed = Some((engaged, STATUS_REPEATS - 1));
             }
             ToVehicle::NoTask { retry_after_secs, .. } => {
                 if self.task.is_none() {
@@ -179,6 +183,7 @@ impl Onboard {
                 Command::Cancel { task } => {
                     if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
                         self.task = None;
+                        self.unconfirmed = None;
                         self.idle(world)?;
                         self.query_at = now + 0.5;
                     }
@@ -432,7 +437,55 @@ pub fn reached(p: DVec3, target: DVec3, tol_m: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use mason_planner::mission::Mission;
+    use mason_planner::messages::TaskId;
+    use mason_planner::mission::{Mission, VehicleModel};
+
+    #[test]
+    fn a_vehicle_repeats_its_engagement_as_it_repeats_a_tasks_end() {
+        let mut world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let mut oracle = crate::Oracle::new(&world);
+        let layout = world.layout().clone();
+        let agent = AgentId::new("ugv1");
+        let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
+            panic!("ugv1 is a UGV")
+        };
+        let home = world.vehicle_frame(&agent).unwrap_or_else(|e| panic!("{e}")).p_m.truncate();
+        let period = 0.5;
+        let mut onboard = Onboard::new(agent.clone(), Machine::Ugv(ugv::UgvMachine::new(model)), home, period);
+        let task = TaskId(7);
+        // A drive of 8 m: longer than the repeats take.
+        let kind = TaskKind::ReturnHome {
+            position_m: home + DVec2::new(0.0, 8.0),
+            corridor_m: None,
+            discard: false,
+        };
+        let mut out = Vec::new();
+        onboard
+            .receive(0.0, &mut world, ToVehicle::Assign { task, kind }, &mut out)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let dt = world.step_secs();
+        while world.time_secs() < 4.0 * period {
+            let mut ctx = Ctx {
+                now: world.time_secs(),
+                dt,
+                world: &mut world,
+                perception: &mut oracle,
+                layout: &layout,
+                out: &mut out,
+            };
+            onboard.step(&mut ctx).unwrap_or_else(|e| panic!("{e}"));
+            world.step(dt).unwrap_or_else(|e| panic!("{e}"));
+        }
+        let engaged = out
+            .iter()
+            .filter(|m| {
+                matches!(m, ToStation::TaskStatus { task: t, status: ReportedStatus::Engaged, .. } if *t == task)
+            })
+            .count();
+        assert_eq!(engaged as u32, STATUS_REPEATS, "{out:?}");
+        assert!(onboard.task.is_some(), "the drive is still under way");
+        assert!(!out.iter().any(|m| matches!(m, ToStation::TaskQuery { .. })));
+    }
 
     #[test]
     fn a_look_at_any_plate_of_a_brick_in_place_sees_it_in_place() {

@@ -14,7 +14,7 @@ use mason_planner::mission::{AgentId, UgvModel};
 mod geometry;
 
 use super::pd::Pd;
-use super::route::Grid;
+use super::route::{ARRIVE_M, Grid, WAYPOINT_PASS_M, follow, turn_rate};
 use super::uav::nominal_reference;
 use super::{ControlSample, Ctx, StageResult};
 use crate::convert::Frame;
@@ -86,6 +86,8 @@ enum Stage {
     Drive {
         path: VecDeque<DVec2>,
         final_yaw: Option<f64>,
+        /// Turning on the spot to face the next waypoint (see [`follow`]).
+        turning: bool,
         elapsed: f64,
     },
     /// Straight back out of a stand-off, the way it came in, until clear.
@@ -200,6 +202,9 @@ pub struct UgvMachine {
     deck_stuck: Vec<bool>,
     /// The fixture the place under way takes its brick from.
     placing_from: Option<u32>,
+    /// A deck brick in the gripper on its way to the wall, and the fixture it came from: still
+    /// carried (telemetry reports it) until the look after the place, or until it is back.
+    unstowed: Option<(u32, Colour)>,
     /// A place that failed with its brick in the gripper: the reason, reported once the brick
     /// is back on the deck.
     failing: Option<FailReason>,
@@ -234,6 +239,7 @@ impl UgvMachine {
             deck_misses: vec![0; fixtures],
             deck_stuck: vec![false; fixtures],
             placing_from: None,
+            unstowed: None,
             failing: None,
             picking_from_here: false,
             approach_next_pick: false,
@@ -250,7 +256,12 @@ impl UgvMachine {
     }
 
     pub fn carrying(&self) -> Vec<Colour> {
-        self.deck.iter().flatten().copied().collect()
+        self.deck
+            .iter()
+            .flatten()
+            .chain(self.unstowed.as_ref().map(|(_, c)| c))
+            .copied()
+            .collect()
     }
 
     /// The stage under way and how many follow it, in words: for traces.
@@ -275,6 +286,7 @@ impl UgvMachine {
     pub fn reset(&mut self, world: &mut World, agent: &AgentId, home_m: DVec2) -> Result<(), SimError> {
         self.stages.clear();
         self.failing = None;
+        self.unstowed = None;
         world.command_drive(agent, 0.0, 0.0)?;
         if let Some(brick) = world.release_now(agent)? {
             world.teleport_brick(
@@ -310,6 +322,29 @@ impl UgvMachine {
     }
 
     pub fn start(&mut self, world: &mut World, agent: &AgentId, kind: &TaskKind) -> Result<(), SimError> {
+        // A task taken back (cancelled) with a deck brick in the gripper: the brick goes back to
+        // its fixture before anything else, and the new task plans with it there. One let go
+        // already lies where it was let go.
+        let restow = match self.unstowed.take() {
+            Some((k, colour)) if matches!(world.magnet_status(agent)?, MagnetStatus::Holding { .. }) => {
+                self.deck[k as usize] = Some(colour);
+                Some(restow_stages(k, colour))
+            }
+            _ => None,
+        };
+        self.plan(world, agent, kind)?;
+        if let Some(stages) = restow {
+            if self.stages.is_empty() {
+                self.failing = unplanned(kind, self.free_fixture().is_some()).err();
+            }
+            for stage in stages.into_iter().rev() {
+                self.stages.push_front(stage);
+            }
+        }
+        Ok(())
+    }
+
+    fn plan(&mut self, world: &mut World, agent: &AgentId, kind: &TaskKind) -> Result<(), SimError> {
         self.stages.clear();
         self.slipped = None;
         self.look = None;
@@ -390,6 +425,7 @@ impl UgvMachine {
                     self.stages.push_back(Stage::Drive {
                         path,
                         final_yaw: Some(heading.to_angle()),
+                        turning: false,
                         elapsed: 0.0,
                     });
                     self.stages.push_back(Stage::Approach {
@@ -460,6 +496,7 @@ impl UgvMachine {
                     self.stages.push_back(Stage::Drive {
                         path,
                         final_yaw: Some(base.yaw_rad),
+                        turning: false,
                         elapsed: 0.0,
                     });
                 }
@@ -498,6 +535,7 @@ impl UgvMachine {
                 self.stages.push_back(Stage::Drive {
                     path,
                     final_yaw: None,
+                    turning: false,
                     elapsed: 0.0,
                 });
             }
@@ -539,15 +577,9 @@ impl UgvMachine {
         control: &mut ControlSample,
     ) -> Result<StageResult, SimError> {
         if self.stages.is_empty() {
-            // A task that could not be planned (no brick of the colour on the deck, no base pose).
-            return Ok(match kind {
-                TaskKind::Place { .. } => StageResult::Failed(FailReason::PlaceAborted),
-                // A full deck, not a missing brick (that is found out on the way).
-                TaskKind::Pick { .. } if self.free_fixture().is_none() => {
-                    StageResult::Failed(FailReason::Aborted)
-                }
-                TaskKind::Pick { .. } => StageResult::Failed(FailReason::NotFound),
-                _ => StageResult::Done,
+            return Ok(match unplanned(kind, self.free_fixture().is_some()) {
+                Ok(()) => StageResult::Done,
+                Err(reason) => StageResult::Failed(reason),
             });
         }
         let dt = ctx.dt;
@@ -560,6 +592,7 @@ impl UgvMachine {
             Stage::Drive {
                 path,
                 final_yaw,
+                turning,
                 elapsed,
             } => {
                 *elapsed += dt;
@@ -568,30 +601,22 @@ impl UgvMachine {
                     ctx.world.command_drive(agent, 0.0, 0.0)?;
                     StageResult::Failed(FailReason::Aborted)
                 } else {
+                    let limits = &self.model.limits;
                     match path.front().copied() {
                         Some(to) => {
-                            let d = to - est.p_m.truncate();
-                            let last = path.len() == 1;
-                            if d.length() < if last { 0.05 } else { 0.3 } {
+                            let pass = if path.len() == 1 { ARRIVE_M } else { WAYPOINT_PASS_M };
+                            if to.distance(est.p_m.truncate()) < pass {
                                 path.pop_front();
-                                StageResult::Running
                             } else {
-                                let err = wrap_angle(d.to_angle() - heading);
-                                let w = (2.5 * err).clamp(-2.0, 2.0);
-                                let v = if err.abs() > 0.5 {
-                                    0.0
-                                } else {
-                                    (0.9 * d.length()).min(1.0) * err.cos()
-                                };
+                                let (v, w) = follow(path, est.p_m.truncate(), heading, limits, turning);
                                 ctx.world.command_drive(agent, v, w)?;
-                                StageResult::Running
                             }
+                            StageResult::Running
                         }
                         None => match final_yaw {
                             Some(yaw) if wrap_angle(*yaw - heading).abs() > 0.01 => {
-                                let err = wrap_angle(*yaw - heading);
-                                ctx.world
-                                    .command_drive(agent, 0.0, (2.5 * err).clamp(-1.5, 1.5))?;
+                                let w = turn_rate(wrap_angle(*yaw - heading), limits);
+                                ctx.world.command_drive(agent, 0.0, w)?;
                                 StageResult::Running
                             }
                             _ => {
@@ -868,6 +893,8 @@ impl UgvMachine {
                 }
             }
             Stage::CheckPlace { slot, colour, looks } => {
+                // Let go over the slot: laid or fallen, no longer carried.
+                self.unstowed = None;
                 let cam = CameraId::new(agent, "arm");
                 let blob = ctx.perception.pick(ctx.world, &cam, Some(*colour))?;
                 *looks += 1;
@@ -925,15 +952,18 @@ impl UgvMachine {
                     .is_some_and(Option::is_some);
                 self.grip_offset = DVec2::ZERO;
                 self.holding = None;
+                self.unstowed = None;
                 if clamped {
                     self.deck[slot as usize] = Some(colour);
                     StageResult::Done
                 } else {
+                    self.deck[slot as usize] = None;
                     StageResult::Failed(FailReason::Aborted)
                 }
             }
             Stage::Unstowed { slot } => {
                 self.holding = self.deck[*slot as usize].take();
+                self.unstowed = self.holding.map(|c| (*slot, c));
                 self.deck_misses[*slot as usize] = 0;
                 StageResult::Done
             }
@@ -995,13 +1025,7 @@ impl UgvMachine {
                     // fixture first (the arm is over the wall or beside the chassis, and let go
                     // there it would fall).
                     self.failing = Some(reason);
-                    self.stages.extend([
-                        Stage::arm(Target::Deck(k), 0.3),
-                        Stage::arm(Target::Deck(k), 0.01),
-                        Stage::magnet(false),
-                        Stage::Home { started: false },
-                        Stage::CheckStowed { slot: k, colour },
-                    ]);
+                    self.stages.extend(restow_stages(k, colour));
                     return Ok(StageResult::Running);
                 }
                 let reason = self.failing.take().unwrap_or(reason);
@@ -1015,12 +1039,37 @@ impl UgvMachine {
                         self.deck_stuck[k] = true;
                     }
                 }
+                // What the gripper holds is let go where it is.
+                self.unstowed = None;
                 ctx.world.set_magnet(agent, false)?;
                 ctx.world.command_drive(agent, 0.0, 0.0)?;
                 ctx.world.command_arm_joints(agent, HOME_RAD)?;
                 Ok(StageResult::Failed(reason))
             }
         }
+    }
+}
+
+/// The stages that put a deck brick of `colour` held in the gripper back in fixture `k`.
+fn restow_stages(k: u32, colour: Colour) -> [Stage; 5] {
+    [
+        Stage::arm(Target::Deck(k), 0.3),
+        Stage::arm(Target::Deck(k), 0.01),
+        Stage::magnet(false),
+        Stage::Home { started: false },
+        Stage::CheckStowed { slot: k, colour },
+    ]
+}
+
+/// What a task that could not be planned (no brick of the colour on the deck, no base pose)
+/// ends with, given whether a deck fixture is free.
+fn unplanned(kind: &TaskKind, fixture_free: bool) -> Result<(), FailReason> {
+    match kind {
+        TaskKind::Place { .. } => Err(FailReason::PlaceAborted),
+        // A full deck, not a missing brick (that is found out on the way).
+        TaskKind::Pick { .. } if !fixture_free => Err(FailReason::Aborted),
+        TaskKind::Pick { .. } => Err(FailReason::NotFound),
+        _ => Ok(()),
     }
 }
 
