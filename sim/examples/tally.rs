@@ -23,6 +23,10 @@ fn main() {
     // The sim time each UGV spends in each kind of stage, printed at the end: where its time
     // goes.
     let mut stage_secs: BTreeMap<String, f64> = BTreeMap::new();
+    // The ground each UGV covers in each kind of stage, and how many stages of each kind it ran.
+    let mut stage_m: BTreeMap<String, f64> = BTreeMap::new();
+    let mut stage_runs: BTreeMap<String, u32> = BTreeMap::new();
+    let mut last: BTreeMap<String, (String, glam::DVec3)> = BTreeMap::new();
     let mut stood = BTreeMap::new();
     let mut dropped = BTreeMap::new();
     trial
@@ -32,7 +36,17 @@ fn main() {
                 if let mason_sim::onboard::Machine::Ugv(m) = &o.machine {
                     let stage = m.stage();
                     let kind = stage.split([' ', '(']).next().unwrap_or_default();
-                    *stage_secs.entry(format!("{} {kind}", o.agent)).or_default() += w.step_secs();
+                    let key = format!("{} {kind}", o.agent);
+                    *stage_secs.entry(key.clone()).or_default() += w.step_secs();
+                    if let Ok(at) = w.vehicle_frame(&o.agent).map(|f| f.p_m) {
+                        let was = last.insert(o.agent.to_string(), (stage.to_string(), at));
+                        if let Some((was_stage, was_at)) = was {
+                            *stage_m.entry(key.clone()).or_default() += was_at.truncate().distance(at.truncate());
+                            if was_stage.split([' ', '(']).next() != Some(kind) {
+                                *stage_runs.entry(key).or_default() += 1;
+                            }
+                        }
+                    }
                 }
             }
             let mut now = BTreeMap::new();
@@ -92,7 +106,11 @@ fn main() {
         })
         .unwrap_or_else(|e| panic!("{e}"));
     for (stage, secs) in &stage_secs {
-        println!("stage {stage}: {secs:.1} s");
+        println!(
+            "stage {stage}: {secs:.1} s, {:.1} m, {} times",
+            stage_m.get(stage).copied().unwrap_or_default(),
+            stage_runs.get(stage).copied().unwrap_or_default()
+        );
     }
     let window = window_var("MASON_EVENTS");
     for e in trial.station().events() {

@@ -1,5 +1,6 @@
 //! What the development examples share: the sim-time limit from the first argument and the
-//! default mission with `MASON_SEED=N` (and `MASON_TRIP_LOAD=K`, the UGV's bricks per trip) applied.
+//! default mission with `MASON_SEED=N` (and `MASON_TRIP_LOAD=K`, the UGV's bricks per trip, and
+//! `MASON_SOLVER_ITERATIONS=K`, the rigid-body solver's iterations per step) applied.
 
 use mason_planner::mission::Mission;
 
@@ -16,6 +17,9 @@ pub fn limit_and_mission(default_limit_secs: f64) -> (f64, Mission) {
     }
     if let Some(load) = std::env::var("MASON_TRIP_LOAD").ok().and_then(|s| s.parse().ok()) {
         mission.planner.ugv_trip_load = load;
+    }
+    if let Some(k) = std::env::var("MASON_SOLVER_ITERATIONS").ok().and_then(|s| s.parse().ok()) {
+        mission.simulation.solver_iterations = k;
     }
     (limit, mission)
 }
