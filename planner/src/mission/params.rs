@@ -237,6 +237,9 @@ impl Default for ExplorationParams {
 pub struct SimulationParams {
     /// Fixed physics and low-level control rate.
     pub step_hz: f64,
+    /// Iterations of the rigid-body solver in each step (rapier's substeps, each solving every
+    /// contact and joint once): more hold stacks and grips stiffer, at a cost in speed.
+    pub solver_iterations: u32,
     /// Standard deviation of each horizontal axis of a GPS-like position estimate.
     pub gps_sigma_xy_m: f64,
     pub gps_sigma_z_m: f64,
@@ -257,6 +260,7 @@ impl Default for SimulationParams {
     fn default() -> Self {
         Self {
             step_hz: 200.0,
+            solver_iterations: 4,
             gps_sigma_xy_m: 0.05,
             gps_sigma_z_m: 0.08,
             camera_noise: CameraNoise::default(),

@@ -263,6 +263,14 @@ fn check_simulation(m: &Mission, f: &mut Findings) {
             ),
         );
     }
+    if !(1..=16).contains(&s.solver_iterations) {
+        f.push(
+            "solver-iterations",
+            Severity::Error,
+            "simulation.solver_iterations",
+            format!("is {}, expected 1 to 16", s.solver_iterations),
+        );
+    }
     for (field, p) in [
         ("simulation.magnet_attach_fail_prob", s.magnet_attach_fail_prob),
         ("simulation.camera_noise.dropout_prob", n.dropout_prob),

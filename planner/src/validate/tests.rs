@@ -258,11 +258,13 @@ fn degenerate_shapes_stop_before_geometry() {
 fn simulation_settings_are_checked() {
     let mut m = Mission::default();
     m.simulation.step_hz = 10.0;
+    m.simulation.solver_iterations = 0;
     m.simulation.magnet_attach_fail_prob = 1.5;
     m.simulation.camera_noise.centre_sigma_px = -1.0;
     let found: Vec<(&str, String)> = validate(&m).into_iter().map(|d| (d.code, d.field)).collect();
     for expected in [
         ("step-rate", "simulation.step_hz"),
+        ("solver-iterations", "simulation.solver_iterations"),
         ("not-probability", "simulation.magnet_attach_fail_prob"),
         ("not-positive", "simulation.camera_noise.centre_sigma_px"),
     ] {

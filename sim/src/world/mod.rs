@@ -216,6 +216,7 @@ impl World {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vec3::new(0.0, 0.0, -mason_planner::mission::GRAVITY_MPS2 as f32);
         physics.integration_parameters.dt = step_secs as f32;
+        physics.integration_parameters.num_solver_iterations = mission.simulation.solver_iterations as usize;
 
         let site = site_boxes(mission, &layout);
         let fixed = physics.bodies.insert(RigidBodyBuilder::fixed().build());
