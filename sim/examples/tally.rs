@@ -41,7 +41,8 @@ fn main() {
                     if let Ok(at) = w.vehicle_frame(&o.agent).map(|f| f.p_m) {
                         let was = last.insert(o.agent.to_string(), (stage.to_string(), at));
                         if let Some((was_stage, was_at)) = was {
-                            *stage_m.entry(key.clone()).or_default() += was_at.truncate().distance(at.truncate());
+                            *stage_m.entry(key.clone()).or_default() +=
+                                was_at.truncate().distance(at.truncate());
                             if was_stage.split([' ', '(']).next() != Some(kind) {
                                 *stage_runs.entry(key).or_default() += 1;
                             }

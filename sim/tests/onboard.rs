@@ -538,7 +538,10 @@ fn a_place_taken_back_with_the_brick_in_the_gripper_puts_it_back_before_the_next
             layout: &layout,
             out: &mut out,
         };
-        assert_eq!(u.step(&mut ctx, &agent, &place, &mut control).unwrap(), StageResult::Running);
+        assert_eq!(
+            u.step(&mut ctx, &agent, &place, &mut control).unwrap(),
+            StageResult::Running
+        );
         world.step(dt).unwrap();
         assert!(world.time_secs() < 400.0, "never took the brick: {}", u.stage());
     }
@@ -547,10 +550,19 @@ fn a_place_taken_back_with_the_brick_in_the_gripper_puts_it_back_before_the_next
     // The station takes the place back and gives a place of a colour it does not carry: the
     // red brick goes back to its fixture, and the place then fails for want of a brick.
     let green = place_task(&world, first_ugv_slot(&world, Colour::Green).id, None);
-    let (r, _) = run_checking(&mut world, &mut oracle, &mut m, &agent, &green, 200.0, &layout, |m| {
-        let M::Ugv(u) = m else { unreachable!() };
-        assert_eq!(u.carrying(), vec![Colour::Red], "at {}", u.stage());
-    });
+    let (r, _) = run_checking(
+        &mut world,
+        &mut oracle,
+        &mut m,
+        &agent,
+        &green,
+        200.0,
+        &layout,
+        |m| {
+            let M::Ugv(u) = m else { unreachable!() };
+            assert_eq!(u.carrying(), vec![Colour::Red], "at {}", u.stage());
+        },
+    );
     assert_eq!(r, StageResult::Failed(FailReason::PlaceAborted));
     assert_eq!(on_deck(&world), 1, "the red brick is back on the deck");
     assert!(

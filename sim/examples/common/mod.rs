@@ -18,7 +18,10 @@ pub fn limit_and_mission(default_limit_secs: f64) -> (f64, Mission) {
     if let Some(load) = std::env::var("MASON_TRIP_LOAD").ok().and_then(|s| s.parse().ok()) {
         mission.planner.ugv_trip_load = load;
     }
-    if let Some(k) = std::env::var("MASON_SOLVER_ITERATIONS").ok().and_then(|s| s.parse().ok()) {
+    if let Some(k) = std::env::var("MASON_SOLVER_ITERATIONS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+    {
         mission.simulation.solver_iterations = k;
     }
     (limit, mission)

@@ -449,9 +449,18 @@ mod tests {
         let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
             panic!("ugv1 is a UGV")
         };
-        let home = world.vehicle_frame(&agent).unwrap_or_else(|e| panic!("{e}")).p_m.truncate();
+        let home = world
+            .vehicle_frame(&agent)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .p_m
+            .truncate();
         let period = 0.5;
-        let mut onboard = Onboard::new(agent.clone(), Machine::Ugv(ugv::UgvMachine::new(model)), home, period);
+        let mut onboard = Onboard::new(
+            agent.clone(),
+            Machine::Ugv(ugv::UgvMachine::new(model)),
+            home,
+            period,
+        );
         let task = TaskId(7);
         // A drive of 8 m: longer than the repeats take.
         let kind = TaskKind::ReturnHome {

@@ -604,7 +604,11 @@ impl UgvMachine {
                     let limits = &self.model.limits;
                     match path.front().copied() {
                         Some(to) => {
-                            let pass = if path.len() == 1 { ARRIVE_M } else { WAYPOINT_PASS_M };
+                            let pass = if path.len() == 1 {
+                                ARRIVE_M
+                            } else {
+                                WAYPOINT_PASS_M
+                            };
                             if to.distance(est.p_m.truncate()) < pass {
                                 path.pop_front();
                             } else {
