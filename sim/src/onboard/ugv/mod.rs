@@ -1019,11 +1019,9 @@ impl UgvMachine {
                     self.drive_next_place = true;
                 }
                 let held = matches!(ctx.world.magnet_status(agent)?, MagnetStatus::Holding { .. });
-                if let Some(k) = self.placing_from
-                    && let Some(colour) = self.holding
+                if let Some((k, colour)) = self.unstowed
                     && held
                     && self.failing.is_none()
-                    && self.deck[k as usize].is_none()
                 {
                     // A place given up with the brick in the gripper: it goes back to its
                     // fixture first (the arm is over the wall or beside the chassis, and let go
