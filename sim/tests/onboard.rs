@@ -60,21 +60,8 @@ fn run_checking(
     let start = world.time_secs();
     let mut control = ControlSample::default();
     loop {
-        let mut out: Vec<ToStation> = Vec::new();
         let now = world.time_secs();
-        let dt = world.step_secs();
-        let mut ctx = Ctx {
-            now,
-            dt,
-            world,
-            perception: oracle,
-            layout,
-            out: &mut out,
-        };
-        let r = match m {
-            M::Uav(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
-            M::Ugv(u) => u.step(&mut ctx, agent, kind, &mut control).unwrap(),
-        };
+        let r = step_machine(world, oracle, m, agent, kind, layout, &mut control);
         check(m);
         for e in world.drain_events() {
             if matches!(
@@ -87,7 +74,51 @@ fn run_checking(
         if r != StageResult::Running || now - start > limit {
             return (r, now - start);
         }
-        world.step(dt).unwrap();
+        world.step(world.step_secs()).unwrap();
+    }
+}
+
+/// One control step of the machine on `kind`, at the world's time (the world not stepped).
+fn step_machine(
+    world: &mut World,
+    oracle: &mut Oracle,
+    m: &mut M,
+    agent: &AgentId,
+    kind: &TaskKind,
+    layout: &Layout,
+    control: &mut ControlSample,
+) -> StageResult {
+    let mut out: Vec<ToStation> = Vec::new();
+    let mut ctx = Ctx {
+        now: world.time_secs(),
+        dt: world.step_secs(),
+        world,
+        perception: oracle,
+        layout,
+        out: &mut out,
+    };
+    match m {
+        M::Uav(u) => u.step(&mut ctx, agent, kind, control).unwrap(),
+        M::Ugv(u) => u.step(&mut ctx, agent, kind, control).unwrap(),
+    }
+}
+
+/// Steps a machine already started on `kind`, and the world, while `on` holds, each step still
+/// running.
+fn step_while(
+    world: &mut World,
+    oracle: &mut Oracle,
+    m: &mut M,
+    agent: &AgentId,
+    kind: &TaskKind,
+    mut on: impl FnMut(&World, &M) -> bool,
+) {
+    let layout = world.layout().clone();
+    let mut control = ControlSample::default();
+    while on(world, m) {
+        let r = step_machine(world, oracle, m, agent, kind, &layout, &mut control);
+        assert_eq!(r, StageResult::Running);
+        world.step(world.step_secs()).unwrap();
     }
 }
 
@@ -516,35 +547,22 @@ fn a_place_given_up_with_the_brick_in_the_gripper_puts_it_back_on_the_deck() {
 fn a_place_taken_back_with_the_brick_in_the_gripper_puts_it_back_before_the_next_task() {
     let (mut world, mut oracle, agent, mut m, first) = ugv_with_a_red_brick();
     let layout = world.layout().clone();
-    let M::Ugv(u) = &mut m else { unreachable!() };
     let place = place_task(&world, first.id, None);
+    let M::Ugv(u) = &mut m else { unreachable!() };
     u.start(&mut world, &agent, &place).unwrap();
     // On until the brick is off the deck and on its way to the wall.
-    let mut control = ControlSample::default();
-    let mut out = Vec::new();
-    let dt = world.step_secs();
     let on_deck = |w: &World| {
         w.bricks()
             .iter()
             .filter(|b| matches!(&b.state, BrickState::OnDeck { agent: a, .. } if *a == agent))
             .count()
     };
-    while on_deck(&world) > 0 || !u.stage().starts_with("Arm { to: Drop") {
-        let mut ctx = Ctx {
-            now: world.time_secs(),
-            dt,
-            world: &mut world,
-            perception: &mut oracle,
-            layout: &layout,
-            out: &mut out,
-        };
-        assert_eq!(
-            u.step(&mut ctx, &agent, &place, &mut control).unwrap(),
-            StageResult::Running
-        );
-        world.step(dt).unwrap();
-        assert!(world.time_secs() < 400.0, "never took the brick: {}", u.stage());
-    }
+    step_while(&mut world, &mut oracle, &mut m, &agent, &place, |w, m| {
+        let M::Ugv(u) = m else { unreachable!() };
+        assert!(w.time_secs() < 400.0, "never took the brick: {}", u.stage());
+        on_deck(w) > 0 || !u.stage().starts_with("Arm { to: Drop")
+    });
+    let M::Ugv(u) = &m else { unreachable!() };
     // Still carried, in the gripper.
     assert_eq!(u.carrying(), vec![Colour::Red]);
     // The station takes the place back and gives a place of a colour it does not carry: the
@@ -593,25 +611,10 @@ fn a_uav_resumed_on_its_climb_climbs_where_it_waited_not_where_it_set_off() {
         .teleport_vehicle(&agent, mason_sim::Frame::yaw(aside, 0.0))
         .unwrap();
     u.resume(&world, &agent).unwrap();
-    let layout = world.layout().clone();
-    let mut control = ControlSample::default();
-    while world.time_secs() < 3.0 {
-        let mut out: Vec<ToStation> = Vec::new();
-        let (now, dt) = (world.time_secs(), world.step_secs());
-        let mut ctx = Ctx {
-            now,
-            dt,
-            world: &mut world,
-            perception: &mut oracle,
-            layout: &layout,
-            out: &mut out,
-        };
-        assert_eq!(
-            u.step(&mut ctx, &agent, &pick, &mut control).unwrap(),
-            StageResult::Running
-        );
-        world.step(dt).unwrap();
-    }
+    let mut m = M::Uav(u);
+    step_while(&mut world, &mut oracle, &mut m, &agent, &pick, |w, _| {
+        w.time_secs() < 3.0
+    });
     let p = world.vehicle_frame(&agent).unwrap().p_m;
     assert!(
         p.truncate().distance(aside.truncate()) < 0.5,
