@@ -111,6 +111,19 @@ impl GroundStation {
         }
     }
 
+    /// How far from its work point a UAV is stopped to wait for the column there: [`GATE_M`],
+    /// and as far again as it flies while braking from its speed in plan. (Seed 3: one arriving
+    /// at 4 m/s, gated 4.25 m from the UAV in the column beside its target, braked 3.4 m on, to
+    /// 1.84 m from it climbing out.)
+    fn gate_m(&self, agent: &AgentId) -> f64 {
+        let speed = self
+            .agents
+            .get(agent)
+            .and_then(|a| a.telemetry.as_ref())
+            .map_or(0.0, |t| t.velocity_mps.truncate().length());
+        GATE_M + speed * speed / (2.0 * super::supervise::BRAKE_MPS2)
+    }
+
     /// The corridor a UAV will climb to from where it is: that of its live task's leg.
     fn climb_to(&self, agent: &AgentId) -> Option<f64> {
         self.agents.get(agent)?.leg.map(|l| l.altitude_m)
@@ -283,7 +296,7 @@ impl GroundStation {
                         .iter()
                         .find(|c| c.agent != agent && c.centre_m.distance(xy) < spacing);
                     if let Some(c) = taken {
-                        if p.truncate().distance(xy) < GATE_M {
+                        if p.truncate().distance(xy) < self.gate_m(&agent) {
                             gates.push((
                                 agent,
                                 Gate {
@@ -305,7 +318,7 @@ impl GroundStation {
                 }
             };
             let column = self.columns[own].clone();
-            if column.entered || p.truncate().distance(xy) >= GATE_M {
+            if column.entered || p.truncate().distance(xy) >= self.gate_m(&agent) {
                 continue;
             }
             // Held, but somebody else is in it, or on the way in, or waits there: wait until

@@ -29,6 +29,8 @@ pub const ESCAPE_MIN_Z_EMPTY_M: f64 = 2.4;
 /// hanging under it clears the pile it was taken from (a brick 0.2 m high, 0.27 m under the
 /// UAV, over bricks whose tops stand 0.2 m up, with 0.3 m to spare).
 pub const LADEN_CLIMB_STOP_Z_M: f64 = 1.0;
+/// A UAV this high or higher is in the air (one lower stands on the ground or a pile).
+const AIRBORNE_Z_M: f64 = 0.5;
 /// Within this of its leg's end in plan, a UAV works there rather than climbing out to cruise.
 const OVER_LEG_END_M: f64 = 1.0;
 use crate::colour::{Colour, WallKind};
@@ -376,6 +378,17 @@ impl GroundStation {
                         })
                 });
                 let by_column = !by_uav && conflict.is_some();
+                // A UAV in the air with no task gives way to a mover whose way, flown as it will
+                // fly it, comes into its box: judged by its velocity, one climbing out to its
+                // corridor is seen coming only once it cruises, a second away. (Seed 51: uav3,
+                // waiting 3 m up beside the UAV pile with a brick and no slot for it, stood on
+                // the way uav1 set off along at that height; told to give way 2.7 m from it,
+                // it found nowhere to go, and they came within 0.82 m.)
+                let conflict = conflict.or_else(|| {
+                    let idle = is_uav(&track.agent) && !busy(track) && track.position_m.z > AIRBORNE_Z_M;
+                    idle.then(|| self.flown_into(track.position_m, &params, &moving))
+                        .flatten()
+                });
                 // A UAV that gives way goes on only once its own way, flown as it will fly it, is
                 // clear of the others' ways flown as they will fly them: one waiting low climbs out
                 // where it waits, into one that is still climbing out of its column but cruises over
@@ -514,6 +527,27 @@ impl GroundStation {
                                 && s.distance(q) < now - 0.05)
                                 .then(|| (o.id.clone(), t, h, v))
                         })
+                })
+            })
+    }
+
+    /// The first of `moving` (UAVs with a leg) whose way, flown as it will fly it
+    /// ([`flown_way`]), comes within the horizon into the box round `p` nearer than it is now:
+    /// who, when, and how far apart then.
+    fn flown_into(&self, p: DVec3, params: &SeparationParams, moving: &[&Track]) -> Option<YieldTo> {
+        let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
+        moving
+            .iter()
+            .filter_map(|m| self.agents.get(&m.agent).filter(|o| o.is_uav))
+            .find_map(|o| {
+                let now = p.distance(o.position_m());
+                (0..=steps).find_map(|k| {
+                    let t = k as f64 * params.step_secs;
+                    let q = flown_way(o, t)?;
+                    let h = q.truncate().distance(p.truncate());
+                    let v = (q.z - p.z).abs();
+                    (h < params.min_horizontal_m && v < params.min_vertical_m && q.distance(p) < now - 0.05)
+                        .then(|| (o.id.clone(), t, h, v))
                 })
             })
     }

@@ -421,13 +421,18 @@ fn engage_next(s: &mut GroundStation, now: f64, agent: &AgentId) -> (TaskId, Tas
 
 /// What a UAV carrying nothing reports of itself: at `p`, moving at `v`.
 fn moving(agent: &AgentId, p: DVec3, v: DVec3) -> ToStation {
+    reporting(agent, p, v, Vec::new())
+}
+
+/// What a vehicle reports of itself: at `p`, moving at `v`, carrying bricks of `carrying`.
+fn reporting(agent: &AgentId, p: DVec3, v: DVec3, carrying: Vec<Colour>) -> ToStation {
     ToStation::Telemetry {
         agent: agent.clone(),
         telemetry: Telemetry {
             position_m: p,
             velocity_mps: v,
             yaw_rad: 0.0,
-            carrying: Vec::new(),
+            carrying,
             stopped: false,
         },
     }
@@ -522,8 +527,9 @@ fn a_brick_not_seen_on_the_wall_after_its_place_leaves_its_slot_open_for_another
     assert!(s.dashboard().points > 0.0);
 }
 
-#[test]
-fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back() {
+/// uav2 engages a pick, and uav1 works low in the column over a point 1 m from uav2's target
+/// (reported at 2 s): the station, uav2, its target, its corridor and uav1's column's centre.
+fn a_pick_beside_a_held_column() -> (GroundStation, AgentId, glam::DVec2, f64, glam::DVec2) {
     let mut s = station();
     let uav2 = AgentId::new("uav2");
     let (_, kind) = engage_next(&mut s, 1.0, &uav2);
@@ -531,18 +537,6 @@ fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back
         panic!("{kind:?}")
     };
     let target = pose.xy();
-    let corridor = corridor_m.unwrap_or(5.0);
-    let report = |name: &str, p: DVec3| ToStation::Telemetry {
-        agent: AgentId::new(name),
-        telemetry: Telemetry {
-            position_m: p,
-            velocity_mps: DVec3::ZERO,
-            yaw_rad: 0.0,
-            carrying: Vec::new(),
-            stopped: false,
-        },
-    };
-    // uav1 works low in the column over a point 1 m from uav2's target.
     let beside = target + glam::DVec2::new(1.0, 0.0);
     s.columns.push(Column {
         agent: AgentId::new("uav1"),
@@ -552,7 +546,17 @@ fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back
         idle_since: None,
         growing_to_m: None,
     });
-    s.handle(2.0, report("uav1", beside.extend(1.5)));
+    s.handle(
+        2.0,
+        moving(&AgentId::new("uav1"), beside.extend(1.5), DVec3::ZERO),
+    );
+    (s, uav2, target, corridor_m.unwrap_or(5.0), beside)
+}
+
+#[test]
+fn a_uav_waits_before_a_column_another_holds_and_goes_down_once_it_is_given_back() {
+    let (mut s, uav2, target, corridor, beside) = a_pick_beside_a_held_column();
+    let report = |name: &str, p: DVec3| moving(&AgentId::new(name), p, DVec3::ZERO);
     // uav2 arrives in its corridor 3 m short of its target.
     let short = (target - glam::DVec2::new(3.0, 0.0)).extend(corridor);
     s.handle(2.0, report("uav2", short));
@@ -660,16 +664,7 @@ fn lose_link_while_placing(s: &mut GroundStation, agent: &AgentId) -> (SlotId, D
 }
 
 fn empty_handed(agent: &AgentId, at: DVec3) -> ToStation {
-    ToStation::Telemetry {
-        agent: agent.clone(),
-        telemetry: Telemetry {
-            position_m: at,
-            velocity_mps: DVec3::ZERO,
-            yaw_rad: 0.0,
-            carrying: Vec::new(),
-            stopped: false,
-        },
-    }
+    moving(agent, at, DVec3::ZERO)
 }
 
 #[test]
@@ -888,16 +883,7 @@ fn a_ugv_loads_its_trip_at_the_pile_and_lays_it_at_the_wall() {
             };
             s.handle(
                 2.0 + 10.0 * k as f64,
-                ToStation::Telemetry {
-                    agent: g.clone(),
-                    telemetry: Telemetry {
-                        position_m: at,
-                        velocity_mps: DVec3::ZERO,
-                        yaw_rad: 0.0,
-                        carrying: carrying.clone(),
-                        stopped: false,
-                    },
-                },
+                reporting(&g, at, DVec3::ZERO, carrying.clone()),
             );
             kinds.push(matches!(kind, TaskKind::Pick { .. }));
         }
@@ -1202,16 +1188,7 @@ fn a_uav_waiting_low_with_no_slot_for_its_brick_is_moved_out_of_the_column_of_on
     assert!(s.tasks.live(&idle).is_none());
     let low = (target + glam::DVec2::new(2.8, 1.6)).extend(0.5);
     let short = (target - glam::DVec2::new(2.0, 0.0)).extend(corridor_m.unwrap_or(8.0));
-    let laden = |p: DVec3| ToStation::Telemetry {
-        agent: idle.clone(),
-        telemetry: Telemetry {
-            position_m: p,
-            velocity_mps: DVec3::ZERO,
-            yaw_rad: 0.0,
-            carrying: vec![Colour::Blue],
-            stopped: false,
-        },
-    };
+    let laden = |p: DVec3| reporting(&idle, p, DVec3::ZERO, vec![Colour::Blue]);
     let mut hold = None;
     for k in 0..10 {
         let now = 2.0 + 0.1 * f64::from(k);
@@ -1239,17 +1216,32 @@ fn a_uav_waiting_low_with_no_slot_for_its_brick_is_moved_out_of_the_column_of_on
         "laden, it waits above the piles: {hold}"
     );
     // Once there, both go on: uav3 waits on without a task, uav2 goes down.
-    let mut resumed = false;
-    for k in 0..20 {
-        let now = 3.0 + 0.1 * f64::from(k);
+    let resumed = resumed_within(&mut s, &worker, 3.0, 20, |s, now| {
         s.handle(now, laden(hold));
         s.handle(now, moving(&worker, short, DVec3::ZERO));
+    });
+    assert!(resumed, "uav2 goes on once uav3 is out of its column");
+}
+
+/// Whether `agent` is told to resume within `ticks` ticks 0.1 s apart from `from`, each after
+/// `report` has sent the station that moment's telemetry.
+fn resumed_within(
+    s: &mut GroundStation,
+    agent: &AgentId,
+    from: f64,
+    ticks: u32,
+    mut report: impl FnMut(&mut GroundStation, f64),
+) -> bool {
+    let mut resumed = false;
+    for k in 0..ticks {
+        let now = from + 0.1 * f64::from(k);
+        report(s, now);
         resumed |= s
             .tick(now)
             .iter()
-            .any(|e| e.to == worker && matches!(e.message, ToVehicle::Command(Command::Resume)));
+            .any(|e| e.to == *agent && matches!(e.message, ToVehicle::Command(Command::Resume)));
     }
-    assert!(resumed, "uav2 goes on once uav3 is out of its column");
+    resumed
 }
 
 #[test]
@@ -1272,16 +1264,12 @@ fn a_uav_low_under_one_passing_in_a_corridor_is_not_sent_up_into_it_to_give_way(
         let now = 2.0 + 0.1 * f64::from(k);
         s.handle(
             now,
-            ToStation::Telemetry {
-                agent: low.clone(),
-                telemetry: Telemetry {
-                    position_m: DVec3::new(8.1, 30.8, 0.57),
-                    velocity_mps: DVec3::ZERO,
-                    yaw_rad: 0.0,
-                    carrying: vec![Colour::Green],
-                    stopped: false,
-                },
-            },
+            reporting(
+                &low,
+                DVec3::new(8.1, 30.8, 0.57),
+                DVec3::ZERO,
+                vec![Colour::Green],
+            ),
         );
         s.handle(
             now,
@@ -1301,4 +1289,78 @@ fn a_uav_low_under_one_passing_in_a_corridor_is_not_sent_up_into_it_to_give_way(
             "sent up into the corridor: {at}"
         );
     }
+}
+
+#[test]
+fn a_uav_waiting_in_the_air_with_no_task_gives_way_to_one_climbing_out_before_it_cruises() {
+    // Seed 51: uav3, waiting 3 m up with a brick and no slot for it, stood on the way uav1 set
+    // off along at that height. uav1's velocity, straight up as it climbed to its corridor,
+    // showed it coming only once it cruised, 2.7 m away; uav3 found nowhere to go that late,
+    // and they came within 0.82 m.
+    let mut s = station();
+    let (worker, idle) = (AgentId::new("uav1"), AgentId::new("uav3"));
+    let (slot, _) = pick_and_engage_a_place(&mut s, 2.0, &worker);
+    let colour = s.dashboard().slot(slot).colour;
+    let leg = s.agents[&worker].leg.unwrap();
+    let along = (leg.to_m - leg.from_m).normalize();
+    give_a_blue_brick(&mut s, &idle);
+    assert!(s.tasks.live(&idle).is_none());
+    let report = |agent: &AgentId, p: DVec3, v: DVec3, colour: Colour| reporting(agent, p, v, vec![colour]);
+    // uav1 climbs at 1.5 m/s from 1 m up where its leg starts; uav3 hovers 4.5 m along the
+    // leg at its corridor's height.
+    let climbing = leg.from_m.extend(1.0);
+    let waiting = (leg.from_m + along * 4.5).extend(leg.altitude_m);
+    let (mut hold, mut worker_stopped) = (None, false);
+    for k in 0..5 {
+        let now = 3.0 + 0.1 * f64::from(k);
+        s.handle(now, report(&worker, climbing, DVec3::Z * 1.5, colour));
+        s.handle(now, report(&idle, waiting, DVec3::ZERO, Colour::Blue));
+        for e in s.tick(now) {
+            match (&e.message, e.to == idle) {
+                (ToVehicle::Command(Command::Yield { to, hold_at_m }), true) => {
+                    assert_eq!(to, &worker);
+                    hold = hold.or(*hold_at_m);
+                }
+                (ToVehicle::Command(Command::Yield { .. }), false) => worker_stopped = true,
+                _ => {}
+            }
+        }
+    }
+    let hold = hold.expect("uav3 gives way, with a point to wait at, while uav1 still climbs");
+    assert!(!worker_stopped, "uav1, with work, keeps its right of way");
+    // Out of the way uav1 will fly: off its leg at the corridor, by the box and its spare.
+    let p = s.mission.planner.separation.clone();
+    let off = hold.truncate() - leg.from_m;
+    let across = (off - along * off.dot(along)).length();
+    assert!(
+        across >= p.min_horizontal_m || (hold.z - leg.altitude_m).abs() >= p.min_vertical_m,
+        "{hold} is {across:.2} m off the leg"
+    );
+    // There, it waits on without a task: nothing stops it any longer.
+    let resumed = resumed_within(&mut s, &idle, 4.0, 10, |s, now| {
+        s.handle(now, report(&worker, climbing, DVec3::Z * 1.5, colour));
+        s.handle(now, report(&idle, hold, DVec3::ZERO, Colour::Blue));
+    });
+    assert!(resumed, "uav3 is let go once out of uav1's way");
+}
+
+#[test]
+fn a_uav_arriving_at_speed_is_stopped_far_enough_out_to_brake_before_a_column_another_holds() {
+    // Seed 3: uav3, arriving at the UAV pile at 4 m/s, was gated from its target beside uav2's
+    // column 4.25 m from uav2, braked 3.4 m on, and came within 1.84 m of uav2 climbing out.
+    let (mut s, uav2, target, corridor, _) = a_pick_beside_a_held_column();
+    // 6 m short of its target, in its corridor: at rest there it may still come on to the
+    // gate, 4 m out; at 4 m/s it could not stop before it, and is gated now.
+    let short = (target - glam::DVec2::new(6.0, 0.0)).extend(corridor);
+    let gated = |s: &mut GroundStation, now: f64, v: DVec3| {
+        s.handle(now, moving(&uav2, short, v));
+        s.update_columns(now)
+            .iter()
+            .any(|(agent, gate)| *agent == uav2 && gate.blocker.0 == "uav1")
+    };
+    assert!(!gated(&mut s, 2.0, DVec3::ZERO), "6 m out, at rest: not yet");
+    assert!(
+        gated(&mut s, 2.1, DVec3::new(4.0, 0.0, 0.0)),
+        "6 m out at 4 m/s: it brakes 3.2 m, inside the 4 m gate"
+    );
 }
