@@ -9,7 +9,9 @@ use mason_planner::layout::{Layout, SlotId};
 use mason_planner::messages::{FailReason, PlaceReference, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_sim::onboard::{ControlSample, Ctx, StageResult, uav::UavMachine, ugv::UgvMachine};
-use mason_sim::{BrickState, Oracle, World};
+use mason_sim::{
+    BlobDetection, BrickState, CameraId, EdgeDetection, Oracle, Perception, PlaceTarget, SimError, World,
+};
 
 enum M {
     Uav(UavMachine),
@@ -18,7 +20,7 @@ enum M {
 
 fn run(
     world: &mut World,
-    oracle: &mut Oracle,
+    oracle: &mut dyn Perception,
     m: &mut M,
     agent: &AgentId,
     kind: &TaskKind,
@@ -31,7 +33,7 @@ fn run(
 /// As [`run`], with the vehicle given `layout` for the wall (the world keeps its own).
 fn run_with(
     world: &mut World,
-    oracle: &mut Oracle,
+    oracle: &mut dyn Perception,
     m: &mut M,
     agent: &AgentId,
     kind: &TaskKind,
@@ -45,7 +47,7 @@ fn run_with(
 #[allow(clippy::too_many_arguments)]
 fn run_checking(
     world: &mut World,
-    oracle: &mut Oracle,
+    oracle: &mut dyn Perception,
     m: &mut M,
     agent: &AgentId,
     kind: &TaskKind,
@@ -81,7 +83,7 @@ fn run_checking(
 /// One control step of the machine on `kind`, at the world's time (the world not stepped).
 fn step_machine(
     world: &mut World,
-    oracle: &mut Oracle,
+    oracle: &mut dyn Perception,
     m: &mut M,
     agent: &AgentId,
     kind: &TaskKind,
@@ -107,7 +109,7 @@ fn step_machine(
 /// running.
 fn step_while(
     world: &mut World,
-    oracle: &mut Oracle,
+    oracle: &mut dyn Perception,
     m: &mut M,
     agent: &AgentId,
     kind: &TaskKind,
@@ -275,6 +277,69 @@ fn the_ugv_picks_onto_its_deck_and_places_from_it() {
 #[test]
 fn the_ugv_places_an_orange_brick_held_by_its_end_plate_from_alongside() {
     ugv_pick_and_place(Colour::Orange);
+}
+
+/// The oracle, but the UGV's arm camera sees every plate at a quarter of its area, as when the
+/// frame's edge cuts it: ranged from its size, the plate reads twice as far as it is.
+struct CutPlates(Oracle);
+
+impl Perception for CutPlates {
+    fn pick(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Option<Colour>,
+    ) -> Result<Option<BlobDetection>, SimError> {
+        let cut = camera.camera == "arm";
+        Ok(self.0.pick(world, camera, colour)?.map(|mut d| {
+            if cut {
+                d.area_px *= 0.25;
+            }
+            d
+        }))
+    }
+
+    fn place(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        target: PlaceTarget,
+    ) -> Result<Option<EdgeDetection>, SimError> {
+        self.0.place(world, camera, target)
+    }
+
+    fn front(
+        &mut self,
+        world: &World,
+        camera: &CameraId,
+        colour: Colour,
+    ) -> Result<Option<BlobDetection>, SimError> {
+        self.0.front(world, camera, colour)
+    }
+}
+
+#[test]
+fn a_pile_plate_ranged_too_far_is_gripped_where_the_layout_puts_it_not_pressed_into_the_ground() {
+    // Seed 20: a plate read 7 cm low; the arm went on down to it with the magnet holding, the
+    // brick was pressed into the ground and flung out of it, and the ledger stopped the trial.
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut perception = CutPlates(Oracle::new(&world));
+    let agent = AgentId::new("ugv1");
+    let mut m = M::Ugv(ugv(&world));
+    let pick = pick_task(&world, WallKind::Ugv, Colour::Red);
+    let TaskKind::Pick { brick, .. } = &pick else {
+        unreachable!()
+    };
+    let id = mason_sim::BrickId(brick.0);
+    let (r, t) = run(&mut world, &mut perception, &mut m, &agent, &pick, 200.0);
+    eprintln!("pick: {r:?} after {t:.1} s; {:?}", world.balance());
+    assert_eq!(r, StageResult::Done);
+    assert!(
+        matches!(&world.bricks()[id.0 as usize].state, BrickState::OnDeck { agent: a, .. } if *a == agent),
+        "{:?}",
+        world.bricks()[id.0 as usize].state
+    );
+    assert_eq!(world.balance().dropped, 0, "{:?}", world.balance());
 }
 
 #[test]
@@ -709,7 +774,7 @@ fn a_place_whose_reference_is_out_of_the_arms_reach_to_look_at_is_driven_to() {
 
 fn run_ugv(
     world: &mut World,
-    oracle: &mut Oracle,
+    oracle: &mut dyn Perception,
     m: &mut M,
     agent: &AgentId,
     task: &TaskKind,

@@ -23,12 +23,6 @@ pub const ALIGNED_RAD: f64 = 0.05;
 /// The drive slows for a stop, and a turn on the spot for its heading, at this fraction of the
 /// vehicle's acceleration limits, so that it arrives without braking hard.
 pub const BRAKE_FRACTION: f64 = 1.0 / 3.0;
-/// Speed per metre left on the last stretch of a route: the chassis creeps up to its end (a
-/// base pose beside the wall, the start of a pile approach) rather than braking to it, as it did
-/// before the rest of the route was driven faster. Braking to the end made 1.4 points more a
-/// trial over 64 seeds, but the first orange place at the L's corner in the onboard tests then
-/// found no way for the arm from the deck to the drop (see the README).
-pub const FINAL_APPROACH_GAIN: f64 = 0.9;
 /// Gain of the yaw rate on the heading error while driving.
 pub const STEER_GAIN: f64 = 2.5;
 
@@ -189,7 +183,9 @@ impl Grid {
 /// (`turning` holds that it is); otherwise it steers by the heading error and drives as fast
 /// as it can while still able to stop, braking at [`BRAKE_FRACTION`] of its limit, where it
 /// must: at the route's end or at the next waypoint that turns the route sharply. Gentle turns
-/// are taken at speed. The route's end is crept up to ([`FINAL_APPROACH_GAIN`]).
+/// are taken at speed. The route's end is braked to like a sharp corner: with the arm's swing
+/// round its base axis, a place no longer needs the chassis stopped within a centimetre or two
+/// of where a slower creep up to the end stopped it.
 pub fn follow(
     path: &VecDeque<DVec2>,
     at: DVec2,
@@ -214,22 +210,16 @@ pub fn follow(
     // How far on the route to the next place it must stop.
     let mut to_stop = d.length();
     let mut before = at;
-    let mut at_end = true;
     for (&p, &after) in path.iter().zip(path.iter().skip(1)) {
         let (into, out) = (p - before, after - p);
         if into.length() > 1e-9 && out.length() > 1e-9 && into.angle_to(out).abs() > SHARP_TURN_RAD {
-            at_end = false;
             break;
         }
         to_stop += out.length();
         before = p;
     }
     let brake = BRAKE_FRACTION * limits.max_accel_mps2;
-    let mut v = limits.max_speed_mps.min((2.0 * brake * to_stop).sqrt());
-    if at_end {
-        // The route's end is crept up to, slowing in proportion to what is left.
-        v = v.min(FINAL_APPROACH_GAIN * to_stop);
-    }
+    let v = limits.max_speed_mps.min((2.0 * brake * to_stop).sqrt());
     (v * err.cos(), w)
 }
 
@@ -307,9 +297,9 @@ mod tests {
             DVec2::new(10.0, 0.0) + DVec2::from_angle(bend) * 10.0,
         ];
         let (t, strayed, slowest) = drive(&route, 0.0);
-        // 20 m at 1 m/s, a third of a second to reach speed, and 3.5 s creeping up to the end
-        // over its last 1.1 m.
-        assert!(t > 20.0 && t < 23.0, "{t} s");
+        // 20 m at 1 m/s, a third of a second to reach speed, and a second braking to the end
+        // at a third of the Husky's 3 m/s² limit.
+        assert!(t > 20.0 && t < 21.8, "{t} s");
         assert!(slowest > 0.9, "slowed to {slowest} m/s at the bend");
         assert!(strayed < 0.1, "strayed {strayed} m");
     }

@@ -34,10 +34,30 @@ pub enum ArmError {
 
 /// Largest turn of the gripper about the vertical in one step of a line move.
 pub const MAX_TURN_STEP_RAD: f64 = 0.1;
-/// Largest turn of any joint in one step of a line move. Steady steps take under 0.5 rad, and
-/// a change of branch near the base axis up to about 2.6 rad (the joint move between the two
-/// points then strays off the line for a moment); a wrist at its stop turns back a whole turn.
-pub const MAX_JOINT_STEP_RAD: f64 = 4.0;
+/// Largest turn of any joint in one step of a line move. Steady steps take under 0.5 rad; a
+/// change of branch near the base axis (up to about 2.6 rad) would sweep the tool off the line
+/// between two points, unchecked, and a wrist at its stop would turn back a whole turn: both
+/// are refused, and the arm swings round the base axis instead ([`Arm::swing_targets`]).
+/// Refusing only the whole turn (4 rad) made 1.1 points fewer a trial over 64 seeds.
+pub const MAX_JOINT_STEP_RAD: f64 = 1.0;
+
+/// How near two face-down poses' tilt joints must be for a straight joint move between them
+/// to keep the face down (see [`Arm::swing_targets`]).
+pub const SWING_TILT_TOLERANCE_RAD: f64 = 1e-4;
+/// Largest turn of any joint between the points at which a swing is checked.
+pub const SWING_CHECK_STEP_RAD: f64 = 0.02;
+
+/// The points of a straight joint-space move from `from` to `to`, past `from`, no joint
+/// turning more than [`SWING_CHECK_STEP_RAD`] between them.
+pub fn swing_points(from: &[f64; 6], to: &[f64; 6]) -> Vec<[f64; 6]> {
+    let n = ((largest_travel(from, to) / SWING_CHECK_STEP_RAD).ceil() as usize).max(1);
+    (1..=n)
+        .map(|k| {
+            let t = k as f64 / n as f64;
+            std::array::from_fn(|j| from[j] + (to[j] - from[j]) * t)
+        })
+        .collect()
+}
 
 /// Time a path move takes to reach its joint speed from rest, and to stop from it: the
 /// joints accelerate at the speed over this.
@@ -218,7 +238,46 @@ impl Arm {
 
     /// The gripper face (flange moved out by the tool length) in the DH base frame.
     pub fn tool(&self) -> DMat4 {
-        self.flange() * DMat4::from_translation(DVec3::Z * self.tool_length_m)
+        self.tool_at(&self.q_rad)
+    }
+
+    /// The gripper face in the DH base frame with the joints at `q_rad`.
+    pub fn tool_at(&self, q_rad: &[f64; 6]) -> DMat4 {
+        kinematics::forward(&self.dh, q_rad) * DMat4::from_translation(DVec3::Z * self.tool_length_m)
+    }
+
+    /// Joints that put the gripper face at `face_m` (DH base frame) pointing down, its x axis at
+    /// `yaw_rad`, that one straight joint-space move from `from` (a face-down pose) reaches with
+    /// the face down all the way: the face's tilt depends only on the fifth joint and on the
+    /// sum of the second to the fourth, so those keep their values at `from`. The arm swings
+    /// round its base axis as a controller's joint move would, where a straight line in space
+    /// would pass over the axis (out of reach) or need the wrist wound past its stop. Of the
+    /// analytic solutions within the limits, each joint moved by whole turns nearest `from`,
+    /// those whose largest single-joint move is least come first.
+    pub fn swing_targets(&self, from: &[f64; 6], face_m: DVec3, yaw_rad: f64) -> Vec<[f64; 6]> {
+        let flange = face_m + DVec3::Z * self.tool_length_m;
+        let pose = kinematics::flange_down_pose(flange, yaw_rad);
+        let tilt = |q: &[f64; 6]| q[1] + q[2] + q[3];
+        let mut targets: Vec<[f64; 6]> = Vec::new();
+        for q in kinematics::inverse(&self.dh, &pose) {
+            let mut q = shortest(q, from, self.limit_rad);
+            if (q[4] - from[4]).abs() > SWING_TILT_TOLERANCE_RAD {
+                continue;
+            }
+            // The sum may be off by whole turns: the fourth joint takes them up.
+            let turns = ((tilt(from) - tilt(&q)) / std::f64::consts::TAU).round();
+            q[3] += turns * std::f64::consts::TAU;
+            if (tilt(&q) - tilt(from)).abs() > SWING_TILT_TOLERANCE_RAD
+                || !kinematics::within_limits(&q, self.limit_rad)
+            {
+                continue;
+            }
+            if !targets.iter().any(|t| largest_travel(t, &q) < 1e-6) {
+                targets.push(q);
+            }
+        }
+        targets.sort_by(|a, b| largest_travel(from, a).total_cmp(&largest_travel(from, b)));
+        targets
     }
 
     /// Starts a joint-space move to `q_rad`.
@@ -266,11 +325,22 @@ impl Arm {
         step_m: f64,
         wrist_free: bool,
     ) -> Result<std::collections::VecDeque<[f64; 6]>, ArmError> {
-        let path = self.plan_turning(points, step_m, wrist_free, false)?;
+        self.plan_face_down_path_from(&self.q_rad, points, step_m, wrist_free)
+    }
+
+    /// As [`Arm::plan_face_down_path`], from the joints `start` instead of the present ones.
+    pub fn plan_face_down_path_from(
+        &self,
+        start: &[f64; 6],
+        points: &[(DVec3, f64)],
+        step_m: f64,
+        wrist_free: bool,
+    ) -> Result<std::collections::VecDeque<[f64; 6]>, ArmError> {
+        let path = self.plan_turning(start, points, step_m, wrist_free, false)?;
         let wound = |p: &std::collections::VecDeque<[f64; 6]>| p.back().map_or(0.0, |q| q[5].abs());
         if wrist_free
             && wound(&path) > std::f64::consts::PI
-            && let Ok(other) = self.plan_turning(points, step_m, wrist_free, true)
+            && let Ok(other) = self.plan_turning(start, points, step_m, wrist_free, true)
             && wound(&other) < wound(&path)
         {
             return Ok(other);
@@ -282,15 +352,16 @@ impl Arm {
     /// goes the other way round.
     fn plan_turning(
         &self,
+        start: &[f64; 6],
         points: &[(DVec3, f64)],
         step_m: f64,
         wrist_free: bool,
         long_way: bool,
     ) -> Result<std::collections::VecDeque<[f64; 6]>, ArmError> {
-        let tool = self.tool();
+        let tool = self.tool_at(start);
         let mut from = tool.w_axis.truncate();
         let mut from_yaw = tool.x_axis.y.atan2(tool.x_axis.x);
-        let mut reference = self.q_rad;
+        let mut reference = *start;
         let mut path = std::collections::VecDeque::new();
         let mut first = true;
         for &(face_m, yaw_rad) in points {
@@ -603,5 +674,42 @@ mod tests {
             a.solve_face_down(DVec3::new(2.0, 0.0, 0.0), 0.0),
             Err(ArmError::Unreachable { .. })
         ));
+    }
+
+    #[test]
+    fn a_swing_round_the_base_axis_keeps_the_face_down_where_a_line_cannot_pass() {
+        let mut a = arm();
+        // From over a deck fixture beside the base axis to a drop on the far side of it: the
+        // line between them passes 9 cm from the axis.
+        let (from, to) = (DVec3::new(0.0, -0.23, 0.55), DVec3::new(0.34, 0.59, 0.3));
+        a.q_rad = a.solve_face_down(from, 0.0).unwrap();
+        assert!(a.plan_face_down_path(&[(to, 0.0)], 0.04, false).is_err());
+        let targets = a.swing_targets(&a.q_rad, to, 0.0);
+        assert!(!targets.is_empty());
+        for pair in targets.windows(2) {
+            assert!(largest_travel(&a.q_rad, &pair[0]) <= largest_travel(&a.q_rad, &pair[1]));
+        }
+        let swing = swing_points(&a.q_rad, &targets[0]);
+        assert!(swing.len() > 10, "{}", swing.len());
+        let mut before = a.q_rad;
+        for q in &swing {
+            let tool = a.tool_at(q);
+            assert!(
+                tool.z_axis.truncate().distance(DVec3::NEG_Z) < 1e-6,
+                "the face tilted to {} at {q:?}",
+                tool.z_axis
+            );
+            assert!(largest_travel(&before, q) <= SWING_CHECK_STEP_RAD + 1e-12);
+            assert!(kinematics::within_limits(q, a.limit_rad));
+            before = *q;
+        }
+        let end = a.tool_at(&swing[swing.len() - 1]);
+        assert!(position(&end).distance(to) < 1e-6, "{}", position(&end));
+        assert!(wrap_angle(end.x_axis.y.atan2(end.x_axis.x)).abs() < 1e-6);
+        // Out of reach, no swing.
+        assert!(
+            a.swing_targets(&a.q_rad, DVec3::new(1.5, 0.0, 0.3), 0.0)
+                .is_empty()
+        );
     }
 }

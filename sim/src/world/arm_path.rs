@@ -5,6 +5,8 @@ use glam::{DQuat, DVec2, DVec3};
 use mason_planner::geometry::{Rect, wrap_angle};
 
 use crate::convert::Frame;
+use crate::ugv::ArmError;
+use crate::ugv::arm::{Arm, swing_points};
 
 /// How far from the arm's base axis the point a move goes round it through is pushed.
 pub const ARM_VIA_RADIUS_M: f64 = 0.4;
@@ -57,6 +59,84 @@ pub(super) fn arc_round_axis(
             )
         })
         .collect()
+}
+
+/// The joints of a way for the face from `from` to `to` (each a point and the face's yaw, in the
+/// arm's base frame): straight up to `z_m`, one straight joint-space swing to over `to` that
+/// keeps the face down ([`Arm::swing_targets`]), and straight down. `None` where every swing
+/// there would carry a held brick through what `sweep` keeps it out of (as
+/// [`HeldSweep::clear`], with `soft`); an error where the arm reaches no swing at all.
+pub(super) fn swing_way(
+    arm: &Arm,
+    sweep: Option<&HeldSweep>,
+    base: &Frame,
+    from: (DVec3, f64),
+    to: (DVec3, f64),
+    z_m: f64,
+    soft: bool,
+) -> Result<Option<Vec<[f64; 6]>>, ArmError> {
+    let step = super::ARM_LINE_STEP_M;
+    let wrist_free = sweep.is_none();
+    let lifted = (from.0.truncate().extend(z_m), from.1);
+    let up: Vec<[f64; 6]> = if from.0.z < z_m - 1e-3 {
+        arm.plan_face_down_path_from(&arm.q_rad, &[lifted], step, wrist_free)?
+            .into()
+    } else {
+        Vec::new()
+    };
+    let start = up.last().copied().unwrap_or(arm.q_rad);
+    let over = to.0.truncate().extend(z_m);
+    let targets = arm.swing_targets(&start, over, to.1);
+    if targets.is_empty() {
+        return Err(ArmError::Unreachable { target_m: over });
+    }
+    // A swing may bow up between its ends, never down: below them it could carry a held
+    // brick into the ground or the bricks it passes over, unchecked where nothing is held.
+    let lowest = arm.tool_at(&start).w_axis.z.min(z_m) - 1e-3;
+    let mut last = None;
+    for target in targets {
+        let swing = swing_points(&start, &target);
+        // The face at each point of the swing, and its yaw.
+        let swung: Vec<(DVec3, f64)> = swing
+            .iter()
+            .map(|q| {
+                let tool = arm.tool_at(q);
+                (tool.w_axis.truncate(), tool.x_axis.y.atan2(tool.x_axis.x))
+            })
+            .collect();
+        if swung.iter().any(|(p, _)| p.z < lowest) {
+            continue;
+        }
+        let down: Vec<[f64; 6]> = if to.0.z < z_m - 1e-3 {
+            match arm.plan_face_down_path_from(&target, &[to], step, false) {
+                Ok(d) => d.into(),
+                Err(e) => {
+                    last = Some(e);
+                    continue;
+                }
+            }
+        } else {
+            Vec::new()
+        };
+        if let Some(sweep) = sweep {
+            let mut faces: Vec<(DVec3, f64)> = Vec::new();
+            if !up.is_empty() {
+                faces.push(lifted);
+            }
+            faces.extend(swung);
+            if !down.is_empty() {
+                faces.push(to);
+            }
+            if !sweep.clear(base, from.0, from.1, &faces, soft) {
+                continue;
+            }
+        }
+        return Ok(Some(up.into_iter().chain(swing).chain(down).collect()));
+    }
+    match last {
+        Some(e) => Err(e),
+        None => Ok(None),
+    }
 }
 
 /// A brick held by the UGV's arm, and what it must keep above, in the chassis frame: the chassis
@@ -298,5 +378,57 @@ mod tests {
         let on_top = DVec3::new(1.2, -1.0, 0.6);
         assert!(clear(on_top, &[(DVec3::new(1.2, -0.5, 0.6), 0.0)], true));
         assert!(!clear(on_top, &[(DVec3::new(1.2, -0.5, 0.55), 0.0)], true));
+    }
+
+    #[test]
+    fn a_swing_rises_goes_round_the_base_axis_and_comes_down_clear_of_what_stands_in_its_way() {
+        let mut arm = Arm::new(&mason_planner::mission::husky_ur5().arm).unwrap();
+        let from = (DVec3::new(0.0, -0.23, 0.3), 0.0);
+        let to = (DVec3::new(0.34, 0.59, 0.1), 0.0);
+        arm.q_rad = arm.solve_face_down(from.0, from.1).unwrap();
+        let base = Frame::IDENTITY;
+        let joints = swing_way(&arm, None, &base, from, to, 0.45, true)
+            .unwrap()
+            .unwrap();
+        let faces: Vec<DVec3> = joints.iter().map(|q| arm.tool_at(q).w_axis.truncate()).collect();
+        // Straight up to 0.45 m, ...
+        let rise = faces
+            .iter()
+            .position(|p| p.truncate().distance(from.0.truncate()) > 1e-6)
+            .unwrap();
+        assert!(
+            rise > 0 && (faces[rise - 1].z - 0.45).abs() < 1e-6,
+            "{:?}",
+            &faces[..rise]
+        );
+        // ... round the axis, never lower than it set off, ...
+        let over = faces
+            .iter()
+            .position(|p| p.truncate().distance(to.0.truncate()) < 1e-6)
+            .unwrap();
+        assert!(faces[rise..over].iter().all(|p| p.z > 0.45 - 1e-6));
+        // ... and straight down onto the drop.
+        assert!((faces[over].z - 0.45).abs() < 1e-6, "{}", faces[over]);
+        assert!(
+            faces[over..]
+                .iter()
+                .all(|p| p.truncate().distance(to.0.truncate()) < 1e-6)
+        );
+        assert!(faces[faces.len() - 1].distance(to.0) < 1e-6);
+        // A held brick: a column as high as the swing, where it passes, bars it; one lower
+        // does not.
+        let mid = faces[(rise + over) / 2];
+        let column = |top_m: f64| HeldSweep {
+            local: Frame::new(DVec3::new(0.0, 0.0, 0.1), DQuat::IDENTITY),
+            size_m: DVec3::new(0.3, 0.2, 0.2),
+            obstacles: vec![Obstacle {
+                footprint: Rect::new(mid.truncate(), DVec2::splat(0.2), 0.0),
+                top_m,
+                hard: true,
+            }],
+        };
+        let swing = |sweep: &HeldSweep| swing_way(&arm, Some(sweep), &base, from, to, 0.45, true).unwrap();
+        assert!(swing(&column(0.7)).is_none());
+        assert!(swing(&column(0.1)).is_some());
     }
 }

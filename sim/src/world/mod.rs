@@ -18,6 +18,7 @@ mod arm_path;
 pub use arm_path::{ARM_DETOUR_RADIUS_M, ARM_HELD_CLEARANCE_M, ARM_SWEEP_RADIUS_M};
 use arm_path::{
     ARM_LIFT_STEP_M, ARM_LIFTS, ARM_RAMP_STEP_M, ARM_VIA_RADIUS_M, HeldSweep, Obstacle, arc_round_axis,
+    swing_way,
 };
 mod grip;
 
@@ -26,7 +27,7 @@ use crate::convert::{Frame, v32, v64};
 use crate::magnet::{Face, Magnet, MagnetStatus};
 use crate::site::{SiteBox, site_boxes};
 use crate::uav::{Uav, UavSetpoint};
-use crate::ugv::{ArmError, Ugv};
+use crate::ugv::{ArmError, PathMove, Ugv};
 
 /// A brick is at rest below these speeds.
 pub const REST_SPEED_MPS: f64 = 0.02;
@@ -594,6 +595,30 @@ impl World {
                     .move_face_down_path(path, ARM_LINE_STEP_M, u.magnet.held.is_none())
                 {
                     Ok(()) => return Ok(()),
+                    Err(e) => last = Some(e),
+                }
+            }
+            // Failing those, up, a swing of the joints round the base axis, and down.
+            // As high as the arm reaches over the target first, down to the target's height.
+            let highest = top + ARM_LIFT_STEP_M * f64::from(ARM_LIFTS);
+            let heights = (0..)
+                .map(|k| highest - ARM_RAMP_STEP_M * f64::from(k))
+                .take_while(|z| *z > local.z - 1e-3);
+            for z in heights {
+                match swing_way(
+                    &u.arm,
+                    sweep.as_ref(),
+                    &base,
+                    (from, from_yaw),
+                    (local, yaw),
+                    z,
+                    soft,
+                ) {
+                    Ok(Some(joints)) => {
+                        u.arm.motion = Some(PathMove::new(u.arm.q_rad, joints, u.arm.speed_rad_s));
+                        return Ok(());
+                    }
+                    Ok(None) => {}
                     Err(e) => last = Some(e),
                 }
             }

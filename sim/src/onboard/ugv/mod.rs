@@ -37,6 +37,8 @@ pub const LOOK_HEIGHT_M: f64 = 0.35;
 /// Heights of the gripper face over a pile brick's plate from which the pick's look is tried,
 /// highest (the widest view) first.
 pub const PICK_LOOK_HEIGHTS_M: [f64; 3] = [LOOK_HEIGHT_M, 0.25, 0.15];
+/// How far below where the layout puts a pile plate the arm camera's ranged height may put it.
+pub const PICK_RANGE_SLACK_M: f64 = 0.02;
 /// Heights of the gripper face over the plate in the pick's grip: over it, on it, lifted off.
 pub const PICK_GRIP_HEIGHTS_M: [f64; 3] = [0.12, 0.002, 0.45];
 /// The lowest the arm comes over a pile or the deck when it cannot reach the height asked (where
@@ -781,7 +783,14 @@ impl UgvMachine {
                     let colour = *colour;
                     let offset = *plate_offset_m;
                     match locate_plate(ctx, agent, colour, &chassis)? {
-                        Some(found) => {
+                        Some(mut found) => {
+                            // The plate's height is ranged from its apparent size, and a plate
+                            // seen smaller than it is (cut by the frame's edge) reads too far:
+                            // gripped there, the arm would press the brick into the ground (seed
+                            // 20: 7 cm, and the brick was flung out of it). No lower than the
+                            // layout puts it, less a margin.
+                            let floor = chassis.inverse_transform_point(*expected).z - PICK_RANGE_SLACK_M;
+                            found.0.z = found.0.z.max(floor);
                             self.looked = Some(found);
                             self.holding = Some(colour);
                             // The brick's centre lies along its axis, away from the chassis.
