@@ -246,7 +246,14 @@ pub enum ToVehicle {
         retry_after_secs: f64,
     },
     Command(Command),
+    /// The station is there: sent to every vehicle each [`STATION_HEARTBEAT_SECS`]. A vehicle
+    /// that hears nothing from the station for the heartbeat time-out holds where it is (its
+    /// lost-link failsafe), which is where the station, having lost it, keeps it clear of.
+    Heartbeat,
 }
+
+/// How often the station tells every vehicle it is there.
+pub const STATION_HEARTBEAT_SECS: f64 = 1.0;
 
 /// A message on its way to one vehicle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

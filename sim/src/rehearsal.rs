@@ -478,6 +478,8 @@ impl Rehearsal {
                 agent.activity = Activity::Moving { task, kind, path };
                 engaged = Some(task);
             }
+            // The rehearsal's agents keep no lost-link failsafe, so it sends no heartbeats.
+            ToVehicle::Heartbeat => {}
             ToVehicle::NoTask { retry_after_secs, .. } => {
                 if matches!(agent.activity, Activity::Idle { .. }) {
                     agent.activity = Activity::Idle {

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use glam::DVec3;
 use mason_planner::colour::WallKind;
-use mason_planner::messages::{TaskKind, ToStation};
+use mason_planner::messages::{STATION_HEARTBEAT_SECS, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_planner::rng::{RunRng, subsystem_rng};
 use mason_planner::station::{GroundStation, StationError};
@@ -107,7 +107,10 @@ pub struct Trial {
     perception: Box<dyn Perception>,
     faults: Vec<Fault>,
     fired: Vec<Option<f64>>,
+    /// An attach failure armed on the magnet, not yet met at a plate.
+    armed: Vec<bool>,
     next_tick: f64,
+    next_heartbeat: f64,
     min_separation: f64,
     closest: Option<ClosestApproach>,
 }
@@ -149,18 +152,21 @@ impl Trial {
                 machine,
                 v.start_m,
                 sim.telemetry_period_secs,
+                mission.planner.heartbeat_timeout_secs,
             ));
         }
         Ok(Trial {
             link: Link::new(sim.link_latency_secs, sim.link_loss_prob),
             link_rng: subsystem_rng(mission.seed, "link"),
             fired: vec![None; faults.len()],
+            armed: vec![false; faults.len()],
             faults,
             world,
             station,
             onboard,
             perception,
             next_tick: 0.0,
+            next_heartbeat: 0.0,
             min_separation: f64::INFINITY,
             closest: None,
         })
@@ -190,6 +196,7 @@ impl Trial {
     pub fn inject(&mut self, fault: Fault) {
         self.faults.push(fault);
         self.fired.push(None);
+        self.armed.push(false);
     }
 
     fn cut_agents(&self, now: f64) -> Vec<AgentId> {
@@ -223,14 +230,21 @@ impl Trial {
             let fired = match &fault {
                 Fault::CommLoss { from_secs, .. } => now >= *from_secs,
                 Fault::AttachFail { agent, nth } => {
-                    // Armed when the nth pick starts, before the magnet can touch the plate.
-                    let due = self.onboard_of(agent).is_some_and(|o| {
-                        o.picks == *nth && matches!(o.task, Some((_, TaskKind::Pick { .. })))
-                    });
-                    if due {
-                        self.world.fail_next_attach(agent)?;
+                    // Armed when the nth pick starts, before the magnet can touch the plate; it
+                    // fires when the magnet meets a plate and fails to hold it, which may be
+                    // minutes later for a pick that waits its turn.
+                    if self.armed[i] {
+                        !self.world.attach_fail_armed(agent)?
+                    } else {
+                        let due = self.onboard_of(agent).is_some_and(|o| {
+                            o.picks == *nth && matches!(o.task, Some((_, TaskKind::Pick { .. })))
+                        });
+                        if due {
+                            self.world.fail_next_attach(agent)?;
+                            self.armed[i] = true;
+                        }
+                        false
                     }
-                    due
                 }
                 Fault::PlaceSlip { agent, nth } => {
                     let due = self.onboard_of(agent).is_some_and(|o| {
@@ -328,6 +342,13 @@ impl Trial {
         let cut = self.cut_agents(now);
         for msg in self.link.arrivals_up(now, |a| cut.contains(a)) {
             for env in self.station.handle(now, msg) {
+                let c = cut.contains(&env.to);
+                self.link.send_down(now, env, &mut self.link_rng, c);
+            }
+        }
+        if now >= self.next_heartbeat {
+            self.next_heartbeat = now + STATION_HEARTBEAT_SECS;
+            for env in self.station.heartbeats() {
                 let c = cut.contains(&env.to);
                 self.link.send_down(now, env, &mut self.link_rng, c);
             }

@@ -208,7 +208,7 @@ fn a_brick_seen_to_miss_its_slot_is_not_counted_as_laid() {
 /// A whole default trial on `seed`: the closest two flying UAVs come anywhere (true positions),
 /// and the closest two come while both are low at a pile or a wall, below the lowest corridor,
 /// where each works in the column of air the station reserved for it.
-fn whole_trial(seed: u64) -> (mason_sim::TrialReport, f64) {
+fn whole_trial(seed: u64, faults: Vec<Fault>) -> (Trial, mason_sim::TrialReport, f64) {
     use mason_sim::Vehicle;
     let mut mission = Mission::embedded_default().unwrap();
     mission.seed = seed;
@@ -218,7 +218,7 @@ fn whole_trial(seed: u64) -> (mason_sim::TrialReport, f64) {
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
-    let mut trial = Trial::new(&mission, Vec::new()).unwrap();
+    let mut trial = Trial::new(&mission, faults).unwrap();
     let mut closest_low = f64::INFINITY;
     let report = trial
         .run(mission.rules.time_limit_secs, |t| {
@@ -239,6 +239,14 @@ fn whole_trial(seed: u64) -> (mason_sim::TrialReport, f64) {
             }
         })
         .unwrap();
+    (trial, report, closest_low)
+}
+
+/// Keeping apart is not bought by standing still: the UAVs lay their whole wall, every brick in
+/// its slot in the pattern's colour, with all its points, inside the 30 minutes, and the
+/// station counts it as it stands.
+fn assert_whole_uav_wall(seed: u64, trial: &Trial, report: &mason_sim::TrialReport) {
+    let mission = trial.world().mission();
     // Keeping apart is not bought by standing still: the UAVs lay their whole wall, every
     // brick in its slot in the pattern's colour, with all its points, inside the 30 minutes.
     let uav = trial.score().uav_wall;
@@ -272,16 +280,16 @@ fn whole_trial(seed: u64) -> (mason_sim::TrialReport, f64) {
         "seed {seed}: the station's UAV wall differs from the one standing"
     );
     assert_eq!(trial.world().balance().total(), 91);
-    (report, closest_low)
 }
 
 /// On `seed` the UAVs lay their whole wall in the 30 minutes, and no two flying UAVs come closer
 /// than the rule: low at the piles and walls, where each works in the column of air the station
-/// reserved for it, nor anywhere else. (In transit 2 of 64 seeds, 11 and 49, still lose the rule
-/// for a moment, by 0.22 and 0.48 m; see the README.)
+/// reserved for it, nor anywhere else. (Over seeds 1 to 63 and 2020 none loses it now; see the
+/// README for the sweep and the seeds that lost it before.)
 fn whole_wall_and_the_rule(seed: u64) {
     let rule = Mission::embedded_default().unwrap().rules.min_uav_separation_m;
-    let (report, closest_low) = whole_trial(seed);
+    let (trial, report, closest_low) = whole_trial(seed, Vec::new());
+    assert_whole_uav_wall(seed, &trial, &report);
     assert!(
         closest_low >= rule,
         "seed {seed}: two UAVs low at a pile or wall came {closest_low:.2} m apart: {:?}",
@@ -320,4 +328,96 @@ fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_4() {
 #[test]
 fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_36() {
     whole_wall_and_the_rule(36);
+}
+
+/// The fault schedule over a whole default trial: a 60 s comm loss, a failed pick, a
+/// failed place and a UAV crash. Each fires and the station handles it; the lost UAV holds where
+/// it is (its lost-link failsafe) and the others keep the rule clear of it; and the trial goes
+/// on to the end with the ledger balanced and no brick counted twice. The UAV wall is laid
+/// but for as many slots as bricks were lost (the slipped brick and any that fell or missed
+/// lie beside the wall, and the pile has too few spares of their colour).
+#[test]
+fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goes_on() {
+    let agent = AgentId::new;
+    let faults = vec![
+        Fault::CommLoss {
+            agent: agent("uav3"),
+            from_secs: 300.0,
+            to_secs: 360.0,
+        },
+        Fault::AttachFail {
+            agent: agent("uav1"),
+            nth: 2,
+        },
+        Fault::PlaceSlip {
+            agent: agent("uav2"),
+            nth: 2,
+        },
+        Fault::Crash {
+            agent: agent("uav1"),
+            at_secs: 500.0,
+            reboot_secs: 20.0,
+        },
+    ];
+    let mission = Mission::embedded_default().unwrap();
+    let rule = mission.rules.min_uav_separation_m;
+    let (trial, report, closest_low) = whole_trial(mission.seed, faults);
+    for f in &report.faults {
+        assert!(f.fired_at_secs.is_some(), "{:?} never fired", f.fault);
+    }
+    let handled = |i: usize, kind: &str| report.faults[i].handled.iter().any(|h| h == kind);
+    assert!(
+        handled(0, "AgentLost") && handled(0, "AgentReinstated"),
+        "{:?}",
+        report.faults[0]
+    );
+    assert!(handled(1, "PickFailed"), "{:?}", report.faults[1]);
+    assert!(
+        handled(2, "PlaceFailed") && handled(2, "BrickDropped"),
+        "{:?}",
+        report.faults[2]
+    );
+    assert!(
+        handled(3, "AgentLost") && handled(3, "AgentReinstated"),
+        "{:?}",
+        report.faults[3]
+    );
+    // Nobody flew into the UAV the station lost, low or in transit.
+    assert!(
+        closest_low >= rule,
+        "{closest_low:.2} m: {:?}",
+        report.closest_approach
+    );
+    assert!(
+        report.min_uav_separation_m >= rule,
+        "{:.2} m: {:?}",
+        report.min_uav_separation_m,
+        report.closest_approach
+    );
+    // Every brick in one place in the ledger, and none counted twice on the walls.
+    assert_eq!(report.ledger.total(), 91);
+    assert!(report.ledger.placed as usize >= report.placed_uav_wall + report.placed_ugv_wall);
+    // Every UAV slot is laid, or given up as unfillable once the bricks its colour needs are
+    // used up (none is left open or assigned at the end).
+    let mut given_up = 0;
+    for s in trial.station().dashboard().slots.iter() {
+        if s.wall != mason_planner::WallKind::Uav {
+            continue;
+        }
+        match s.status {
+            mason_planner::dashboard::SlotStatus::Completed { .. } => {}
+            mason_planner::dashboard::SlotStatus::Unfillable => given_up += 1,
+            ref other => panic!("UAV slot {:?} left {other:?}: {report:#?}", s.id),
+        }
+    }
+    // And the bricks lost to the faults are all that is missing from the wall.
+    let lost = report.ledger.dropped as usize + report.places_seen_missed;
+    assert!(
+        given_up <= lost,
+        "{given_up} slots given up for {lost} bricks lost"
+    );
+    assert!(
+        report.placed_uav_wall + given_up + report.station_view_errors >= report.expected_uav_wall,
+        "{report:#?}"
+    );
 }

@@ -225,6 +225,18 @@ impl GroundStation {
         &self.agents
     }
 
+    /// The station's heartbeat to every vehicle on the roster ([`ToVehicle::Heartbeat`]), for
+    /// the link to carry each [`crate::messages::STATION_HEARTBEAT_SECS`].
+    pub fn heartbeats(&self) -> Vec<Envelope> {
+        self.agents
+            .keys()
+            .map(|agent| Envelope {
+                to: agent.clone(),
+                message: ToVehicle::Heartbeat,
+            })
+            .collect()
+    }
+
     pub fn events(&self) -> &[Event] {
         &self.events
     }

@@ -297,6 +297,26 @@ impl GroundStation {
                 (v.length() >= WORKING_SPEED_MPS).then(|| (track, to.clone()))
             })
             .collect();
+        // A UAV the station has lost flies on until its own heartbeat time-out, then holds
+        // where it is (its lost-link failsafe): from where it was last heard, the way it was
+        // going, for that long and its braking distance, is taken for every agent.
+        let timeout = self.mission.planner.heartbeat_timeout_secs;
+        let lost: Vec<Track> = self
+            .agents
+            .values()
+            .filter(|a| a.is_uav && matches!(a.link, Link::Lost { .. }))
+            .filter_map(|a| {
+                let t = a.telemetry.as_ref()?;
+                let v = t.velocity_mps;
+                Some(Track {
+                    agent: a.id.clone(),
+                    position_m: t.position_m,
+                    velocity_mps: v,
+                    leg_end_m: Some(t.position_m + v * (timeout + v.length() / (2.0 * BRAKE_MPS2))),
+                    priority: 0,
+                })
+            })
+            .collect();
         let is_uav = |agent: &AgentId| self.agents.get(agent).is_some_and(|a| a.is_uav);
         // Who gives way to whom, by right of way; `passes` are (agent, column's UAV) pairs in
         // which the agent may pass through the column. Each answer says whether a column (not
@@ -337,6 +357,7 @@ impl GroundStation {
                             .filter(|(_, to)| *to != track.agent)
                             .map(|(b, _)| b),
                     )
+                    .chain(&lost)
                     .filter(|o| o.agent != track.agent);
                 let conflict = moving.iter().copied().chain(obstacles).find_map(|other| {
                     separation::first_conflict(track, other, &margin)

@@ -94,10 +94,23 @@ pub struct Onboard {
     /// The last status (a task's engagement or its end), still being repeated.
     unconfirmed: Option<(ToStation, u32)>,
     telemetry_period: f64,
+    /// When the station was last heard (any message: it sends a heartbeat every second).
+    last_heard: f64,
+    /// Nothing heard from the station for this long, the vehicle holds where it is, keeping
+    /// its task, until it hears again: the lost-link failsafe.
+    link_timeout: f64,
+    /// Holding for the failsafe now.
+    link_hold: bool,
 }
 
 impl Onboard {
-    pub fn new(agent: AgentId, machine: Machine, home_m: DVec2, telemetry_period: f64) -> Self {
+    pub fn new(
+        agent: AgentId,
+        machine: Machine,
+        home_m: DVec2,
+        telemetry_period: f64,
+        link_timeout: f64,
+    ) -> Self {
         Self {
             agent,
             machine,
@@ -113,6 +126,9 @@ impl Onboard {
             next_telemetry: 0.0,
             unconfirmed: None,
             telemetry_period,
+            last_heard: 0.0,
+            link_timeout,
+            link_hold: false,
         }
     }
 
@@ -131,7 +147,9 @@ impl Onboard {
         if self.is_down() {
             return Ok(());
         }
+        self.last_heard = now;
         match msg {
+            ToVehicle::Heartbeat => {}
             ToVehicle::Assign { task, kind } => {
                 if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
                     // A repeat of the assignment we are doing: confirm again.
@@ -238,6 +256,7 @@ impl Onboard {
             let home = self.home_m;
             self.reset(ctx.world, home)?;
             self.query_at = ctx.now;
+            self.last_heard = ctx.now;
         }
         if ctx.now >= self.next_telemetry {
             self.next_telemetry = ctx.now + self.telemetry_period;
@@ -253,7 +272,22 @@ impl Onboard {
                 }
             }
         }
-        if self.frozen {
+        // The lost-link failsafe: hold from where it is when the silence runs out; go on where
+        // it held once the station is heard again (unless the station holds it too).
+        let silent = ctx.now - self.last_heard > self.link_timeout;
+        if silent != self.link_hold {
+            self.link_hold = silent;
+            if let Machine::Uav(m) = &mut self.machine
+                && !self.frozen
+            {
+                if silent {
+                    m.forget_hold();
+                } else {
+                    m.resume(ctx.world, &self.agent)?;
+                }
+            }
+        }
+        if self.frozen || self.link_hold {
             return match &mut self.machine {
                 Machine::Uav(m) => m.hold(ctx.world, &self.agent),
                 Machine::Ugv(m) => m.stop(ctx.world, &self.agent),
@@ -460,6 +494,7 @@ mod tests {
             Machine::Ugv(ugv::UgvMachine::new(model)),
             home,
             period,
+            3.0,
         );
         let task = TaskId(7);
         // A drive of 8 m: longer than the repeats take.

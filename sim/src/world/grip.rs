@@ -62,6 +62,11 @@ impl World {
         Ok(())
     }
 
+    /// Whether an injected attach failure still waits for the magnet's next plate.
+    pub fn attach_fail_armed(&self, agent: &AgentId) -> Result<bool, SimError> {
+        Ok(self.vehicle(agent)?.magnet().fail_next)
+    }
+
     pub(super) fn update_magnet(&mut self, i: usize) {
         let v = &self.vehicles[i];
         let agent = v.agent().clone();
