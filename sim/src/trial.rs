@@ -103,6 +103,9 @@ pub struct Trial {
     station: GroundStation,
     link: Link,
     link_rng: RunRng,
+    /// The heartbeats' losses, drawn apart from the other messages' so that a trial whose
+    /// vehicles never miss the station runs as it would without them.
+    heartbeat_rng: RunRng,
     onboard: Vec<Onboard>,
     perception: Box<dyn Perception>,
     faults: Vec<Fault>,
@@ -158,6 +161,7 @@ impl Trial {
         Ok(Trial {
             link: Link::new(sim.link_latency_secs, sim.link_loss_prob),
             link_rng: subsystem_rng(mission.seed, "link"),
+            heartbeat_rng: subsystem_rng(mission.seed, "heartbeat"),
             fired: vec![None; faults.len()],
             armed: vec![false; faults.len()],
             faults,
@@ -350,7 +354,7 @@ impl Trial {
             self.next_heartbeat = now + STATION_HEARTBEAT_SECS;
             for env in self.station.heartbeats() {
                 let c = cut.contains(&env.to);
-                self.link.send_down(now, env, &mut self.link_rng, c);
+                self.link.send_down(now, env, &mut self.heartbeat_rng, c);
             }
         }
         if now >= self.next_tick {

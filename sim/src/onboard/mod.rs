@@ -532,6 +532,67 @@ mod tests {
     }
 
     #[test]
+    fn a_vehicle_that_hears_nothing_from_the_station_holds_and_goes_on_when_heard() {
+        let mut world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let mut oracle = crate::Oracle::new(&world);
+        let layout = world.layout().clone();
+        let agent = AgentId::new("ugv1");
+        let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
+            panic!("ugv1 is a UGV")
+        };
+        let at = |w: &World| w.vehicle_frame(&agent).unwrap_or_else(|e| panic!("{e}")).p_m;
+        let home = at(&world).truncate();
+        let timeout = 3.0;
+        let mut onboard = Onboard::new(
+            agent.clone(),
+            Machine::Ugv(ugv::UgvMachine::new(model)),
+            home,
+            0.5,
+            timeout,
+        );
+        let kind = TaskKind::ReturnHome {
+            position_m: home + DVec2::new(0.0, 30.0),
+            corridor_m: None,
+            discard: false,
+        };
+        let mut out = Vec::new();
+        onboard
+            .receive(0.0, &mut world, ToVehicle::Assign { task: TaskId(7), kind }, &mut out)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let dt = world.step_secs();
+        let mut run_to = |world: &mut World, onboard: &mut Onboard, until: f64| {
+            while world.time_secs() < until {
+                let mut ctx = Ctx {
+                    now: world.time_secs(),
+                    dt,
+                    world: &mut *world,
+                    perception: &mut oracle,
+                    layout: &layout,
+                    out: &mut out,
+                };
+                onboard.step(&mut ctx).unwrap_or_else(|e| panic!("{e}"));
+                world.step(dt).unwrap_or_else(|e| panic!("{e}"));
+            }
+        };
+        // Under way while the station was heard lately; stopped once the silence runs out.
+        run_to(&mut world, &mut onboard, timeout);
+        let moved = at(&world).distance(home.extend(at(&world).z));
+        assert!(moved > 0.2, "the drive got under way: {moved:.2} m");
+        run_to(&mut world, &mut onboard, timeout + 4.0);
+        let held = at(&world);
+        run_to(&mut world, &mut onboard, timeout + 6.0);
+        assert!(at(&world).distance(held) < 0.02, "held: {held} then {}", at(&world));
+        assert!(onboard.task.is_some(), "it keeps its task while it holds");
+        // The station's heartbeat again: it goes on with the task.
+        let now = world.time_secs();
+        onboard
+            .receive(now, &mut world, ToVehicle::Heartbeat, &mut Vec::new())
+            .unwrap_or_else(|e| panic!("{e}"));
+        run_to(&mut world, &mut onboard, now + 2.0);
+        assert!(at(&world).distance(held) > 0.2, "went on: {held} to {}", at(&world));
+    }
+
+    #[test]
     fn a_look_at_any_plate_of_a_brick_in_place_sees_it_in_place() {
         let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
         let centre = DVec2::new(10.0, 5.0);
