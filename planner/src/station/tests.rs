@@ -1372,7 +1372,10 @@ fn a_lost_uav_holds_where_it_was_last_heard_and_nobody_flies_into_it() {
     // uav2 last heard hovering 4 m ahead of where uav1, heard later, flies east at 3 m/s.
     s.handle(1.0, moving(&uav2, DVec3::new(24.0, 20.0, 5.0), DVec3::ZERO));
     let now = 1.0 + s.mission.planner.heartbeat_timeout_secs + 1.0;
-    s.handle(now, moving(&uav1, DVec3::new(20.0, 20.0, 5.0), DVec3::new(3.0, 0.0, 0.0)));
+    s.handle(
+        now,
+        moving(&uav1, DVec3::new(20.0, 20.0, 5.0), DVec3::new(3.0, 0.0, 0.0)),
+    );
     let out = s.tick(now);
     assert!(
         s.events()

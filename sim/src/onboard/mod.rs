@@ -557,7 +557,15 @@ mod tests {
         };
         let mut out = Vec::new();
         onboard
-            .receive(0.0, &mut world, ToVehicle::Assign { task: TaskId(7), kind }, &mut out)
+            .receive(
+                0.0,
+                &mut world,
+                ToVehicle::Assign {
+                    task: TaskId(7),
+                    kind,
+                },
+                &mut out,
+            )
             .unwrap_or_else(|e| panic!("{e}"));
         let dt = world.step_secs();
         let mut run_to = |world: &mut World, onboard: &mut Onboard, until: f64| {
@@ -581,7 +589,11 @@ mod tests {
         run_to(&mut world, &mut onboard, timeout + 4.0);
         let held = at(&world);
         run_to(&mut world, &mut onboard, timeout + 6.0);
-        assert!(at(&world).distance(held) < 0.02, "held: {held} then {}", at(&world));
+        assert!(
+            at(&world).distance(held) < 0.02,
+            "held: {held} then {}",
+            at(&world)
+        );
         assert!(onboard.task.is_some(), "it keeps its task while it holds");
         // The station's heartbeat again: it goes on with the task.
         let now = world.time_secs();
@@ -589,7 +601,11 @@ mod tests {
             .receive(now, &mut world, ToVehicle::Heartbeat, &mut Vec::new())
             .unwrap_or_else(|e| panic!("{e}"));
         run_to(&mut world, &mut onboard, now + 2.0);
-        assert!(at(&world).distance(held) > 0.2, "went on: {held} to {}", at(&world));
+        assert!(
+            at(&world).distance(held) > 0.2,
+            "went on: {held} to {}",
+            at(&world)
+        );
     }
 
     #[test]
