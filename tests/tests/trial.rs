@@ -403,11 +403,18 @@ fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goe
         report.faults[3]
     );
     // Nobody flew into the UAV the station lost: it held where it was, and the others kept
-    // the rule's distance from there. (Later in this trial, back at work, uav3 and uav1 come
-    // 0.48 m apart: see the README.)
+    // the rule's distance from there; nor did any two UAVs lose it later. (Before the station
+    // sent the lost task's cancel again, uav3 went on with it once heard, and later, with no
+    // task, dodged uav1 over the UAV wall until they came 0.48 m apart.)
     assert!(
         closest_to_lost >= rule,
         "{closest_to_lost:.2} m from the lost uav3"
+    );
+    assert!(
+        report.min_uav_separation_m >= rule,
+        "{:.2} m: {:?}",
+        report.min_uav_separation_m,
+        report.closest_approach
     );
     // Every brick in one place in the ledger, and none counted twice on the walls.
     assert_eq!(report.ledger.total(), 91);

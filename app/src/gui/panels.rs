@@ -118,7 +118,7 @@ fn restart(app: &mut MasonApp, seed: u64) {
 fn link_text(link: &Link) -> String {
     match link {
         Link::Up => "link up".into(),
-        Link::Lost { since_secs } => format!("link LOST since {since_secs:.1} s"),
+        Link::Lost { since_secs, .. } => format!("link LOST since {since_secs:.1} s"),
     }
 }
 

@@ -203,8 +203,12 @@ impl GroundStation {
             .map(|a| (a.id.clone(), now - a.last_heard_secs))
             .collect();
         for (agent, silent_secs) in lost {
+            let took_back = self.tasks.live(&agent).map(|t| t.id);
             if let Some(record) = self.agents.get_mut(&agent) {
-                record.link = Link::Lost { since_secs: now };
+                record.link = Link::Lost {
+                    since_secs: now,
+                    took_back,
+                };
                 if matches!(record.mode, Mode::Yielding { .. }) {
                     record.mode = Mode::Active;
                 }
@@ -212,7 +216,7 @@ impl GroundStation {
             self.log(now, Some(&agent), EventKind::AgentLost { silent_secs });
             if let Some(task) = self.tasks.live(&agent).map(|t| t.id) {
                 self.cancel_task(now, task, "link lost");
-                // Queued for when the link comes back; the vehicle drops the stale task.
+                // Sent now and again when the agent is heard: the vehicle drops the stale task.
                 out.push(command(&agent, Command::Cancel { task }));
             }
         }

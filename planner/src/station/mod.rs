@@ -22,8 +22,8 @@ use crate::explore;
 use crate::geometry::Pose2;
 use crate::layout::{Layout, PileBrickId, SitePoses, SlotId, SpotId};
 use crate::messages::{
-    Envelope, PlaceLook, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry, ToStation,
-    ToVehicle,
+    Command, Envelope, PlaceLook, PlaceReference, ReportedStatus, SiteObject, TaskId, TaskKind, Telemetry,
+    ToStation, ToVehicle,
 };
 use crate::mission::{AgentId, Mission, VehicleModel};
 use crate::scheduler::{self, AgentView, Context, Demand, PickChoice, SeedStrategy, Strategy};
@@ -46,7 +46,12 @@ pub enum StationError {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Link {
     Up,
-    Lost { since_secs: f64 },
+    /// Silent since then; `took_back` is the task the station took back from it then, whose
+    /// cancel went out while the link was down and is sent again when the agent is heard.
+    Lost {
+        since_secs: f64,
+        took_back: Option<TaskId>,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -285,11 +290,19 @@ impl GroundStation {
             return Vec::new();
         };
         record.last_heard_secs = now;
-        if matches!(record.link, Link::Lost { .. }) {
+        let mut out = Vec::new();
+        if let Link::Lost { took_back, .. } = record.link {
             record.link = Link::Up;
             self.log(now, Some(&agent), EventKind::AgentReinstated);
+            // The vehicle held on to its task through the silence (its failsafe) and would go
+            // on with it, a task the station has given to another.
+            if let Some(task) = took_back {
+                out.push(Envelope {
+                    to: agent.clone(),
+                    message: ToVehicle::Command(Command::Cancel { task }),
+                });
+            }
         }
-        let mut out = Vec::new();
         match msg {
             ToStation::Heartbeat { .. } => {}
             ToStation::Telemetry { telemetry, .. } => {

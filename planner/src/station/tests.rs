@@ -264,16 +264,22 @@ fn a_silent_agent_is_lost_and_its_slot_and_channel_return() {
         },
     );
     let out = s.handle(2.0, ToStation::TaskQuery { agent: a.clone() });
-    assert!(matches!(
-        out[0].message,
-        ToVehicle::Assign {
-            kind: TaskKind::Place { .. },
-            ..
-        }
-    ));
+    let ToVehicle::Assign {
+        task: place,
+        kind: TaskKind::Place { .. },
+    } = out[0].message
+    else {
+        panic!("{out:?}")
+    };
     assert_eq!(s.dashboard().blocked.len(), 1);
     s.tick(2.0 + s.mission.planner.heartbeat_timeout_secs + 0.5);
-    assert_eq!(s.agents()[&a].link, Link::Lost { since_secs: 5.5 });
+    assert_eq!(
+        s.agents()[&a].link,
+        Link::Lost {
+            since_secs: 5.5,
+            took_back: Some(place)
+        }
+    );
     assert!(s.dashboard().blocked.is_empty(), "the channel is free again");
     assert!(
         s.dashboard()
@@ -281,8 +287,14 @@ fn a_silent_agent_is_lost_and_its_slot_and_channel_return() {
             .iter()
             .all(|sl| !matches!(sl.status, SlotStatus::Reserved { .. }))
     );
-    s.handle(6.0, ToStation::Heartbeat { agent: a.clone() });
+    // Heard again: the cancel that went out while the link was down goes again.
+    let out = s.handle(6.0, ToStation::Heartbeat { agent: a.clone() });
     assert_eq!(s.agents()[&a].link, Link::Up);
+    assert!(
+        out.iter()
+            .any(|e| e.to == a && e.message == ToVehicle::Command(Command::Cancel { task: place })),
+        "{out:?}"
+    );
 }
 
 #[test]
