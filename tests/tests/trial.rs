@@ -330,8 +330,9 @@ fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_36() {
     whole_wall_and_the_rule(36);
 }
 
-/// The issue's fault schedule over a whole default trial: a 60 s comm loss, a failed pick, a
-/// failed place and a UAV crash. Each fires and the station handles it; the lost UAV holds where
+/// The issue's fault schedule (`assets/faults/issue.toml`) over a whole default trial: a 60 s
+/// comm loss of uav3 from 300 s, uav1's second pick failing, uav2's second place slipping and
+/// uav1 crashing at 500 s. Each fires and the station handles it; the lost UAV holds where
 /// it is (its lost-link failsafe) and the others keep the rule clear of it; and the trial goes
 /// on to the end with the ledger balanced and no brick counted twice. The UAV wall is laid
 /// but for as many slots as bricks were lost (the slipped brick and any that fell or missed
@@ -339,26 +340,20 @@ fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_36() {
 #[test]
 fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goes_on() {
     let agent = AgentId::new;
-    let faults = vec![
-        Fault::CommLoss {
-            agent: agent("uav3"),
-            from_secs: 300.0,
-            to_secs: 360.0,
-        },
-        Fault::AttachFail {
-            agent: agent("uav1"),
-            nth: 2,
-        },
-        Fault::PlaceSlip {
-            agent: agent("uav2"),
-            nth: 2,
-        },
-        Fault::Crash {
-            agent: agent("uav1"),
-            at_secs: 500.0,
-            reboot_secs: 20.0,
-        },
-    ];
+    // The schedule `mason run --faults` reads from the file (`[[fault]]` tables).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/faults/issue.toml");
+    let script: std::collections::BTreeMap<String, Vec<Fault>> =
+        toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let faults = script["fault"].clone();
+    assert!(matches!(
+        faults.as_slice(),
+        [
+            Fault::CommLoss { .. },
+            Fault::AttachFail { .. },
+            Fault::PlaceSlip { .. },
+            Fault::Crash { .. }
+        ]
+    ));
     let mission = Mission::embedded_default().unwrap();
     let rule = mission.rules.min_uav_separation_m;
     // The closest any UAV comes to uav3 from its loss until it is heard again and told what

@@ -474,11 +474,34 @@ mod tests {
     use mason_planner::messages::TaskId;
     use mason_planner::mission::{Mission, VehicleModel};
 
+    /// Steps `onboard` and the world to `until`, its messages to the station into `out`.
+    fn run_to(
+        world: &mut World,
+        onboard: &mut Onboard,
+        oracle: &mut crate::Oracle,
+        out: &mut Vec<ToStation>,
+        until: f64,
+    ) {
+        let layout = world.layout().clone();
+        let dt = world.step_secs();
+        while world.time_secs() < until {
+            let mut ctx = Ctx {
+                now: world.time_secs(),
+                dt,
+                world: &mut *world,
+                perception: &mut *oracle,
+                layout: &layout,
+                out: &mut *out,
+            };
+            onboard.step(&mut ctx).unwrap_or_else(|e| panic!("{e}"));
+            world.step(dt).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+
     #[test]
     fn a_vehicle_repeats_its_engagement_as_it_repeats_a_tasks_end() {
         let mut world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
         let mut oracle = crate::Oracle::new(&world);
-        let layout = world.layout().clone();
         let agent = AgentId::new("ugv1");
         let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
             panic!("ugv1 is a UGV")
@@ -507,19 +530,7 @@ mod tests {
         onboard
             .receive(0.0, &mut world, ToVehicle::Assign { task, kind }, &mut out)
             .unwrap_or_else(|e| panic!("{e}"));
-        let dt = world.step_secs();
-        while world.time_secs() < 4.0 * period {
-            let mut ctx = Ctx {
-                now: world.time_secs(),
-                dt,
-                world: &mut world,
-                perception: &mut oracle,
-                layout: &layout,
-                out: &mut out,
-            };
-            onboard.step(&mut ctx).unwrap_or_else(|e| panic!("{e}"));
-            world.step(dt).unwrap_or_else(|e| panic!("{e}"));
-        }
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, 4.0 * period);
         let engaged = out
             .iter()
             .filter(|m| {
@@ -535,7 +546,6 @@ mod tests {
     fn a_vehicle_that_hears_nothing_from_the_station_holds_and_goes_on_when_heard() {
         let mut world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
         let mut oracle = crate::Oracle::new(&world);
-        let layout = world.layout().clone();
         let agent = AgentId::new("ugv1");
         let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
             panic!("ugv1 is a UGV")
@@ -567,28 +577,13 @@ mod tests {
                 &mut out,
             )
             .unwrap_or_else(|e| panic!("{e}"));
-        let dt = world.step_secs();
-        let mut run_to = |world: &mut World, onboard: &mut Onboard, until: f64| {
-            while world.time_secs() < until {
-                let mut ctx = Ctx {
-                    now: world.time_secs(),
-                    dt,
-                    world: &mut *world,
-                    perception: &mut oracle,
-                    layout: &layout,
-                    out: &mut out,
-                };
-                onboard.step(&mut ctx).unwrap_or_else(|e| panic!("{e}"));
-                world.step(dt).unwrap_or_else(|e| panic!("{e}"));
-            }
-        };
         // Under way while the station was heard lately; stopped once the silence runs out.
-        run_to(&mut world, &mut onboard, timeout);
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout);
         let moved = at(&world).distance(home.extend(at(&world).z));
         assert!(moved > 0.2, "the drive got under way: {moved:.2} m");
-        run_to(&mut world, &mut onboard, timeout + 4.0);
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout + 4.0);
         let held = at(&world);
-        run_to(&mut world, &mut onboard, timeout + 6.0);
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout + 6.0);
         assert!(
             at(&world).distance(held) < 0.02,
             "held: {held} then {}",
@@ -600,7 +595,7 @@ mod tests {
         onboard
             .receive(now, &mut world, ToVehicle::Heartbeat, &mut Vec::new())
             .unwrap_or_else(|e| panic!("{e}"));
-        run_to(&mut world, &mut onboard, now + 2.0);
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, now + 2.0);
         assert!(
             at(&world).distance(held) > 0.2,
             "went on: {held} to {}",
