@@ -185,6 +185,8 @@ pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
                 }
                 let state = if o.is_down() {
                     "DOWN"
+                } else if o.holding_for_link() {
+                    "holding: no word from the station"
                 } else if o.frozen {
                     "frozen"
                 } else {

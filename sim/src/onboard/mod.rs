@@ -136,6 +136,11 @@ impl Onboard {
         self.down_until.is_some()
     }
 
+    /// Holding where it is because the station has not been heard for the link time-out.
+    pub fn holding_for_link(&self) -> bool {
+        self.link_hold
+    }
+
     /// A message from the station.
     pub fn receive(
         &mut self,
@@ -590,6 +595,7 @@ mod tests {
             at(&world)
         );
         assert!(onboard.task.is_some(), "it keeps its task while it holds");
+        assert!(onboard.holding_for_link());
         // The station's heartbeat again: it goes on with the task.
         let now = world.time_secs();
         onboard
@@ -601,6 +607,7 @@ mod tests {
             "went on: {held} to {}",
             at(&world)
         );
+        assert!(!onboard.holding_for_link());
     }
 
     #[test]
