@@ -285,16 +285,8 @@ impl GroundStation {
                 let Mode::Yielding { to } = &a.mode else {
                     return None;
                 };
-                let t = a.telemetry.as_ref()?;
-                let v = t.velocity_mps;
-                let track = Track {
-                    agent: a.id.clone(),
-                    position_m: t.position_m,
-                    velocity_mps: v,
-                    leg_end_m: Some(t.position_m + v * (v.length() / (2.0 * BRAKE_MPS2))),
-                    priority: 0,
-                };
-                (v.length() >= WORKING_SPEED_MPS).then(|| (track, to.clone()))
+                let track = stopping_track(a, 0.0)?;
+                (track.velocity_mps.length() >= WORKING_SPEED_MPS).then(|| (track, to.clone()))
             })
             .collect();
         // A UAV the station has lost flies on until its own heartbeat time-out, then holds
@@ -305,17 +297,7 @@ impl GroundStation {
             .agents
             .values()
             .filter(|a| a.is_uav && matches!(a.link, Link::Lost { .. }))
-            .filter_map(|a| {
-                let t = a.telemetry.as_ref()?;
-                let v = t.velocity_mps;
-                Some(Track {
-                    agent: a.id.clone(),
-                    position_m: t.position_m,
-                    velocity_mps: v,
-                    leg_end_m: Some(t.position_m + v * (timeout + v.length() / (2.0 * BRAKE_MPS2))),
-                    priority: 0,
-                })
-            })
+            .filter_map(|a| stopping_track(a, timeout))
             .collect();
         let is_uav = |agent: &AgentId| self.agents.get(agent).is_some_and(|a| a.is_uav);
         // Who gives way to whom, by right of way; `passes` are (agent, column's UAV) pairs in
@@ -910,6 +892,21 @@ fn flown_way(a: &AgentRecord, t: f64) -> Option<DVec3> {
 fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
     q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
         || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
+}
+
+/// Where `a` goes from its last report if it flies on as it was going for `coast_secs`, then
+/// brakes to a stop: a UAV told to give way (no coasting), or one lost (coasting until its
+/// own heartbeat time-out runs out).
+fn stopping_track(a: &AgentRecord, coast_secs: f64) -> Option<Track> {
+    let t = a.telemetry.as_ref()?;
+    let v = t.velocity_mps;
+    Some(Track {
+        agent: a.id.clone(),
+        position_m: t.position_m,
+        velocity_mps: v,
+        leg_end_m: Some(t.position_m + v * (coast_secs + v.length() / (2.0 * BRAKE_MPS2))),
+        priority: 0,
+    })
 }
 
 #[cfg(test)]

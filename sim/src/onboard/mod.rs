@@ -479,6 +479,25 @@ mod tests {
     use mason_planner::messages::TaskId;
     use mason_planner::mission::{Mission, VehicleModel};
 
+    /// The default world, its oracle, and ugv1's onboard computer with the telemetry period
+    /// and link time-out given, at ugv1's start (returned).
+    fn ugv1_onboard(period: f64, link_timeout: f64) -> (World, crate::Oracle, Onboard, DVec2) {
+        let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let oracle = crate::Oracle::new(&world);
+        let agent = AgentId::new("ugv1");
+        let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
+            panic!("ugv1 is a UGV")
+        };
+        let home = world
+            .vehicle_frame(&agent)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .p_m
+            .truncate();
+        let machine = Machine::Ugv(ugv::UgvMachine::new(model));
+        let onboard = Onboard::new(agent, machine, home, period, link_timeout);
+        (world, oracle, onboard, home)
+    }
+
     /// Steps `onboard` and the world to `until`, its messages to the station into `out`.
     fn run_to(
         world: &mut World,
@@ -505,25 +524,8 @@ mod tests {
 
     #[test]
     fn a_vehicle_repeats_its_engagement_as_it_repeats_a_tasks_end() {
-        let mut world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
-        let mut oracle = crate::Oracle::new(&world);
-        let agent = AgentId::new("ugv1");
-        let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
-            panic!("ugv1 is a UGV")
-        };
-        let home = world
-            .vehicle_frame(&agent)
-            .unwrap_or_else(|e| panic!("{e}"))
-            .p_m
-            .truncate();
         let period = 0.5;
-        let mut onboard = Onboard::new(
-            agent.clone(),
-            Machine::Ugv(ugv::UgvMachine::new(model)),
-            home,
-            period,
-            3.0,
-        );
+        let (mut world, mut oracle, mut onboard, home) = ugv1_onboard(period, 3.0);
         let task = TaskId(7);
         // A drive of 8 m: longer than the repeats take.
         let kind = TaskKind::ReturnHome {
@@ -549,22 +551,10 @@ mod tests {
 
     #[test]
     fn a_vehicle_that_hears_nothing_from_the_station_holds_and_goes_on_when_heard() {
-        let mut world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
-        let mut oracle = crate::Oracle::new(&world);
-        let agent = AgentId::new("ugv1");
-        let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
-            panic!("ugv1 is a UGV")
-        };
-        let at = |w: &World| w.vehicle_frame(&agent).unwrap_or_else(|e| panic!("{e}")).p_m;
-        let home = at(&world).truncate();
         let timeout = 3.0;
-        let mut onboard = Onboard::new(
-            agent.clone(),
-            Machine::Ugv(ugv::UgvMachine::new(model)),
-            home,
-            0.5,
-            timeout,
-        );
+        let (mut world, mut oracle, mut onboard, home) = ugv1_onboard(0.5, timeout);
+        let agent = onboard.agent.clone();
+        let at = |w: &World| w.vehicle_frame(&agent).unwrap_or_else(|e| panic!("{e}")).p_m;
         let kind = TaskKind::ReturnHome {
             position_m: home + DVec2::new(0.0, 30.0),
             corridor_m: None,
