@@ -107,7 +107,14 @@ pub enum FailReason {
     /// The brick was not where it was expected (spot empty, not seen).
     NotFound,
     /// The brick slipped during the place; where it fell, and whether it can be picked again.
-    BrickSlipped { dropped_at_m: DVec3, intact: bool },
+    /// `in_slot`: it came to rest where its slot is but not lying in it (propped on the
+    /// channel's edge or on the brick below), where nothing more can be laid.
+    BrickSlipped {
+        dropped_at_m: DVec3,
+        intact: bool,
+        #[serde(default)]
+        in_slot: bool,
+    },
     /// The channel or edge was not found, or alignment timed out; the brick is still carried.
     PlaceAborted,
     /// The vehicle's own time-out or abort.
@@ -289,6 +296,7 @@ mod tests {
                 status: ReportedStatus::Failed(FailReason::BrickSlipped {
                     dropped_at_m: DVec3::new(1.0, 2.0, 0.1),
                     intact: true,
+                    in_slot: false,
                 }),
             },
             ToStation::TaskStatus {

@@ -24,7 +24,7 @@ struct Drop {
 
 fn main() {
     let (limit, mission) = common::limit_and_mission(1800.0);
-    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let mut trial = Trial::new(&mission, common::faults()).unwrap_or_else(|e| panic!("{e}"));
     let uavs: Vec<AgentId> = mission
         .vehicles
         .keys()

@@ -31,7 +31,7 @@ fn main() {
         let v: Vec<f64> = s.split_whitespace().filter_map(|x| x.parse().ok()).collect();
         (v.len() == 2).then(|| (v[0], v[1]))
     });
-    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let mut trial = Trial::new(&mission, common::faults()).unwrap_or_else(|e| panic!("{e}"));
     // (pair) -> (start, min distance, description at the minimum)
     let mut open: std::collections::BTreeMap<(String, String), (f64, f64, String)> = Default::default();
     // UAVs tipped past 45 degrees: a fall.

@@ -13,7 +13,7 @@ use mason_sim::Trial;
 
 fn main() {
     let (limit, mission) = common::limit_and_mission(1800.0);
-    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let mut trial = Trial::new(&mission, common::faults()).unwrap_or_else(|e| panic!("{e}"));
     // MASON_UGV="FROM TO" prints, every 0.25 s in that window, each UGV's stage, its magnet and
     // tool, and every brick within 2 m of the tool that moves.
     let ugv_window = window_var("MASON_UGV");

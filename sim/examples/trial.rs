@@ -7,7 +7,7 @@ use mason_sim::Trial;
 
 fn main() {
     let (limit, mission) = common::limit_and_mission(300.0);
-    let mut trial = Trial::new(&mission, Vec::new()).unwrap_or_else(|e| panic!("{e}"));
+    let mut trial = Trial::new(&mission, common::faults()).unwrap_or_else(|e| panic!("{e}"));
     let mut last = 0usize;
     let report = trial
         .run(limit, |t| {

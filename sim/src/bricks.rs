@@ -195,17 +195,26 @@ pub fn classify_at_rest(
         return BrickState::InPile { pile };
     }
     let yaw = brick_yaw(pose);
+    let flat = lies_flat(pose, rule.tilt_tolerance_deg.to_radians());
     let slot = layout.slots.iter().find(|s| {
         // A brick is symmetric end for end: compare yaw modulo pi.
         let dyaw = wrap_angle(2.0 * (yaw - s.pose.yaw_rad)) / 2.0;
         s.pose.p_m.distance(pose.p_m) <= rule.position_tolerance_m
             && dyaw.abs() <= rule.yaw_tolerance_deg.to_radians()
+            && flat
             && taken.get(&s.id).is_none_or(|b| *b == brick.id)
     });
     match slot {
         Some(s) => BrickState::Placed { slot: s.id },
         None => BrickState::Dropped { at_m: pose.p_m },
     }
+}
+
+/// Whether a brick lies on one of its long faces, within `tolerance_rad`: its length level and
+/// the face under it (any of the four, a brick's cross-section being square) facing down.
+pub fn lies_flat(pose: &Frame, tolerance_rad: f64) -> bool {
+    let up = |axis: DVec3| (pose.q * axis).z.abs();
+    up(DVec3::Y).max(up(DVec3::Z)) >= tolerance_rad.cos()
 }
 
 /// Heading of a brick's length axis.
@@ -310,6 +319,30 @@ mod tests {
             classify_at_rest(&b, &pose, &layout, rule, &taken),
             BrickState::Placed { slot: slot.id }
         );
+        // Rolled a quarter turn about its length it lies flat on another face: still the slot.
+        let rolled = Frame {
+            p_m: pose.p_m,
+            q: pose.q * glam::DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2 + 0.1),
+        };
+        assert_eq!(
+            classify_at_rest(&b, &rolled, &layout, rule, &taken),
+            BrickState::Placed { slot: slot.id }
+        );
+        // Propped up on a channel's edge, its centre as near: it does not sit in the slot, by
+        // its length tipped or by a roll between faces.
+        for tipped in [
+            glam::DQuat::from_rotation_y(0.25),
+            glam::DQuat::from_rotation_x(std::f64::consts::FRAC_PI_4),
+        ] {
+            let propped = Frame {
+                p_m: pose.p_m,
+                q: pose.q * tipped,
+            };
+            assert!(matches!(
+                classify_at_rest(&b, &propped, &layout, rule, &taken),
+                BrickState::Dropped { .. }
+            ));
+        }
         taken.insert(slot.id, BrickId(9));
         assert!(matches!(
             classify_at_rest(&b, &pose, &layout, rule, &taken),

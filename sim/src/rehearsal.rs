@@ -411,6 +411,7 @@ impl Rehearsal {
                             ReportedStatus::Failed(FailReason::BrickSlipped {
                                 dropped_at_m: beside.extend(0.1),
                                 intact: true,
+                                in_slot: false,
                             })
                         } else {
                             ReportedStatus::Completed

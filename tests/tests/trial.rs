@@ -5,7 +5,9 @@
 #![allow(clippy::unwrap_used)]
 
 use mason_planner::colour::Colour;
+use mason_planner::messages::FailReason;
 use mason_planner::mission::{AgentId, Mission};
+use mason_planner::station::EventKind;
 use mason_sim::scoring;
 use mason_sim::{Fault, Frame, Trial, World};
 
@@ -415,26 +417,61 @@ fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goe
     assert_eq!(report.ledger.total(), 91);
     assert!(report.ledger.placed as usize >= report.placed_uav_wall + report.placed_ugv_wall);
     // Every UAV slot is laid, or given up as unfillable once the bricks its colour needs are
-    // used up (none is left open or assigned at the end).
-    let mut given_up = 0;
-    for s in trial.station().dashboard().slots.iter() {
-        if s.wall != mason_planner::WallKind::Uav {
-            continue;
-        }
+    // used up, or given up because the slipped brick came to rest propped askew in it (and
+    // with it the slots that stood on it). None is left open or assigned at the end.
+    use mason_planner::dashboard::SlotStatus;
+    let station = trial.station();
+    let dashboard = station.dashboard();
+    let propped: Vec<_> = station
+        .events()
+        .iter()
+        .filter_map(|e| match e.kind {
+            EventKind::PlaceFailed {
+                slot,
+                reason: FailReason::BrickSlipped { in_slot: true, .. },
+                ..
+            } => Some(slot),
+            _ => None,
+        })
+        .collect();
+    let (mut unfillable, mut given_up, mut missed) = (0, 0, 0);
+    for s in dashboard
+        .slots
+        .iter()
+        .filter(|s| s.wall == mason_planner::WallKind::Uav)
+    {
         match s.status {
-            mason_planner::dashboard::SlotStatus::Completed { .. } => {}
-            mason_planner::dashboard::SlotStatus::Unfillable => given_up += 1,
+            SlotStatus::Completed { missed_by_m, .. } => missed += usize::from(missed_by_m.is_some()),
+            SlotStatus::Unfillable => unfillable += 1,
+            SlotStatus::GivenUp => {
+                given_up += 1;
+                let on_given_up = !s.slot.supports.is_empty()
+                    && s.slot
+                        .supports
+                        .iter()
+                        .all(|k| dashboard.slot(*k).status == SlotStatus::GivenUp);
+                assert!(
+                    propped.contains(&s.id) || on_given_up,
+                    "UAV slot {:?} given up with no brick propped in it or under it: {report:#?}",
+                    s.id
+                );
+            }
             ref other => panic!("UAV slot {:?} left {other:?}: {report:#?}", s.id),
         }
     }
     // And the bricks lost to the faults are all that is missing from the wall.
     let lost = report.ledger.dropped as usize + report.places_seen_missed;
     assert!(
-        given_up <= lost,
-        "{given_up} slots given up for {lost} bricks lost"
+        unfillable + propped.len() <= lost,
+        "{unfillable} slots unfillable and {} propped for {lost} bricks lost",
+        propped.len()
     );
-    assert!(
-        report.placed_uav_wall + given_up + report.station_view_errors >= report.expected_uav_wall,
+    // What the station believes laid stands there, and each slot is laid, seen to miss (laid
+    // without points) or given up.
+    assert_eq!(report.station_view_errors, 0, "{report:#?}");
+    assert_eq!(
+        report.placed_uav_wall + missed + unfillable + given_up,
+        report.expected_uav_wall,
         "{report:#?}"
     );
 }

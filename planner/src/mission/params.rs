@@ -90,8 +90,14 @@ impl Default for Rules {
 #[serde(deny_unknown_fields, default)]
 pub struct ScoringRule {
     pub kind: ScoringKind,
+    /// How far a brick's centre may be from its slot's.
     pub position_tolerance_m: f64,
+    /// How far its heading may be from the slot's (end for end the same).
     pub yaw_tolerance_deg: f64,
+    /// How far it may lean: one of its faces along its length within this of lying flat. A
+    /// brick that came to rest propped on a channel's edge or on another brick does not sit in
+    /// its slot, however near its centre is.
+    pub tilt_tolerance_deg: f64,
 }
 
 impl Default for ScoringRule {
@@ -100,6 +106,7 @@ impl Default for ScoringRule {
             kind: ScoringKind::SlotAndColour,
             position_tolerance_m: 0.1,
             yaw_tolerance_deg: 10.0,
+            tilt_tolerance_deg: 10.0,
         }
     }
 }

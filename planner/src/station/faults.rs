@@ -127,7 +127,11 @@ impl GroundStation {
                         self.give_up(now, slot);
                     }
                 }
-                if let FailReason::BrickSlipped { dropped_at_m, intact } = reason
+                if let FailReason::BrickSlipped {
+                    dropped_at_m,
+                    intact,
+                    in_slot,
+                } = reason
                     && let Some(brick) = self.take_carried(agent, *colour)
                 {
                     self.dashboard
@@ -145,6 +149,15 @@ impl GroundStation {
                         && dropped_at_m.y >= 0.0
                         && dropped_at_m.x <= arena.x
                         && dropped_at_m.y <= arena.y;
+                    // Propped askew where the slot is: another brick would only fall off it.
+                    if in_slot
+                        && matches!(
+                            self.dashboard.slot(slot).status,
+                            SlotStatus::Open | SlotStatus::Reserved { .. }
+                        )
+                    {
+                        self.give_up(now, slot);
+                    }
                     if self.mission.planner.recover_dropped_bricks && intact && inside {
                         let wall = self.dashboard.slot(slot).wall;
                         let points = self.mission.bricks.get(*colour).points(wall);

@@ -124,7 +124,7 @@ proptest! {
                     if let Some(task) = s.tasks().live(&ids[a]).map(|t| t.id) {
                         let reason = match r {
                             0 => FailReason::AttachFailed,
-                            1 => FailReason::BrickSlipped { dropped_at_m: DVec3::new(30.0, 30.0, 0.1), intact: true },
+                            1 => FailReason::BrickSlipped { dropped_at_m: DVec3::new(30.0, 30.0, 0.1), intact: true, in_slot: false },
                             2 => FailReason::PlaceAborted,
                             _ => FailReason::NotFound,
                         };
@@ -710,6 +710,64 @@ fn a_brick_gone_while_the_link_was_down_far_from_its_slot_was_dropped() {
             .iter()
             .any(|e| matches!(e.kind, EventKind::BrickDropped { .. }))
     );
+}
+
+/// uav1 picks, engages a place and reports at 10 s that its brick slipped as `reason` says:
+/// the slot, and how many recovered spots and given-up slots the station's log has then.
+fn slip(reason: FailReason) -> (GroundStation, SlotId) {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    let (slot, _) = pick_and_engage_a_place(&mut s, 5.0, &a);
+    let task = s.tasks().live(&a).map(|t| t.id).unwrap();
+    s.handle(
+        10.0,
+        ToStation::TaskStatus {
+            agent: a,
+            task,
+            status: ReportedStatus::Failed(reason),
+        },
+    );
+    (s, slot)
+}
+
+fn count(s: &GroundStation, f: impl Fn(&EventKind) -> bool) -> usize {
+    s.events().iter().filter(|e| f(&e.kind)).count()
+}
+
+#[test]
+fn a_brick_that_slipped_is_recovered_from_the_ground_and_one_propped_in_its_slot_gives_it_up() {
+    let ground = DVec3::new(30.0, 27.0, 0.1);
+    // Seen lying on the ground: the slot is open for another, the brick a pickup spot.
+    let (s, slot) = slip(FailReason::BrickSlipped {
+        dropped_at_m: ground,
+        intact: true,
+        in_slot: false,
+    });
+    assert_eq!(s.dashboard().slot(slot).status, SlotStatus::Open);
+    assert_eq!(count(&s, |k| matches!(k, EventKind::BrickRecovered { .. })), 1);
+    // Not seen: nothing to pick up again.
+    let (s, slot) = slip(FailReason::BrickSlipped {
+        dropped_at_m: ground,
+        intact: false,
+        in_slot: false,
+    });
+    assert_eq!(s.dashboard().slot(slot).status, SlotStatus::Open);
+    assert_eq!(count(&s, |k| matches!(k, EventKind::BrickRecovered { .. })), 0);
+    // Propped askew where the slot is: no brick can be laid there any more.
+    let (s, slot) = slip(FailReason::BrickSlipped {
+        dropped_at_m: ground,
+        intact: false,
+        in_slot: true,
+    });
+    assert_eq!(s.dashboard().slot(slot).status, SlotStatus::GivenUp);
+    assert_eq!(
+        count(
+            &s,
+            |k| matches!(k, EventKind::SlotGivenUp { slot: x } if *x == slot)
+        ),
+        1
+    );
+    assert_eq!(count(&s, |k| matches!(k, EventKind::BrickDropped { .. })), 1);
 }
 
 #[test]

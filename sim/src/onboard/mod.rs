@@ -468,6 +468,48 @@ pub fn look_at_place(
     Some(PlaceLook::OnWall { offset_m })
 }
 
+/// Where a brick of `colour` that fell lies, from `blob`, its plate as `camera` saw it from
+/// `optical`: where the blob's ray meets the top of a brick lying flat on the ground. `None`
+/// where the ray does not point down to it, or where the plate's size in the image does not
+/// agree with that depth to within [`FALLEN_DEPTH_TOLERANCE`] (the blob is of another brick,
+/// nearer the camera: one on the wall, say).
+pub fn fallen_at(
+    world: &World,
+    camera: &PinholeCamera,
+    optical: &Frame,
+    blob: &BlobDetection,
+    colour: Colour,
+) -> Option<DVec2> {
+    let brick = world.mission().bricks.get(colour);
+    let (at, depth_m) = ray_at_height(camera, optical, blob.centre_px, brick.height_m)?;
+    if blob.area_px <= 0.0 {
+        return None;
+    }
+    let agrees = brick.plates.iter().any(|plate| {
+        let ranged_m = (camera.fx_px * camera.fy_px * plate.length_m * plate.width_m / blob.area_px).sqrt();
+        (ranged_m - depth_m).abs() <= FALLEN_DEPTH_TOLERANCE * depth_m
+    });
+    agrees.then_some(at)
+}
+
+/// Where the ray through pixel `px` of `camera` at `optical` meets the level `z_m`, in plan;
+/// `None` where it does not point down to it.
+pub fn at_height(camera: &PinholeCamera, optical: &Frame, px: DVec2, z_m: f64) -> Option<DVec2> {
+    ray_at_height(camera, optical, px, z_m).map(|(at, _)| at)
+}
+
+/// [`at_height`], and the depth there along the camera's axis.
+fn ray_at_height(camera: &PinholeCamera, optical: &Frame, px: DVec2, z_m: f64) -> Option<(DVec2, f64)> {
+    let ray = optical.q * camera.ray(px);
+    let depth_m = (z_m - optical.p_m.z) / ray.z;
+    (ray.z < -1e-6 && depth_m > 0.0).then(|| ((optical.p_m + ray * depth_m).truncate(), depth_m))
+}
+
+/// How far, as a share of the depth, a fallen brick's plate ranged from its size in the image
+/// may be from the ground's depth along its ray ([`fallen_at`]): a plate tilted on a brick
+/// lying askew covers fewer pixels and ranges farther.
+pub const FALLEN_DEPTH_TOLERANCE: f64 = 0.3;
+
 /// Whether `p` lies within `tol_m` of `target`.
 pub fn reached(p: DVec3, target: DVec3, tol_m: f64) -> bool {
     p.distance(target) <= tol_m
@@ -703,5 +745,31 @@ mod tests {
         // Nothing seen from somewhere else, where the slot is out of view: no judgement.
         let away = Frame::new(optical.p_m + DVec3::new(5.0, 0.0, 0.0), optical.q);
         assert_eq!(look_at_place(&world, &camera, &away, None, &let_go, 0.0), None);
+    }
+
+    #[test]
+    fn a_brick_that_fell_is_found_where_its_plate_lies_on_the_ground_and_only_there() {
+        let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let h = world.mission().bricks.get(Colour::Red).height_m;
+        // A camera 0.6 m over the top of a red brick lying on the ground.
+        let top_m = DVec3::new(10.0, 5.0, h);
+        let plate_m = top_m + DVec3::new(0.12, -0.07, 0.0);
+        let (camera, optical, blob) = looking_down(&world, top_m, plate_m);
+        let at = fallen_at(&world, &camera, &optical, &blob, Colour::Red)
+            .unwrap_or_else(|| panic!("on the ground"));
+        assert!(at.distance(plate_m.truncate()) < 1e-9, "{at}");
+        // Lying askew, its plate a fifth smaller in the image: still there.
+        let askew = BlobDetection {
+            area_px: blob.area_px * 0.8,
+            ..blob
+        };
+        assert!(fallen_at(&world, &camera, &optical, &askew, Colour::Red).is_some());
+        // A plate 0.3 m higher (a brick on something, nearer the camera) along the same ray is
+        // not a brick on the ground.
+        let (_, _, higher) = looking_down(&world, top_m, plate_m + (plate_m - optical.p_m) * -0.5);
+        assert_eq!(fallen_at(&world, &camera, &optical, &higher, Colour::Red), None);
+        // A camera looking up sees nothing on the ground.
+        let up = Frame::new(optical.p_m, glam::DQuat::IDENTITY);
+        assert_eq!(fallen_at(&world, &camera, &up, &blob, Colour::Red), None);
     }
 }

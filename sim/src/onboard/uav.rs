@@ -98,6 +98,17 @@ impl Seen {
     }
 }
 
+/// A brick that left the gripper before the vehicle let it go, and the look down that follows
+/// (a [`Stage::Check`]): did it come to rest in its slot anyway, or where on the ground is it?
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Slip {
+    /// The GPS fix when the vehicle found its gripper empty.
+    at_m: DVec3,
+    /// Whether the look is the one planned over the slot (the brick may lie in it), or one
+    /// from where the vehicle was (it slipped on the way).
+    over_slot: bool,
+}
+
 #[derive(Debug, Clone, PartialEq)]
 enum Stage {
     /// Through waypoints (GPS frame) with a heading; `explore` reports what it sees on the way.
@@ -143,6 +154,8 @@ enum Stage {
         elapsed: f64,
         /// Frames looked at since the vehicle got there.
         looks: u32,
+        /// Set when the brick left the gripper before it was let go (see [`Slip`]).
+        slipped: Option<Slip>,
     },
     /// The place camera's detections of the reference, averaged.
     Observe { samples: Vec<Seen>, elapsed: f64 },
@@ -396,19 +409,13 @@ impl UavMachine {
             let at = ctx.world.gps_fix(agent)?;
             self.slipped_at.get_or_insert(at);
         }
-        if let Some(at) = self.slipped_at
-            && matches!(kind, TaskKind::Place { .. })
-        {
-            self.slipped_at = None;
-            self.stages.clear();
-            self.hold = None;
-            return Ok(StageResult::Failed(FailReason::BrickSlipped {
-                dropped_at_m: DVec3::new(at.x, at.y, 0.1),
-                intact: true,
-            }));
-        }
         let dt = ctx.dt;
         let est = Self::estimate(ctx.world, agent)?;
+        if let Some(at_m) = self.slipped_at.take()
+            && let TaskKind::Place { colour, .. } = kind
+        {
+            self.look_for_slipped(at_m, *colour, &est, ctx.world);
+        }
         let (down_period, side_period) = (self.camera_period("down"), self.camera_period("side"));
         let Some(stage) = self.stages.front_mut() else {
             return Ok(StageResult::Done);
@@ -665,6 +672,7 @@ impl UavMachine {
                 yaw_rad,
                 elapsed,
                 looks,
+                slipped,
             } => {
                 *elapsed += dt;
                 let look_from = *drop + DVec3::Z * CHECK_RISE_M;
@@ -691,7 +699,45 @@ impl UavMachine {
                         let optical = est.compose(&camera.mount);
                         // Its height is the GPS fix's.
                         let sigma = ctx.world.mission().simulation.gps_sigma_z_m;
-                        self.look = super::look_at_place(ctx.world, &camera, &optical, blob, &let_go, sigma);
+                        let over_slot = slipped.is_none_or(|s| s.over_slot);
+                        let look = if over_slot {
+                            super::look_at_place(ctx.world, &camera, &optical, blob, &let_go, sigma)
+                        } else {
+                            None
+                        };
+                        if let Some(slip) = *slipped
+                            && !matches!(look, Some(PlaceLook::OnWall { .. }))
+                        {
+                            // Not in its slot: where its plate's ray meets the top of a brick
+                            // lying on the ground, if it was seen there; where the vehicle was,
+                            // and not to be picked again, if not.
+                            let brick = ctx.world.mission().bricks.get(*colour);
+                            let (h, half_length) = (brick.height_m, brick.length_m / 2.0);
+                            let seen = blob
+                                .and_then(|b| super::fallen_at(ctx.world, &camera, &optical, &b, *colour));
+                            // Seen neither lying in the slot nor on the ground, but over the
+                            // slot: propped askew on the wall where it should lie.
+                            let in_slot = slip.over_slot
+                                && seen.is_none()
+                                && blob.is_some_and(|b| {
+                                    super::at_height(&camera, &optical, b.centre_px, *top_z)
+                                        .is_some_and(|p| p.distance(drop.truncate()) <= half_length)
+                                });
+                            let dropped_at_m = match seen {
+                                Some(at) => at.extend(h / 2.0),
+                                None if in_slot => drop.truncate().extend(*top_z - h / 2.0),
+                                None => slip.at_m.truncate().extend(h / 2.0),
+                            };
+                            self.stages.clear();
+                            return Ok(StageResult::Failed(FailReason::BrickSlipped {
+                                dropped_at_m,
+                                intact: seen.is_some(),
+                                in_slot,
+                            }));
+                        }
+                        // Laid, or slipped and came to rest in its slot all the same: the look
+                        // goes to the station with the place.
+                        self.look = look;
                         return self.advance();
                     }
                 }
@@ -812,6 +858,7 @@ impl UavMachine {
                 yaw_rad: run_yaw,
                 elapsed: 0.0,
                 looks: 0,
+                slipped: None,
             },
         );
         self.stages.insert(
@@ -824,6 +871,40 @@ impl UavMachine {
             },
         );
         Ok(())
+    }
+
+    /// The brick of `colour` left the gripper, at `at_m`, during a place: before the place's
+    /// report, the vehicle looks down where the place's look was planned (it may have come to
+    /// rest in its slot), or, where it slipped on the way, from where it is.
+    fn look_for_slipped(&mut self, at_m: DVec3, colour: Colour, est: &Frame, world: &World) {
+        self.hold = None;
+        let planned = self.stages.iter().position(|s| matches!(s, Stage::Check { .. }));
+        match planned {
+            Some(i) => {
+                self.stages.drain(..i);
+            }
+            None => {
+                let h = world.mission().bricks.get(colour).height_m;
+                self.stages.clear();
+                self.stages.push_back(Stage::Check {
+                    drop: est.p_m - DVec3::Z * CHECK_RISE_M,
+                    colour,
+                    top_z: h,
+                    yaw_rad: crate::bricks::brick_yaw(est),
+                    elapsed: 0.0,
+                    looks: 0,
+                    slipped: None,
+                });
+            }
+        }
+        if let Some(Stage::Check { slipped, .. }) = self.stages.front_mut() {
+            *slipped = Some(Slip {
+                at_m,
+                over_slot: planned.is_some(),
+            });
+        }
+        self.pd.iter_mut().for_each(Pd::reset);
+        self.next_frame = 0.0;
     }
 
     /// True when the slip fault is due: the magnet lets go on the way down to the drop.

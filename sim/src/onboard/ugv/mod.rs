@@ -1008,6 +1008,7 @@ impl UgvMachine {
                     return Ok(StageResult::Failed(FailReason::BrickSlipped {
                         dropped_at_m: at,
                         intact: true,
+                        in_slot: false,
                     }));
                 }
                 Ok(match (self.stages.is_empty(), self.failing) {
