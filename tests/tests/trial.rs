@@ -337,8 +337,9 @@ fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_36() {
 /// uav1 crashing at 500 s. Each fires and the station handles it; the lost UAV holds where
 /// it is (its lost-link failsafe) and the others keep the rule clear of it; and the trial goes
 /// on to the end with the ledger balanced and no brick counted twice. The UAV wall is laid
-/// but for as many slots as bricks were lost (the slipped brick and any that fell or missed
-/// lie beside the wall, and the pile has too few spares of their colour).
+/// but for the slots seen missed, those unfillable for want of bricks of their colour, and
+/// those given up where the slipped brick came to rest propped (and those above it); and the
+/// station's picture of the walls is right at every slot.
 #[test]
 fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goes_on() {
     let agent = AgentId::new;
