@@ -31,11 +31,13 @@ fn main() {
                         .vehicle_frame(&o.agent)
                         .unwrap_or_else(|e| panic!("{e}"));
                     println!(
-                        "        {} {:?} at {:.2?} frozen {} control {:?}",
+                        "  {:7.1} {} {:?} at {:.2?} frozen {} link hold {} control {:?}",
+                        t.world().time_secs(),
                         o.agent,
                         o.task.as_ref().map(|t| t.1.name()),
                         f.p_m,
                         o.frozen,
+                        o.holding_for_link(),
                         o.control
                     );
                 }

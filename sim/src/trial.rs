@@ -87,7 +87,8 @@ pub struct TrialReport {
     pub per_agent: BTreeMap<AgentId, AgentCounts>,
     pub faults: Vec<FaultRecord>,
     pub placement_errors: crate::scoring::ErrorStats,
-    /// The smallest distance between two flying UAVs, from their true positions.
+    /// The smallest distance between two flying UAVs, from their true positions (a UAV down
+    /// after a crash, falling or on the ground, is not flying).
     pub min_uav_separation_m: f64,
     /// When and where that was.
     pub closest_approach: Option<ClosestApproach>,
@@ -369,6 +370,9 @@ impl Trial {
     }
 
     fn track_separation(&mut self) {
+        // A UAV that crashed (a fault: its motors cut until it reboots) falls where it was; it
+        // does not fly, and nobody can give way to its fall.
+        let down = |agent: &AgentId| self.onboard.iter().any(|o| &o.agent == agent && o.is_down());
         let flying: Vec<(&AgentId, DVec3)> = self
             .world
             .vehicles()
@@ -377,7 +381,7 @@ impl Trial {
                 Vehicle::Uav(u) => Some((&u.agent, u.frame(self.world.bodies()).p_m)),
                 Vehicle::Ugv(_) => None,
             })
-            .filter(|(_, p)| p.z > AIRBORNE_M)
+            .filter(|(a, p)| p.z > AIRBORNE_M && !down(a))
             .collect();
         for (i, (a, pa)) in flying.iter().enumerate() {
             for (b, pb) in &flying[i + 1..] {

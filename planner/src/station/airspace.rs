@@ -149,9 +149,20 @@ impl GroundStation {
                     (0..=8).map(move |k| t.position_m + dir * (a.cruise_speed_mps * at(k)).min(left))
                 });
                 let waits = self.escapes.get(&a.id).copied();
+                // A lost one anywhere it may be by now.
+                let lost = match a.link {
+                    Link::Lost {
+                        waiting_at_m, leg, ..
+                    } => {
+                        let timeout = self.mission.planner.heartbeat_timeout_secs;
+                        super::supervise::lost_region(a, timeout, waiting_at_m, leg)
+                    }
+                    Link::Up => Vec::new(),
+                };
                 ahead
                     .chain(cruise.into_iter().flatten())
                     .chain(waits)
+                    .chain(lost.iter().map(|t| t.position_m))
                     .any(|q| !column.clear_of(q, params, 0.0))
             })
             .map(|a| a.id.clone())
@@ -237,6 +248,16 @@ impl GroundStation {
             let Some(p) = position(&c.agent) else {
                 return true;
             };
+            // A lost UAV may be in its column, or have gone down into it since it was last
+            // heard (its task taken back or not, it holds where it is once it hears nothing):
+            // the column stays until it is heard again.
+            if self
+                .agents
+                .get(&c.agent)
+                .is_some_and(|a| matches!(a.link, Link::Lost { .. }))
+            {
+                return true;
+            }
             let target = targets.iter().find(|(a, _)| *a == c.agent).and_then(|(_, t)| *t);
             let still_wanted = target.is_some_and(|(xy, _)| xy.distance(c.centre_m) < 1e-6);
             // A UAV left without work for a while (a pick done and no slot ready for its

@@ -221,6 +221,8 @@ impl GroundStation {
                 record.link = Link::Lost {
                     since_secs: now,
                     took_back,
+                    waiting_at_m: self.escapes.get(&agent).copied(),
+                    leg: record.leg,
                 };
                 if matches!(record.mode, Mode::Yielding { .. }) {
                     record.mode = Mode::Active;

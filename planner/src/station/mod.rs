@@ -51,6 +51,10 @@ pub enum Link {
     Lost {
         since_secs: f64,
         took_back: Option<TaskId>,
+        /// Where it was told to wait, if it was giving way: it may have flown there since.
+        waiting_at_m: Option<DVec3>,
+        /// The transit leg it was flying, if any: it may have flown on along it since.
+        leg: Option<Leg>,
     },
 }
 

@@ -33,7 +33,17 @@ pub const LADEN_CLIMB_STOP_Z_M: f64 = 1.0;
 const AIRBORNE_Z_M: f64 = 0.5;
 /// Within this of its leg's end in plan, a UAV works there rather than climbing out to cruise.
 const OVER_LEG_END_M: f64 = 1.0;
+/// Below this speed across, a UAV with a leg to fly is still setting off along it.
+const SETTING_OFF_SPEED_MPS: f64 = 1.0;
+/// The shares of its cruise speed at which a UAV going on from a stop is judged to fly its way
+/// ([`GroundStation::resume_meets`]): it takes a few seconds to get up to speed. (Seed 8 of the
+/// issue's fault schedule: uav3, set off across uav1's way, would have crossed ahead of it at
+/// once at cruise speed; still slow, it came within 1.11 m of it.)
+const RESUME_SPEED_SHARES: [f64; 2] = [1.0, 0.5];
+/// Within this of its leg's corridor in height, a UAV is at that corridor.
+const SETTING_OFF_LEVEL_M: f64 = 1.0;
 use crate::colour::{Colour, WallKind};
+use crate::corridor::Leg;
 use crate::dashboard::{BrickState, SlotStatus};
 use crate::messages::{Command, Envelope, HoldReason, TaskKind, Telemetry, ToVehicle};
 use crate::mission::{AgentId, SeparationParams};
@@ -290,14 +300,23 @@ impl GroundStation {
             })
             .collect();
         // A UAV the station has lost flies on until its own heartbeat time-out, then holds
-        // where it is (its lost-link failsafe): from where it was last heard, the way it was
-        // going, for that long and its braking distance, is taken for every agent.
+        // where it is (its lost-link failsafe): it is somewhere on its way from where it was
+        // last heard, the way it was going, for that long and its braking distance, or on its
+        // way to where it was told to wait, if it was giving way. All of that is taken for
+        // every agent, for as long as it is lost: a track from where it was last heard would
+        // have it still flying there a minute later. (Its column, if it had one, is kept too:
+        // it may have gone down into it.)
         let timeout = self.mission.planner.heartbeat_timeout_secs;
         let lost: Vec<Track> = self
             .agents
             .values()
-            .filter(|a| a.is_uav && matches!(a.link, Link::Lost { .. }))
-            .filter_map(|a| stopping_track(a, timeout))
+            .filter(|a| a.is_uav)
+            .flat_map(|a| match a.link {
+                Link::Lost {
+                    waiting_at_m, leg, ..
+                } => lost_region(a, timeout, waiting_at_m, leg),
+                Link::Up => Vec::new(),
+            })
             .collect();
         let is_uav = |agent: &AgentId| self.agents.get(agent).is_some_and(|a| a.is_uav);
         // Who gives way to whom, by right of way; `passes` are (agent, column's UAV) pairs in
@@ -396,8 +415,12 @@ impl GroundStation {
                 // clear of the others' ways flown as they will fly them: one waiting low climbs out
                 // where it waits, into one that is still climbing out of its column but cruises over
                 // a second later.
+                // So does one in the air setting off on a new leg, still slow: judged by its
+                // velocity, it is seen coming only once it is fast. (Seed 8 of the fault
+                // schedule: uav3, heard again after its lost link, was given its way home across
+                // the way uav1 flew past where it had held, and they came within 1.11 m.)
                 let conflict = conflict.or_else(|| {
-                    (*yielding && is_uav(&track.agent))
+                    (is_uav(&track.agent) && (*yielding || self.setting_off(&track.agent)))
                         .then(|| self.resume_meets(&track.agent, &params, &moving))
                         .flatten()
                 });
@@ -422,11 +445,13 @@ impl GroundStation {
                 .into_iter()
                 .map(|(agent, conflict, _)| (agent, conflict))
                 .collect();
+        // Waiting points keep clear of where a lost UAV may be, as of the movers' ways.
         let movers: Vec<Track> = tracks
             .iter()
             .zip(&decisions)
             .filter(|(_, (_, c))| c.is_none())
             .map(|((t, _), _)| t.clone())
+            .chain(lost.iter().cloned())
             .collect();
         for ((track, _), (agent, conflict)) in tracks.iter().zip(decisions) {
             let Some(record) = self.agents.get(&agent) else {
@@ -518,20 +543,43 @@ impl GroundStation {
                 let track = self.track(o);
                 (0..=steps).find_map(|k| {
                     let t = k as f64 * params.step_secs;
-                    let s = flown_way(me, t)?;
-                    [Some(track.predict(t)), flown_way(o, t)]
-                        .into_iter()
-                        .flatten()
-                        .find_map(|q| {
-                            let h = s.truncate().distance(q.truncate());
-                            let v = (s.z - q.z).abs();
-                            (h < params.min_horizontal_m
-                                && v < params.min_vertical_m
-                                && s.distance(q) < now - 0.05)
-                                .then(|| (o.id.clone(), t, h, v))
-                        })
+                    // At cruise speed at once, or slower to get going: one that would cross
+                    // ahead of the other only at full speed does not count on it.
+                    RESUME_SPEED_SHARES.iter().find_map(|share| {
+                        let s = flown_way_at(me, t, *share)?;
+                        [Some(track.predict(t)), flown_way(o, t)]
+                            .into_iter()
+                            .flatten()
+                            .find_map(|q| {
+                                let h = s.truncate().distance(q.truncate());
+                                let v = (s.z - q.z).abs();
+                                (h < params.min_horizontal_m
+                                    && v < params.min_vertical_m
+                                    && s.distance(q) < now - 0.05)
+                                    .then(|| (o.id.clone(), t, h, v))
+                            })
+                    })
                 })
             })
+    }
+
+    /// Whether `agent` is a UAV going about its task, at its leg's corridor already, that has
+    /// not yet picked up speed along the leg: neither over the leg's end (at work there) nor
+    /// flying at more than [`SETTING_OFF_SPEED_MPS`]. (Lower down, over the piles and the wall,
+    /// the columns and the climbs out of them keep the UAVs apart.)
+    fn setting_off(&self, agent: &AgentId) -> bool {
+        let Some(a) = self.agents.get(agent) else {
+            return false;
+        };
+        let (Some(t), Some(leg)) = (a.telemetry.as_ref(), a.leg) else {
+            return false;
+        };
+        a.is_uav
+            && a.mode == Mode::Active
+            && self.tasks.live(agent).is_some()
+            && (t.position_m.z - leg.altitude_m).abs() < SETTING_OFF_LEVEL_M
+            && t.velocity_mps.truncate().length() < SETTING_OFF_SPEED_MPS
+            && t.position_m.truncate().distance(leg.to_m) >= OVER_LEG_END_M
     }
 
     /// The first of `moving` (UAVs with a leg) whose way, flown as it will fly it
@@ -871,6 +919,11 @@ fn circle_breaks(
 /// or down to the leg's corridor where it is, then across at cruise speed to the leg's end. One
 /// over its leg's end works there and stays. `None` without a position or a leg.
 fn flown_way(a: &AgentRecord, t: f64) -> Option<DVec3> {
+    flown_way_at(a, t, 1.0)
+}
+
+/// [`flown_way`] at `share` of the cruise speed across.
+fn flown_way_at(a: &AgentRecord, t: f64, share: f64) -> Option<DVec3> {
     let p = a.telemetry.as_ref()?.position_m;
     let leg = a.leg?;
     let across = leg.to_m - p.truncate();
@@ -884,7 +937,7 @@ fn flown_way(a: &AgentRecord, t: f64) -> Option<DVec3> {
     if t <= climb_secs {
         return Some(p + DVec3::Z * dz.signum() * rate * t);
     }
-    let run = (a.cruise_speed_mps * (t - climb_secs)).min(across.length());
+    let run = (share * a.cruise_speed_mps * (t - climb_secs)).min(across.length());
     Some((p.truncate() + across.normalize() * run).extend(leg.altitude_m))
 }
 
@@ -892,6 +945,70 @@ fn flown_way(a: &AgentRecord, t: f64) -> Option<DVec3> {
 fn apart(q: DVec3, p: DVec3, params: &SeparationParams) -> bool {
     q.truncate().distance(p.truncate()) >= params.min_horizontal_m + ESCAPE_SPARE_M
         || (q.z - p.z).abs() >= params.min_vertical_m + ESCAPE_SPARE_M
+}
+
+/// Spacing of the points that stand for where a lost UAV may be ([`lost_region`]).
+const LOST_REGION_STEP_M: f64 = 1.0;
+
+/// Where a lost UAV `a` may be now, as standing points a metre apart:
+/// - on its stopping track (flying on as it was going for `coast_secs` from its last report,
+///   then braking);
+/// - on the straight way from its last report to `waiting_at_m`, where it was told to wait;
+/// - along `leg`, the transit it was flying, as far as it flies at cruise speed in that time and
+///   brakes: to the leg's corridor where it is, then on towards the leg's end, at the corridor's
+///   height and at the height it was last heard at (one that set off low flies on below its
+///   corridor). Its velocity alone points wrong where the way turns (seed 27: 2.8 m off after
+///   3 s), or where it had only just set off (seed 5: heard still, then 7 m on).
+pub(super) fn lost_region(
+    a: &AgentRecord,
+    coast_secs: f64,
+    waiting_at_m: Option<DVec3>,
+    leg: Option<Leg>,
+) -> Vec<Track> {
+    let Some(track) = stopping_track(a, coast_secs) else {
+        return Vec::new();
+    };
+    let from = track.position_m;
+    let mut points = vec![from];
+    let segment = |points: &mut Vec<DVec3>, p: DVec3, q: DVec3| {
+        let n = (p.distance(q) / LOST_REGION_STEP_M).ceil() as usize;
+        points.extend((1..=n).map(|k| p.lerp(q, k as f64 / n as f64)));
+    };
+    for end in track.leg_end_m.into_iter().chain(waiting_at_m) {
+        segment(&mut points, from, end);
+    }
+    if let Some(leg) = leg {
+        let speed = a.cruise_speed_mps;
+        let mut left = speed * coast_secs + speed * speed / (2.0 * BRAKE_MPS2);
+        let mut at = from;
+        for to in [
+            from.truncate().extend(leg.altitude_m),
+            leg.to_m.extend(leg.altitude_m),
+        ] {
+            let step = at.distance(to).min(left);
+            if step <= 0.0 {
+                continue;
+            }
+            let next = at + (to - at).normalize_or_zero() * step;
+            segment(&mut points, at, next);
+            if (next.z - at.z).abs() < 1e-9 {
+                let level = |q: DVec3| q.truncate().extend(from.z);
+                segment(&mut points, level(at), level(next));
+            }
+            left -= step;
+            at = next;
+        }
+    }
+    points
+        .into_iter()
+        .map(|p| Track {
+            agent: a.id.clone(),
+            position_m: p,
+            velocity_mps: DVec3::ZERO,
+            leg_end_m: Some(p),
+            priority: 0,
+        })
+        .collect()
 }
 
 /// Where `a` goes from its last report if it flies on as it was going for `coast_secs`, then

@@ -273,12 +273,19 @@ fn a_silent_agent_is_lost_and_its_slot_and_channel_return() {
     };
     assert_eq!(s.dashboard().blocked.len(), 1);
     s.tick(2.0 + s.mission.planner.heartbeat_timeout_secs + 0.5);
-    assert_eq!(
-        s.agents()[&a].link,
-        Link::Lost {
-            since_secs: 5.5,
-            took_back: Some(place)
-        }
+    // Lost with the place taken back, and the leg it was flying kept: it may fly on along it.
+    assert!(
+        matches!(
+            s.agents()[&a].link,
+            Link::Lost {
+                since_secs: 5.5,
+                took_back: Some(t),
+                waiting_at_m: None,
+                leg: Some(_),
+            } if t == place
+        ),
+        "{:?}",
+        s.agents()[&a].link
     );
     assert!(s.dashboard().blocked.is_empty(), "the channel is free again");
     assert!(
@@ -1462,4 +1469,116 @@ fn a_lost_uav_holds_where_it_was_last_heard_and_nobody_flies_into_it() {
     let beats = s.heartbeats();
     assert!(beats.iter().all(|e| e.message == ToVehicle::Heartbeat));
     assert!(beats.iter().any(|e| e.to == uav2) && beats.len() == s.mission.vehicles.len());
+}
+
+/// uav2 heard at 1 s at `at`, moving at `v`, flying `leg` if any; then, heard later, uav1 at
+/// `other` moving at `w`, by when uav2 is lost. What the station sends on that tick.
+fn lost_with_another_near(
+    leg: Option<crate::corridor::Leg>,
+    at: DVec3,
+    v: DVec3,
+    other: DVec3,
+    w: DVec3,
+) -> (GroundStation, Vec<Envelope>) {
+    let mut s = station();
+    let (uav1, uav2) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    s.agents.get_mut(&uav2).expect("on the roster").leg = leg;
+    s.handle(1.0, moving(&uav2, at, v));
+    let now = 1.0 + s.mission.planner.heartbeat_timeout_secs + 1.0;
+    s.handle(now, moving(&uav1, other, w));
+    let out = s.tick(now);
+    assert!(
+        matches!(s.agents()[&uav2].link, Link::Lost { .. }),
+        "{:?}",
+        s.agents()[&uav2].link
+    );
+    (s, out)
+}
+
+fn told_to_give_way_to(out: &[Envelope], agent: &str, to: &str) -> bool {
+    out.iter().any(|e| {
+        e.to.0 == agent && matches!(&e.message, ToVehicle::Command(Command::Yield { to: t, .. }) if t.0 == to)
+    })
+}
+
+#[test]
+fn a_lost_uav_may_have_flown_on_along_its_leg_and_nobody_flies_where_it_may_be() {
+    // uav2 last heard at 8 m at the start of its leg east, turning onto it: its velocity still
+    // points north. uav1 flies south across the leg 10 m further on, at that height, where the
+    // lost UAV may be by now.
+    let leg = leg_at_8_m(glam::DVec2::new(12.0, 20.0), glam::DVec2::new(40.0, 20.0));
+    let (at, v) = (DVec3::new(12.0, 20.0, 8.0), DVec3::new(0.0, 3.0, 0.0));
+    let (other, w) = (DVec3::new(22.0, 24.0, 8.0), DVec3::new(0.0, -2.0, 0.0));
+    let (s, out) = lost_with_another_near(leg, at, v, other, w);
+    assert!(
+        told_to_give_way_to(&out, "uav1", "uav2"),
+        "{out:?} {:?}",
+        s.agents()[&AgentId::new("uav2")].link
+    );
+    // Judged by its velocity alone, the way there would have been clear.
+    let (_, out) = lost_with_another_near(None, at, v, other, w);
+    assert!(!told_to_give_way_to(&out, "uav1", "uav2"), "{out:?}");
+}
+
+#[test]
+fn a_lost_uav_keeps_its_column_until_it_is_heard_again() {
+    let (mut s, _) = lost_with_another_near(
+        None,
+        DVec3::new(11.0, 31.0, 8.0),
+        DVec3::ZERO,
+        DVec3::new(30.0, 10.0, 8.0),
+        DVec3::ZERO,
+    );
+    let uav2 = AgentId::new("uav2");
+    // Granted over its pick just before it fell silent, and not yet entered as far as the
+    // station knows: it may have gone down into it since.
+    s.columns.push(Column {
+        agent: uav2.clone(),
+        centre_m: glam::DVec2::new(11.0, 31.0),
+        top_m: 8.0,
+        entered: false,
+        idle_since: None,
+        growing_to_m: None,
+    });
+    let held = |s: &GroundStation| s.columns().iter().any(|c| c.agent == uav2);
+    for t in [6.0, 20.0, 60.0] {
+        s.tick(t);
+        assert!(held(&s), "at {t} s");
+    }
+    // Heard again, away from it and with no work there: given back.
+    s.handle(61.0, moving(&uav2, DVec3::new(20.0, 20.0, 8.0), DVec3::ZERO));
+    s.tick(61.5);
+    assert!(!held(&s));
+}
+
+#[test]
+fn a_uav_setting_off_on_a_new_leg_gives_way_before_it_speeds_up_across_a_cruising_one() {
+    let mut s = station();
+    let (cruiser, starter) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    // uav2 hovers at 8 m, given a task with a leg south; uav1 cruises west at that height, 8 m
+    // south of it and 8 m east: flown as it will fly, uav2's way meets uav1's in about 2 s.
+    // Judged by its velocity (none yet), uav2 stays where it is, 8 m off uav1's way.
+    let (task, _) = engage_next(&mut s, 1.0, &starter);
+    assert!(s.tasks().live(&starter).is_some_and(|t| t.id == task));
+    s.agents.get_mut(&starter).expect("on the roster").leg =
+        leg_at_8_m(glam::DVec2::new(20.0, 30.0), glam::DVec2::new(20.0, 10.0));
+    s.handle(2.0, moving(&starter, DVec3::new(20.0, 30.0, 8.0), DVec3::ZERO));
+    s.handle(
+        2.0,
+        moving(&cruiser, DVec3::new(28.0, 22.0, 8.0), DVec3::new(-4.0, 0.0, 0.0)),
+    );
+    let out = s.tick(2.0);
+    assert!(told_to_give_way_to(&out, "uav2", "uav1"), "{out:?}");
+    // One further off, whose way its own does not meet within the horizon, does not stop it.
+    let mut s = station();
+    engage_next(&mut s, 1.0, &starter);
+    s.agents.get_mut(&starter).expect("on the roster").leg =
+        leg_at_8_m(glam::DVec2::new(20.0, 30.0), glam::DVec2::new(20.0, 10.0));
+    s.handle(2.0, moving(&starter, DVec3::new(20.0, 30.0, 8.0), DVec3::ZERO));
+    s.handle(
+        2.0,
+        moving(&cruiser, DVec3::new(48.0, 22.0, 8.0), DVec3::new(-4.0, 0.0, 0.0)),
+    );
+    let out = s.tick(2.0);
+    assert!(!told_to_give_way_to(&out, "uav2", "uav1"), "{out:?}");
 }
