@@ -340,14 +340,42 @@ fn uavs_lay_their_whole_wall_and_keep_the_rule_seed_36() {
 /// but for the slots seen missed, those unfillable for want of bricks of their colour, and
 /// those given up where the slipped brick came to rest propped (and those above it); and the
 /// station's picture of the walls is right at every slot.
-#[test]
-fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goes_on() {
-    let agent = AgentId::new;
-    // The schedule `mason run --faults` reads from the file (`[[fault]]` tables).
+/// The schedule `mason run --faults` reads from `assets/faults/issue.toml` (`[[fault]]` tables).
+fn issue_faults() -> Vec<Fault> {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/faults/issue.toml");
     let script: std::collections::BTreeMap<String, Vec<Fault>> =
         toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let faults = script["fault"].clone();
+    script["fault"].clone()
+}
+
+/// The issue's fault schedule on seeds where, before the station kept clear of wherever a lost
+/// UAV may be, UAVs came within 0.51 to 1.11 m of each other: of uav3, lost and holding where
+/// it had flown on along its leg (seeds 4 and 27) or gone down into its column (seed 20), or
+/// just after it was heard again and set off across another's way (seed 8). The rule holds now,
+/// and the trial goes on to the end with the ledger whole.
+#[test]
+fn under_the_issue_s_fault_schedule_nobody_flies_into_a_lost_uav_on_other_seeds_either() {
+    let rule = Mission::embedded_default().unwrap().rules.min_uav_separation_m;
+    for seed in [4, 8, 20, 27] {
+        let (_, report, _) = whole_trial(seed, issue_faults());
+        assert!(
+            report.min_uav_separation_m >= rule,
+            "seed {seed}: {:.2} m: {:?}",
+            report.min_uav_separation_m,
+            report.closest_approach
+        );
+        assert_eq!(report.ledger.total(), 91, "seed {seed}");
+        assert!(
+            report.faults.iter().all(|f| f.fired_at_secs.is_some()),
+            "seed {seed}"
+        );
+    }
+}
+
+#[test]
+fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goes_on() {
+    let agent = AgentId::new;
+    let faults = issue_faults();
     assert!(matches!(
         faults.as_slice(),
         [

@@ -421,7 +421,7 @@ impl GroundStation {
                 // the way uav1 flew past where it had held, and they came within 1.11 m.)
                 let conflict = conflict.or_else(|| {
                     (is_uav(&track.agent) && (*yielding || self.setting_off(&track.agent)))
-                        .then(|| self.resume_meets(&track.agent, &params, &moving))
+                        .then(|| self.resume_meets(&track.agent, &params, &moving, &lost))
                         .flatten()
                 });
                 if conflict.is_none() {
@@ -526,15 +526,29 @@ impl GroundStation {
     /// Whether `agent`, resumed now, would fly its leg into another UAV's box within the
     /// horizon, with both flown as UAVs fly their legs ([`flown_way`]; the other also on as it
     /// moves now), coming nearer than they are: who, when, and how far apart then. The others
-    /// are those going about their tasks and those in `moving` (resumed this tick).
-    fn resume_meets(&self, agent: &AgentId, params: &SeparationParams, moving: &[&Track]) -> Option<YieldTo> {
+    /// are those going about their tasks and those in `moving` (resumed this tick); and
+    /// wherever a lost UAV may be (`lost`, standing points from [`lost_region`]).
+    fn resume_meets(
+        &self,
+        agent: &AgentId,
+        params: &SeparationParams,
+        moving: &[&Track],
+        lost: &[Track],
+    ) -> Option<YieldTo> {
         let me = self.agents.get(agent)?;
         let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
         let start = me.position_m();
         // Those going about their tasks, and those resumed already this tick (two that gave way
         // would otherwise both go on at once, each blind to the other: seed 62).
         let goes = |o: &AgentRecord| o.mode == Mode::Active || moving.iter().any(|m| m.agent == o.id);
-        self.agents
+        let near = |s: DVec3, q: DVec3, now: f64| {
+            let h = s.truncate().distance(q.truncate());
+            let v = (s.z - q.z).abs();
+            (h < params.min_horizontal_m && v < params.min_vertical_m && s.distance(q) < now - 0.05)
+                .then_some((h, v))
+        };
+        let uavs = self
+            .agents
             .values()
             .filter(|o| o.is_uav && o.id != *agent && o.link == Link::Up && goes(o))
             .filter(|o| o.telemetry.is_some())
@@ -550,17 +564,22 @@ impl GroundStation {
                         [Some(track.predict(t)), flown_way(o, t)]
                             .into_iter()
                             .flatten()
-                            .find_map(|q| {
-                                let h = s.truncate().distance(q.truncate());
-                                let v = (s.z - q.z).abs();
-                                (h < params.min_horizontal_m
-                                    && v < params.min_vertical_m
-                                    && s.distance(q) < now - 0.05)
-                                    .then(|| (o.id.clone(), t, h, v))
-                            })
+                            .find_map(|q| near(s, q, now).map(|(h, v)| (o.id.clone(), t, h, v)))
+                    })
+                })
+            });
+        uavs.or_else(|| {
+            lost.iter().filter(|o| o.agent != *agent).find_map(|o| {
+                let (q, now) = (o.position_m, start.distance(o.position_m));
+                (0..=steps).find_map(|k| {
+                    let t = k as f64 * params.step_secs;
+                    RESUME_SPEED_SHARES.iter().find_map(|share| {
+                        let s = flown_way_at(me, t, *share)?;
+                        near(s, q, now).map(|(h, v)| (o.agent.clone(), t, h, v))
                     })
                 })
             })
+        })
     }
 
     /// Whether `agent` is a UAV going about its task, at its leg's corridor already, that has

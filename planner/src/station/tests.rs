@@ -719,13 +719,18 @@ fn a_brick_gone_while_the_link_was_down_far_from_its_slot_was_dropped() {
     );
 }
 
-/// uav1 picks, engages a place and reports at 10 s that its brick slipped as `reason` says:
-/// the slot, and how many recovered spots and given-up slots the station's log has then.
-fn slip(reason: FailReason) -> (GroundStation, SlotId) {
+/// uav1 picks, engages a place and reports at 10 s that its brick slipped, seen on the ground
+/// (`intact`) or propped in its slot (`in_slot`) or neither: the station then, and the slot.
+fn slip(intact: bool, in_slot: bool) -> (GroundStation, SlotId) {
     let mut s = station();
     let a = AgentId::new("uav1");
     let (slot, _) = pick_and_engage_a_place(&mut s, 5.0, &a);
     let task = s.tasks().live(&a).map(|t| t.id).unwrap();
+    let reason = FailReason::BrickSlipped {
+        dropped_at_m: DVec3::new(30.0, 27.0, 0.1),
+        intact,
+        in_slot,
+    };
     s.handle(
         10.0,
         ToStation::TaskStatus {
@@ -743,38 +748,27 @@ fn count(s: &GroundStation, f: impl Fn(&EventKind) -> bool) -> usize {
 
 #[test]
 fn a_brick_that_slipped_is_recovered_from_the_ground_and_one_propped_in_its_slot_gives_it_up() {
-    let ground = DVec3::new(30.0, 27.0, 0.1);
-    // Seen lying on the ground: the slot is open for another, the brick a pickup spot.
-    let (s, slot) = slip(FailReason::BrickSlipped {
-        dropped_at_m: ground,
-        intact: true,
-        in_slot: false,
-    });
-    assert_eq!(s.dashboard().slot(slot).status, SlotStatus::Open);
-    assert_eq!(count(&s, |k| matches!(k, EventKind::BrickRecovered { .. })), 1);
-    // Not seen: nothing to pick up again.
-    let (s, slot) = slip(FailReason::BrickSlipped {
-        dropped_at_m: ground,
-        intact: false,
-        in_slot: false,
-    });
-    assert_eq!(s.dashboard().slot(slot).status, SlotStatus::Open);
-    assert_eq!(count(&s, |k| matches!(k, EventKind::BrickRecovered { .. })), 0);
-    // Propped askew where the slot is: no brick can be laid there any more.
-    let (s, slot) = slip(FailReason::BrickSlipped {
-        dropped_at_m: ground,
-        intact: false,
-        in_slot: true,
-    });
-    assert_eq!(s.dashboard().slot(slot).status, SlotStatus::GivenUp);
-    assert_eq!(
-        count(
+    // Seen lying on the ground: the slot is open for another, the brick a pickup spot. Not
+    // seen: nothing to pick up again. Propped askew where the slot is: no brick can be laid
+    // there any more.
+    for (intact, in_slot, status, recovered) in [
+        (true, false, SlotStatus::Open, 1),
+        (false, false, SlotStatus::Open, 0),
+        (false, true, SlotStatus::GivenUp, 0),
+    ] {
+        let (s, slot) = slip(intact, in_slot);
+        assert_eq!(s.dashboard().slot(slot).status, status, "{intact} {in_slot}");
+        assert_eq!(
+            count(&s, |k| matches!(k, EventKind::BrickRecovered { .. })),
+            recovered
+        );
+        assert_eq!(count(&s, |k| matches!(k, EventKind::BrickDropped { .. })), 1);
+        let given_up = count(
             &s,
-            |k| matches!(k, EventKind::SlotGivenUp { slot: x } if *x == slot)
-        ),
-        1
-    );
-    assert_eq!(count(&s, |k| matches!(k, EventKind::BrickDropped { .. })), 1);
+            |k| matches!(k, EventKind::SlotGivenUp { slot: x } if *x == slot),
+        );
+        assert_eq!(given_up, usize::from(in_slot));
+    }
 }
 
 #[test]
@@ -1551,34 +1545,49 @@ fn a_lost_uav_keeps_its_column_until_it_is_heard_again() {
     assert!(!held(&s));
 }
 
-#[test]
-fn a_uav_setting_off_on_a_new_leg_gives_way_before_it_speeds_up_across_a_cruising_one() {
+/// uav2 hovers at 8 m at (20, 30), given a task with a leg south, while uav1 cruises west at
+/// that height at 4 m/s from `cruiser_at`: what the station sends on that tick.
+fn setting_off_with_a_cruiser_at(cruiser_at: DVec3) -> Vec<Envelope> {
     let mut s = station();
     let (cruiser, starter) = (AgentId::new("uav1"), AgentId::new("uav2"));
-    // uav2 hovers at 8 m, given a task with a leg south; uav1 cruises west at that height, 8 m
-    // south of it and 8 m east: flown as it will fly, uav2's way meets uav1's in about 2 s.
-    // Judged by its velocity (none yet), uav2 stays where it is, 8 m off uav1's way.
     let (task, _) = engage_next(&mut s, 1.0, &starter);
     assert!(s.tasks().live(&starter).is_some_and(|t| t.id == task));
     s.agents.get_mut(&starter).expect("on the roster").leg =
         leg_at_8_m(glam::DVec2::new(20.0, 30.0), glam::DVec2::new(20.0, 10.0));
     s.handle(2.0, moving(&starter, DVec3::new(20.0, 30.0, 8.0), DVec3::ZERO));
-    s.handle(
-        2.0,
-        moving(&cruiser, DVec3::new(28.0, 22.0, 8.0), DVec3::new(-4.0, 0.0, 0.0)),
-    );
-    let out = s.tick(2.0);
+    s.handle(2.0, moving(&cruiser, cruiser_at, DVec3::new(-4.0, 0.0, 0.0)));
+    s.tick(2.0)
+}
+
+#[test]
+fn a_uav_setting_off_on_a_new_leg_gives_way_before_it_speeds_up_across_a_cruising_one() {
+    // uav1 8 m south and 8 m east: flown as it will fly, uav2's way meets uav1's in about 2 s.
+    // Judged by its velocity (none yet), uav2 stays where it is, 8 m off uav1's way.
+    let out = setting_off_with_a_cruiser_at(DVec3::new(28.0, 22.0, 8.0));
     assert!(told_to_give_way_to(&out, "uav2", "uav1"), "{out:?}");
     // One further off, whose way its own does not meet within the horizon, does not stop it.
-    let mut s = station();
-    engage_next(&mut s, 1.0, &starter);
-    s.agents.get_mut(&starter).expect("on the roster").leg =
-        leg_at_8_m(glam::DVec2::new(20.0, 30.0), glam::DVec2::new(20.0, 10.0));
-    s.handle(2.0, moving(&starter, DVec3::new(20.0, 30.0, 8.0), DVec3::ZERO));
-    s.handle(
-        2.0,
-        moving(&cruiser, DVec3::new(48.0, 22.0, 8.0), DVec3::new(-4.0, 0.0, 0.0)),
-    );
-    let out = s.tick(2.0);
+    let out = setting_off_with_a_cruiser_at(DVec3::new(48.0, 22.0, 8.0));
     assert!(!told_to_give_way_to(&out, "uav2", "uav1"), "{out:?}");
+}
+
+#[test]
+fn a_uav_setting_off_gives_way_to_where_a_lost_one_may_be_before_it_speeds_up() {
+    // uav2 last heard hovering at 5.5 m; uav1, given work with a leg east at that height from
+    // 7 m short of it and 2 m aside, has not set off yet. (Seed 4 of the fault schedule:
+    // judged by its velocity, uav1 was told to give way only once it flew at 3 m/s, and came
+    // within 1.04 m of uav3, lost and holding.)
+    let mut s = station();
+    let (uav1, uav2) = (AgentId::new("uav1"), AgentId::new("uav2"));
+    s.handle(1.0, moving(&uav2, DVec3::new(20.0, 31.0, 5.5), DVec3::ZERO));
+    let now = 1.0 + s.mission.planner.heartbeat_timeout_secs + 1.0;
+    engage_next(&mut s, now, &uav1);
+    s.agents.get_mut(&uav1).expect("on the roster").leg = Some(crate::corridor::Leg {
+        from_m: glam::DVec2::new(13.0, 29.0),
+        to_m: glam::DVec2::new(40.0, 29.0),
+        altitude_m: 5.5,
+    });
+    s.handle(now, moving(&uav1, DVec3::new(13.0, 29.0, 5.5), DVec3::ZERO));
+    let out = s.tick(now);
+    assert!(matches!(s.agents()[&uav2].link, Link::Lost { .. }));
+    assert!(told_to_give_way_to(&out, "uav1", "uav2"), "{out:?}");
 }
