@@ -1438,27 +1438,22 @@ fn a_uav_arriving_at_speed_is_stopped_far_enough_out_to_brake_before_a_column_an
 
 #[test]
 fn a_lost_uav_holds_where_it_was_last_heard_and_nobody_flies_into_it() {
-    let mut s = station();
-    let (uav1, uav2) = (AgentId::new("uav1"), AgentId::new("uav2"));
     // uav2 last heard hovering 4 m ahead of where uav1, heard later, flies east at 3 m/s.
-    s.handle(1.0, moving(&uav2, DVec3::new(24.0, 20.0, 5.0), DVec3::ZERO));
-    let now = 1.0 + s.mission.planner.heartbeat_timeout_secs + 1.0;
-    s.handle(
-        now,
-        moving(&uav1, DVec3::new(20.0, 20.0, 5.0), DVec3::new(3.0, 0.0, 0.0)),
+    let (s, out) = lost_with_another_near(
+        None,
+        DVec3::new(24.0, 20.0, 5.0),
+        DVec3::ZERO,
+        DVec3::new(20.0, 20.0, 5.0),
+        DVec3::new(3.0, 0.0, 0.0),
     );
-    let out = s.tick(now);
+    let uav2 = AgentId::new("uav2");
     assert!(
         s.events()
             .iter()
             .any(|e| e.agent.as_ref() == Some(&uav2) && matches!(e.kind, EventKind::AgentLost { .. }))
     );
     // The lost UAV cannot give way, and holds where it is: the other gives way to it.
-    assert!(
-        out.iter().any(|e| e.to == uav1
-            && matches!(&e.message, ToVehicle::Command(Command::Yield { to, .. }) if *to == uav2)),
-        "{out:?}"
-    );
+    assert!(told_to_give_way_to(&out, "uav1", "uav2"), "{out:?}");
     // Every vehicle on the roster hears the station's heartbeat, the lost one too.
     let beats = s.heartbeats();
     assert!(beats.iter().all(|e| e.message == ToVehicle::Heartbeat));

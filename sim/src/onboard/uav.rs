@@ -414,6 +414,8 @@ impl UavMachine {
         if let Some(at_m) = self.slipped_at.take()
             && let TaskKind::Place { colour, .. } = kind
         {
+            // The release the look skips past would have turned the magnet off.
+            ctx.world.set_magnet(agent, false)?;
             self.look_for_slipped(at_m, *colour, &est, ctx.world);
         }
         let (down_period, side_period) = (self.camera_period("down"), self.camera_period("side"));
