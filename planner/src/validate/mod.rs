@@ -285,6 +285,34 @@ fn check_simulation(m: &Mission, f: &mut Findings) {
             );
         }
     }
+    check_scoring(m, f);
+}
+
+/// The scoring rule's tolerances: a brick must be able to score, and an angle past a right
+/// angle would let a brick across its slot, or on its end, count.
+fn check_scoring(m: &Mission, f: &mut Findings) {
+    let r = &m.rules.scoring;
+    if !(r.position_tolerance_m > 0.0 && r.position_tolerance_m.is_finite()) {
+        f.push(
+            "scoring-tolerance",
+            Severity::Error,
+            "rules.scoring.position_tolerance_m",
+            format!("is {}, expected a positive distance", r.position_tolerance_m),
+        );
+    }
+    for (field, deg) in [
+        ("rules.scoring.yaw_tolerance_deg", r.yaw_tolerance_deg),
+        ("rules.scoring.tilt_tolerance_deg", r.tilt_tolerance_deg),
+    ] {
+        if !(deg > 0.0 && deg < 90.0) {
+            f.push(
+                "scoring-tolerance",
+                Severity::Error,
+                field,
+                format!("is {deg}, expected an angle above 0 and below 90 degrees"),
+            );
+        }
+    }
 }
 
 fn check_pattern(m: &Mission, layout: &Layout, f: &mut Findings) {

@@ -261,12 +261,16 @@ fn simulation_settings_are_checked() {
     m.simulation.solver_iterations = 0;
     m.simulation.magnet_attach_fail_prob = 1.5;
     m.simulation.camera_noise.centre_sigma_px = -1.0;
+    m.rules.scoring.position_tolerance_m = 0.0;
+    m.rules.scoring.tilt_tolerance_deg = 90.0;
     let found: Vec<(&str, String)> = validate(&m).into_iter().map(|d| (d.code, d.field)).collect();
     for expected in [
         ("step-rate", "simulation.step_hz"),
         ("solver-iterations", "simulation.solver_iterations"),
         ("not-probability", "simulation.magnet_attach_fail_prob"),
         ("not-positive", "simulation.camera_noise.centre_sigma_px"),
+        ("scoring-tolerance", "rules.scoring.position_tolerance_m"),
+        ("scoring-tolerance", "rules.scoring.tilt_tolerance_deg"),
     ] {
         assert!(
             found.contains(&(expected.0, expected.1.into())),
