@@ -350,9 +350,10 @@ fn issue_faults() -> Vec<Fault> {
 
 /// The issue's fault schedule on seeds where, before the station kept clear of wherever a lost
 /// UAV may be, UAVs came within 0.51 to 1.11 m of each other: of uav3, lost and holding where
-/// it had flown on along its leg (seeds 4 and 27) or gone down into its column (seed 20), or
-/// just after it was heard again and set off across another's way (seed 8). The rule holds now,
-/// and the trial goes on to the end with the ledger whole.
+/// it had flown on after a turn (seed 27) or gone down into its column (seed 20), or where
+/// another set off towards it, judged by its velocity while still slow (seed 4); or just after
+/// uav3 was heard again and set off across another's way (seed 8). The rule holds now, and the
+/// trial goes on to the end with the ledger whole.
 #[test]
 fn under_the_issue_s_fault_schedule_nobody_flies_into_a_lost_uav_on_other_seeds_either() {
     let rule = Mission::embedded_default().unwrap().rules.min_uav_separation_m;

@@ -13,7 +13,7 @@ use mason_planner::layout::Layout;
 use mason_planner::messages::{
     Command, FailReason, PlaceLook, ReportedStatus, TaskId, TaskKind, Telemetry, ToStation, ToVehicle,
 };
-use mason_planner::mission::AgentId;
+use mason_planner::mission::{AgentId, Plate};
 use serde::Serialize;
 
 use crate::camera::PinholeCamera;
@@ -449,8 +449,7 @@ pub fn look_at_place(
     let on_top = optical.p_m + ray * ((top_m.z - optical.p_m.z) / ray.z);
     let (_, i) = nearest_plate(world, colour, centre, yaw_rad, on_top.truncate())?;
     let brick = world.mission().bricks.get(colour);
-    let plate = &brick.plates[i];
-    let depth_m = (camera.fx_px * camera.fy_px * plate.length_m * plate.width_m / blob.area_px).sqrt();
+    let depth_m = plate_depth_m(camera, &brick.plates[i], blob.area_px);
     let seen = optical.p_m + ray * depth_m;
     let low_m = top_m.z - seen.z;
     let trust_m = brick.height_m / 2.0 + HEIGHT_SIGMAS * height_sigma_m;
@@ -486,10 +485,15 @@ pub fn fallen_at(
         return None;
     }
     let agrees = brick.plates.iter().any(|plate| {
-        let ranged_m = (camera.fx_px * camera.fy_px * plate.length_m * plate.width_m / blob.area_px).sqrt();
-        (ranged_m - depth_m).abs() <= FALLEN_DEPTH_TOLERANCE * depth_m
+        (plate_depth_m(camera, plate, blob.area_px) - depth_m).abs() <= FALLEN_DEPTH_TOLERANCE * depth_m
     });
     agrees.then_some(at)
+}
+
+/// The depth at which `plate`, parallel to the image, covers `area_px` pixels of `camera`:
+/// fx·fy·A/z² pixels at depth z.
+fn plate_depth_m(camera: &PinholeCamera, plate: &Plate, area_px: f64) -> f64 {
+    (camera.fx_px * camera.fy_px * plate.length_m * plate.width_m / area_px).sqrt()
 }
 
 /// Where the ray through pixel `px` of `camera` at `optical` meets the level `z_m`, in plan;
