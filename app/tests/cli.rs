@@ -514,6 +514,34 @@ fn no_gpu_adapter_is_a_clear_error_not_a_blank_image() {
     assert_eq!(dir.entries(), Vec::<String>::new());
 }
 
+#[test]
+fn the_window_without_a_display_says_how_to_run_headless_in_one_line() {
+    let dir = TempDir::new("no-display");
+    for args in [&[][..], &["app"][..], &["edit"][..]] {
+        let out = Command::new(env!("CARGO_BIN_EXE_mason"))
+            .args(args)
+            .current_dir(dir.path())
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "mason {args:?}: {stderr}");
+        assert_eq!(
+            stderr.lines().count(),
+            1,
+            "mason {args:?}: one line, no library noise: {stderr}"
+        );
+        assert!(stderr.contains("needs a display"), "{stderr}");
+        assert!(
+            stderr.contains("mason run") && stderr.contains("xvfb-run"),
+            "{stderr}"
+        );
+        assert!(out.stdout.is_empty());
+    }
+    assert_eq!(dir.entries(), Vec::<String>::new());
+}
+
 /// A mission as the editor saves it: the UAV pile dragged, red bricks given the low corridor,
 /// and channel 1's bottom layer reordered.
 fn edited_by_the_editor(dir: &TempDir, name: &str, break_it: bool) -> mason::gui::editor::Editor {

@@ -3,7 +3,22 @@
 
 use std::process::ExitCode;
 
-use super::{EXIT_INVALID, TrialArgs};
+use super::{EXIT_FAILURE, EXIT_INVALID, TrialArgs};
+
+/// The window needs an X11 or Wayland display. Without one, the user is told in one line how to
+/// run the same trial headless or under Xvfb, before winit or the GPU libraries print anything,
+/// and the exit code is [`EXIT_FAILURE`].
+fn require_display() -> Result<(), ExitCode> {
+    let has = |name: &str| std::env::var_os(name).is_some_and(|v| !v.is_empty());
+    if !cfg!(target_os = "linux") || has("DISPLAY") || has("WAYLAND_DISPLAY") {
+        return Ok(());
+    }
+    eprintln!(
+        "error: the window needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set): run the \
+         same trial headless with `mason run`, or the window under Xvfb with `xvfb-run mason`"
+    );
+    Err(ExitCode::from(EXIT_FAILURE))
+}
 
 #[derive(Debug, Default, clap::Args)]
 pub struct Args {
@@ -24,6 +39,9 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    if let Err(missing) = require_display() {
+        return Ok(missing);
+    }
     let Some(source) = args.trial.load_valid()? else {
         return Ok(ExitCode::from(EXIT_INVALID));
     };
@@ -71,6 +89,9 @@ pub struct EditArgs {
 /// live trial runs the edited mission once it is valid, else the embedded default until
 /// "Run this mission".
 pub fn edit(args: &EditArgs) -> anyhow::Result<ExitCode> {
+    if let Err(missing) = require_display() {
+        return Ok(missing);
+    }
     use mason_planner::Mission;
     let new_file = args.file.as_ref().is_some_and(|p| !p.exists());
     let edited = match &args.file {
