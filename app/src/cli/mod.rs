@@ -4,6 +4,7 @@
 
 pub mod app;
 pub mod detect;
+pub mod figures;
 pub mod mission;
 pub mod pattern;
 pub mod plan;
@@ -69,6 +70,11 @@ pub struct MissionArgs {
     /// An official pattern file that replaces the mission's pattern.
     #[arg(long, value_name = "FILE")]
     pub pattern: Option<PathBuf>,
+    /// Set a mission field for this run, KEY=VALUE with the field's dotted path and a TOML
+    /// value (repeatable), e.g. `--set planner.ugv_trip_load=4 --set
+    /// corridors.altitudes_m=[3,5.5,8]`; validated as the file is.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub overrides: Vec<mason_planner::mission::Override>,
 }
 
 impl MissionArgs {
@@ -85,6 +91,7 @@ impl MissionArgs {
             }
             None => crate::locate::Locator::for_mission(&source.name, &source.text),
         };
+        source.mission = source.mission.with_overrides(&self.overrides)?;
         Ok((source, locator))
     }
 }
@@ -177,10 +184,15 @@ pub fn load_faults(path: Option<&Path>) -> anyhow::Result<Vec<mason_sim::Fault>>
     let Some(path) = path else { return Ok(Vec::new()) };
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read the faults"))?;
-    let script: FaultScript = toml::from_str(&text).map_err(|e| {
+    parse_faults(&text, &name)
+}
+
+/// The faults of a fault script's text; `name` is the file its errors name.
+pub fn parse_faults(text: &str, name: &str) -> anyhow::Result<Vec<mason_sim::Fault>> {
+    let script: FaultScript = toml::from_str(text).map_err(|e| {
         let (line, col) = e
             .span()
-            .map_or((1, 1), |s| mason_planner::mission::line_column(&text, s.start));
+            .map_or((1, 1), |s| mason_planner::mission::line_column(text, s.start));
         anyhow::anyhow!("{name}:{line}:{col}: {}", e.message().trim())
     })?;
     Ok(script.fault)

@@ -2,6 +2,7 @@
 //! `format_version`. Every field has the default of `challenge.md` and `vehicles.md`, so a
 //! mission file only needs what differs; the default MBZIRC 2020 mission is embedded.
 
+mod overrides;
 mod params;
 mod site;
 mod vehicles;
@@ -13,6 +14,7 @@ use std::path::Path;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+pub use overrides::{Override, OverrideError};
 pub use params::{
     CameraNoise, Corridors, ExplorationParams, PlannerParams, Rules, ScoringKind, ScoringRule,
     SeparationParams, SimulationParams, UnladenRule,
