@@ -17,6 +17,7 @@ pub mod noise;
 pub mod onboard;
 pub mod palette;
 pub mod perception;
+pub mod probe;
 pub mod rehearsal;
 pub mod scene;
 pub mod scoring;

@@ -7,6 +7,7 @@ use std::io::{IsTerminal as _, Write as _};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use mason_sim::probe::{EventLog, PlaceLog, ProbeSet, SeparationLog, SlotTally, TimeWindow, VehicleTrace};
 use mason_sim::{Trial, TrialReport};
 use serde::Serialize;
 
@@ -36,6 +37,71 @@ pub struct Args {
     /// mission's camera noise, or images rendered with wgpu and run through the vision code.
     #[arg(long, value_enum, default_value = "oracle")]
     pub perception: PerceptionKind,
+    #[command(flatten)]
+    pub probes: ProbeArgs,
+}
+
+/// What to print as the trial goes, for debugging a run (on stdout, before the summary).
+#[derive(Debug, Default, clap::Args)]
+#[command(next_help_heading = "Probes")]
+pub struct ProbeArgs {
+    /// Print the station's events (decisions, reports, faults) as they are logged.
+    #[arg(long)]
+    pub events: bool,
+    /// Trace every vehicle (task, position, link, controller; a UGV's stage, tool and the
+    /// bricks moving near it) and the station's columns each 0.5 s of sim time in FROM-TO.
+    #[arg(long, value_name = "FROM-TO")]
+    pub trace: Option<TimeWindow>,
+    /// List each episode in which two flying UAVs came closer than the rules' separation, and
+    /// each UAV fall.
+    #[arg(long)]
+    pub separation: bool,
+    /// List every UAV place against its slot: at release and at rest, misses flagged.
+    #[arg(long)]
+    pub places: bool,
+    /// Follow the walls against the station's picture of them: bricks coming to rest in and
+    /// leaving slots, drops, and at the end each UGV's time per kind of stage and every slot
+    /// where the station's picture differs from the wall.
+    #[arg(long)]
+    pub tally: bool,
+    /// With --tally: print the station's demand and its picture of the UGV wall at this sim
+    /// time.
+    #[arg(long, value_name = "SECS", requires = "tally")]
+    pub demand_at: Option<f64>,
+}
+
+impl ProbeArgs {
+    /// The probes asked for, in a fixed order.
+    pub fn probes(&self) -> ProbeSet {
+        let mut set = ProbeSet::default();
+        if self.events {
+            set.push(EventLog::default());
+        }
+        if let Some(window) = self.trace {
+            set.push(VehicleTrace::new(window));
+        }
+        if self.separation {
+            set.push(SeparationLog::default());
+        }
+        if self.places {
+            set.push(PlaceLog::default());
+        }
+        if self.tally {
+            set.push(SlotTally::new(self.demand_at));
+        }
+        set
+    }
+}
+
+/// Prints the probes' lines and empties the buffer; a closed stdout is no reason to stop.
+fn print_lines(lines: &mut Vec<String>) {
+    if lines.is_empty() {
+        return;
+    }
+    let mut out = std::io::stdout().lock();
+    for line in lines.drain(..) {
+        let _ = writeln!(out, "{line}");
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -136,7 +202,11 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let tty = std::io::stderr().is_terminal();
     let mut last_line = -1.0;
     let mut record_error = None;
+    let mut probes = args.probes.probes();
+    let mut lines = Vec::new();
     let report = trial.run(limit, |t| {
+        probes.observe(t, &mut lines);
+        print_lines(&mut lines);
         if let Some(r) = &mut recorder
             && record_error.is_none()
             && let Err(e) = r.record(t)
@@ -152,6 +222,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     if let Some(e) = record_error {
         return Err(e);
     }
+    probes.finish(&trial, &mut lines);
+    print_lines(&mut lines);
     if tty {
         eprintln!();
     }
