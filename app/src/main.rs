@@ -48,6 +48,8 @@ enum Command {
     Shot(cli::shot::Args),
     /// Run one of the seed's detectors on an image and print the detection as JSON.
     Detect(cli::detect::Args),
+    /// Run the trials behind docs/figures.md and write its tables (Markdown).
+    Figures(cli::figures::Args),
 }
 
 impl Command {
@@ -62,6 +64,7 @@ impl Command {
             Command::Run(args) => cli::run::run(&args),
             Command::Shot(args) => cli::shot::run(&args),
             Command::Detect(args) => cli::detect::run(&args),
+            Command::Figures(args) => cli::figures::run(&args),
         }
     }
 }
