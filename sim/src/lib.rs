@@ -5,6 +5,11 @@
 //!   brick ledger checked every step.
 //! - [`uav`], [`ugv`], [`magnet`]: vehicle dynamics and low-level control, the gripper.
 //! - [`camera`], [`perception`]: pinhole cameras and the oracle behind the `Perception` trait.
+//! - [`onboard`]: each vehicle's onboard computer: the link to the station and the task's stages.
+//! - [`vision`]: the seed's detectors on RGBA buffers.
+//! - [`trial`]: the world, the ground station, the onboard computers, the link and the faults
+//!   stepped together, and the report; [`scoring`] judges the walls as built.
+//! - [`probe`]: read-only observers of a running trial that print what happens.
 //! - [`rehearsal`]: kinematic stand-in vehicles that exercise the ground station without physics.
 
 pub mod bricks;

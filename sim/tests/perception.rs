@@ -1,5 +1,5 @@
 //! The oracle perception: ground truth through the pinhole model, in the conventions of
-//! vehicles.md, with noise and dropouts from the mission.
+//! `docs/reference/vehicles.md`, with noise and dropouts from the mission.
 
 // clippy's test allowance covers `#[test]` functions, not the helpers beside them; a failure
 // in a helper is a failed test all the same.
@@ -73,7 +73,7 @@ fn a_plate_below_the_down_camera_is_centred_with_the_area_of_its_depth() {
         "{} vs {expected}",
         d.area_px
     );
-    // The depth cue of vehicles.md gives the height back.
+    // The depth cue of `docs/reference/vehicles.md` gives the height back.
     let depth = cam.fx_px * (real / d.area_px).sqrt();
     assert!((depth - z).abs() < 1e-4);
     // The brick's length runs along the body's x, which is up in this image: yaw 90.

@@ -1,5 +1,6 @@
 //! `mason detect`: runs one of the seed's detectors on a PNG and prints the detection as JSON,
-//! in the conventions of `vehicles.md` (image x right, y down, origin at the top-left corner;
+//! in the conventions of `docs/reference/vehicles.md` (image x right, y down, origin at the
+//! top-left corner;
 //! area in pixels counted; yaw of the major axis in (-90, 90] degrees), so results can be
 //! compared with other tools.
 

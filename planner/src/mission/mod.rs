@@ -1,5 +1,6 @@
 //! The mission file: one serde data model for a whole trial, stored as TOML with a
-//! `format_version`. Every field has the default of `challenge.md` and `vehicles.md`, so a
+//! `format_version`. Every field has the default of `docs/reference/challenge.md` and
+//! `docs/reference/vehicles.md`, so a
 //! mission file only needs what differs; the default MBZIRC 2020 mission is embedded.
 
 mod overrides;

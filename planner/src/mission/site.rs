@@ -1,5 +1,6 @@
 //! The arena and what stands in it: brick types, the two piles and the two walls. Defaults are the
-//! challenge's facts (`challenge.md`); the layout defaults are ours and all editable.
+//! challenge's facts (`docs/reference/challenge.md`); the layout defaults are ours and all
+//! editable.
 
 use glam::DVec2;
 use serde::{Deserialize, Serialize};

@@ -1,4 +1,5 @@
-//! Vehicle models (presets) and the roster. Defaults from `vehicles.md`: the PX4 IRIS, a
+//! Vehicle models (presets) and the roster. Defaults from `docs/reference/vehicles.md`: the PX4
+//! IRIS, a
 //! heavy-lift IRIS-shaped UAV that can carry every brick, and the Husky A200 with a UR5.
 
 use glam::{DVec2, DVec3};
@@ -376,7 +377,8 @@ fn vision_pd() -> VisionPdGains {
 }
 
 fn quad(arm_x_m: f64, arm_y_front_m: f64, arm_y_back_m: f64) -> Vec<Rotor> {
-    // The IRIS layout (vehicles.md): front-right ccw, back-left ccw, front-left cw, back-right cw.
+    // The IRIS layout (`docs/reference/vehicles.md`): front-right ccw, back-left ccw, front-left
+    // cw, back-right cw.
     vec![
         Rotor {
             position_flu_m: DVec2::new(arm_x_m, -arm_y_front_m),

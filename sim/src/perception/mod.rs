@@ -34,7 +34,8 @@ impl CameraId {
     }
 }
 
-/// A blob in the image, in the conventions of `vehicles.md`: centre = first moments, area =
+/// A blob in the image, in the conventions of `docs/reference/vehicles.md`: centre = first
+/// moments, area =
 /// pixels covered, yaw = major axis from the second central moments in (-90, 90].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BlobDetection {

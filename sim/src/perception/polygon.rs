@@ -114,7 +114,7 @@ impl Moments {
     }
 
     /// Major-axis angle, 0.5 atan2(2 mu11, mu20 - mu02), in (-90, 90] degrees (image x right,
-    /// y down), as `vehicles.md` fixes it.
+    /// y down), as `docs/reference/vehicles.md` fixes it.
     pub fn yaw_deg(&self) -> f64 {
         normalise_axis_deg((0.5 * (2.0 * self.mu11).atan2(self.mu20 - self.mu02)).to_degrees())
     }

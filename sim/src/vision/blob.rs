@@ -33,7 +33,8 @@ impl PixelBox {
     }
 }
 
-/// One connected blob, in the conventions of `vehicles.md`: image x right, y down, pixel (i, j)
+/// One connected blob, in the conventions of `docs/reference/vehicles.md`: image x right, y down,
+/// pixel (i, j)
 /// centred at (i + 0.5, j + 0.5).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Blob {

@@ -2,7 +2,8 @@
 //! [`Perception`](crate::perception::Perception) trait when the images are real. Plain functions
 //! of an image; they know nothing of the renderer beyond the colours in [`palette`](crate::palette).
 //!
-//! Conventions, as `vehicles.md` fixes them: image x right, y down, origin at the image's
+//! Conventions, as `docs/reference/vehicles.md` fixes them: image x right, y down, origin at the
+//! image's
 //! top-left corner, pixel (i, j) centred at (i + 0.5, j + 0.5). A [`Blob`]'s area is its pixel
 //! count, its centre the mean of its pixel centres, its yaw the major axis
 //! 0.5 atan2(2 mu11, mu20 - mu02) in (-90, 90] degrees, as
