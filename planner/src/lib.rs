@@ -2,7 +2,7 @@
 //!
 //! It may depend on serde, toml, glam and rand only. Data flows in one direction: a [`Mission`]
 //! (TOML on disk) is checked by [`validate`], turned into placement slots and pickup spots by
-//! [`layout`], and drives the [`GroundStation`](station::GroundStation), which takes
+//! [`layout`], and drives the [`GroundStation`], which takes
 //! [`messages`] from the vehicles and the operator and answers with assignments and commands.
 
 pub mod colour;

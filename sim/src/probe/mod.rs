@@ -16,7 +16,7 @@ pub use events::EventLog;
 pub use places::PlaceLog;
 pub use separation::SeparationLog;
 pub use tally::SlotTally;
-pub use trace::{TimeWindow, VehicleTrace};
+pub use trace::{TRACE_PERIOD_SECS, TimeWindow, VehicleTrace};
 
 use crate::Trial;
 

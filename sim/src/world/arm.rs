@@ -56,7 +56,7 @@ impl World {
     /// passes through the axis, where no pose points the face down), or rising on the way to
     /// that point; then straight to a point over the target, from as high as the arm can to the
     /// target itself, and down; then up, across and down again, up to
-    /// [`ARM_LIFTS`] x [`ARM_LIFT_STEP_M`] higher. A held brick is never carried through a
+    /// `ARM_LIFTS` x `ARM_LIFT_STEP_M` higher. A held brick is never carried through a
     /// brick laid on a wall; through the chassis or a brick on its deck or in a pile only when
     /// no other way is in reach, and never when `strict`.
     pub fn command_arm_line_chassis(
