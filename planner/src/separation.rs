@@ -35,6 +35,15 @@ impl Track {
     }
 }
 
+/// How two agents first come too near, as predicted: how soon, and how far apart they are then.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Approach {
+    /// Seconds from now to the first predicted loss.
+    pub in_secs: f64,
+    pub horizontal_m: f64,
+    pub vertical_m: f64,
+}
+
 /// A predicted loss of separation between two agents.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Conflict {
@@ -54,7 +63,7 @@ fn keeps(a: &Track, b: &Track) -> bool {
 }
 
 /// The first predicted loss of separation between two tracks within the horizon.
-pub fn first_conflict(a: &Track, b: &Track, params: &SeparationParams) -> Option<(f64, f64, f64)> {
+pub fn first_conflict(a: &Track, b: &Track, params: &SeparationParams) -> Option<Approach> {
     let steps = (params.horizon_secs / params.step_secs.max(1e-3)).ceil() as usize;
     (0..=steps).find_map(|k| {
         let t = k as f64 * params.step_secs;
@@ -63,7 +72,11 @@ pub fn first_conflict(a: &Track, b: &Track, params: &SeparationParams) -> Option
         let v = (pa.z - pb.z).abs();
         let close = (h < params.min_horizontal_m && v < params.min_vertical_m)
             || pa.distance(pb) < params.min_distance_m;
-        close.then_some((t, h, v))
+        close.then_some(Approach {
+            in_secs: t,
+            horizontal_m: h,
+            vertical_m: v,
+        })
     })
 }
 
@@ -72,14 +85,14 @@ pub fn conflicts(tracks: &[Track], params: &SeparationParams) -> Vec<Conflict> {
     let mut out = Vec::new();
     for (i, a) in tracks.iter().enumerate() {
         for b in &tracks[i + 1..] {
-            if let Some((t, h, v)) = first_conflict(a, b, params) {
+            if let Some(approach) = first_conflict(a, b, params) {
                 let (winner, loser) = if keeps(a, b) { (a, b) } else { (b, a) };
                 out.push(Conflict {
                     keeps: winner.agent.clone(),
                     yields: loser.agent.clone(),
-                    in_secs: t,
-                    horizontal_m: h,
-                    vertical_m: v,
+                    in_secs: approach.in_secs,
+                    horizontal_m: approach.horizontal_m,
+                    vertical_m: approach.vertical_m,
                 });
             }
         }

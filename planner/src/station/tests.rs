@@ -8,8 +8,11 @@ use proptest::prelude::{ProptestConfig, prop, prop_oneof, proptest};
 use proptest::strategy::Strategy as _;
 
 use super::*;
-use crate::dashboard::FALLS_BEFORE_GIVING_UP;
-use crate::messages::{Command, FailReason, OperatorCommand};
+use crate::colour::WallKind;
+use crate::dashboard::{BrickState, FALLS_BEFORE_GIVING_UP, SlotStatus};
+use crate::layout::{PileBrickId, SlotId};
+use crate::messages::{Command, FailReason, OperatorCommand, PlaceLook, ReportedStatus, TaskKind, Telemetry};
+use crate::tasks::TaskState;
 
 fn station() -> GroundStation {
     let mut m = Mission::default();
@@ -1141,7 +1144,8 @@ fn two_uavs_each_on_the_way_to_a_column_past_the_other_s_do_not_wait_for_each_ot
     let pb = pick_and_engage_a_place(&mut s, 1.5, &b).1.xy();
     let pa = centre(&engage_next(&mut s, 1.5, &a).1);
     assert!(
-        pa.distance(pb) > 2.0 * airspace::COLUMN_RADIUS_M + s.mission.planner.separation.min_horizontal_m,
+        pa.distance(pb)
+            > 2.0 * airspace::columns::COLUMN_RADIUS_M + s.mission.planner.separation.min_horizontal_m,
         "both columns can be granted: {pa} {pb}"
     );
     let along = (pb - pa).normalize();
@@ -1283,7 +1287,7 @@ fn a_uav_waiting_low_with_no_slot_for_its_brick_is_moved_out_of_the_column_of_on
         "{hold} is in uav2's column {column:?}"
     );
     assert!(
-        hold.z >= super::supervise::ESCAPE_MIN_Z_M,
+        hold.z >= airspace::waiting::ESCAPE_MIN_Z_M,
         "laden, it waits above the piles: {hold}"
     );
     // Once there, both go on: uav3 waits on without a task, uav2 goes down.
@@ -1427,7 +1431,7 @@ fn a_uav_arriving_at_speed_is_stopped_far_enough_out_to_brake_before_a_column_an
         s.handle(now, moving(&uav2, short, v));
         s.update_columns(now)
             .iter()
-            .any(|(agent, gate)| *agent == uav2 && gate.blocker.0 == "uav1")
+            .any(|gate| gate.agent == uav2 && gate.blocker.0 == "uav1")
     };
     assert!(!gated(&mut s, 2.0, DVec3::ZERO), "6 m out, at rest: not yet");
     assert!(
