@@ -2,11 +2,11 @@
 //! the task handler, takes [`ToStation`] messages and operator commands with the time passed in,
 //! and answers with [`Envelope`]s.
 //!
-//! The [`GroundStation`]'s work is spread by what it does: assigning tasks ([`assign`]), taking
-//! the vehicles' task reports ([`progress`]) and telemetry ([`telemetry`]), handling faults (link
-//! loss, failed picks and places, collisions, pause, reset: [`faults`]), and supervising
-//! separation on every tick ([`supervise`]), which runs the separation rules of [`airspace`] over
-//! plain data.
+//! The [`GroundStation`]'s work is spread over files by what it does: assigning tasks
+//! (`assign`), taking the vehicles' task reports (`progress`) and telemetry (`telemetry`),
+//! handling faults (link loss, failed picks and places, collisions, pause, reset: `faults`), and
+//! supervising separation on every tick (`supervise`), which runs the separation rules of
+//! `airspace` (pure functions over plain data) and acts on their answers.
 
 mod agent;
 mod airspace;

@@ -16,7 +16,7 @@
 //!   like any other that is in the way, and asks for a column again before it climbs out.
 //!
 //! [`update`] runs these rules once a tick, over plain data: the columns held, the UAVs as last
-//! heard ([`Fleet`]) and what their tasks ask ([`Duties`]).
+//! heard ([`Fleet`]) and what their tasks ask ([`Duties`](super::fleet::Duties)).
 
 use glam::{DVec2, DVec3};
 

@@ -47,8 +47,9 @@ fn flown_way_at(a: &AgentRecord, t: f64, share: f64) -> Option<DVec3> {
     Some((p.truncate() + across.normalize() * run).extend(leg.altitude_m))
 }
 
-/// Whether `s`, where a UAV will be, is inside the box round `q` and nearer it than `now`, how
-/// far they are apart now: how far apart then, in plan and in height.
+/// How far apart `s` (where a UAV will be) and `q` (where another will be) are then, in plan and
+/// in height, if `s` is inside the box round `q` and nearer it than `now` (how far apart the two
+/// are now).
 fn nearing(s: DVec3, q: DVec3, now: f64, params: &SeparationParams) -> Option<(f64, f64)> {
     let h = s.truncate().distance(q.truncate());
     let v = (s.z - q.z).abs();
