@@ -121,7 +121,7 @@ impl GroundStation {
             return Self::no_task(agent, "waiting for exploration to find the UGV pile and wall");
         }
         // A strip nobody sweeps now; every strip swept already means another round.
-        let live: Vec<Option<TaskId>> = self.strips.iter().map(|s| s.2).collect();
+        let live: Vec<Option<TaskId>> = self.strips.iter().map(|s| s.task).collect();
         let free = live
             .iter()
             .position(|t| t.is_none_or(|t| self.tasks.get(t).is_some_and(|t| t.state.is_terminal())));
@@ -134,7 +134,7 @@ impl GroundStation {
             .model(agent)
             .and_then(|m| m.cameras().first().map(|c| c.ground_width_m(params.altitude_m)))
             .unwrap_or(params.altitude_m);
-        let (min, max, _) = self.strips[strip];
+        let (min, max) = (self.strips[strip].min_m, self.strips[strip].max_m);
         let waypoints_m = explore::lawnmower(
             min,
             max,
@@ -144,7 +144,7 @@ impl GroundStation {
         let kind = TaskKind::Explore { waypoints_m };
         match self.start_task(now, agent, kind.clone()) {
             Some(task) => {
-                self.strips[strip].2 = Some(task);
+                self.strips[strip].task = Some(task);
                 self.log(now, Some(agent), EventKind::ExploreAssigned { task, strip });
                 Self::assign(agent, task, kind)
             }

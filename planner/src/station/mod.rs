@@ -42,6 +42,14 @@ pub enum StationError {
     UnknownPreset { agent: AgentId, preset: String },
 }
 
+/// One exploration strip of the arena, between two corners, and the task sweeping it, if any.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Strip {
+    min_m: DVec2,
+    max_m: DVec2,
+    task: Option<TaskId>,
+}
+
 /// The mission planner at the ground control station.
 #[derive(Debug)]
 pub struct GroundStation {
@@ -54,7 +62,7 @@ pub struct GroundStation {
     strategy: Box<dyn Strategy>,
     events: Vec<Event>,
     /// Exploration strips, and the task sweeping each.
-    strips: Vec<(DVec2, DVec2, Option<TaskId>)>,
+    strips: Vec<Strip>,
     paused: bool,
     /// Set by any operator intervention (the rules' "manual mode").
     manual_mode: bool,
@@ -131,7 +139,11 @@ impl GroundStation {
         let uavs = agents.values().filter(|a| a.is_uav).count();
         let strips = explore::strips(mission.arena.size_m.truncate(), uavs)
             .into_iter()
-            .map(|(a, b)| (a, b, None))
+            .map(|(min_m, max_m)| Strip {
+                min_m,
+                max_m,
+                task: None,
+            })
             .collect();
         if p.exploration.layout_known {
             let poses = SitePoses::nominal(mission);
