@@ -5,13 +5,14 @@
 use std::collections::VecDeque;
 
 use glam::{DVec2, DVec3};
-use mason_planner::colour::{Colour, WallKind};
-use mason_planner::geometry::wrap_angle;
+use mason_planner::colour::Colour;
 use mason_planner::layout::{Layout, SlotId};
 use mason_planner::messages::{FailReason, PlaceLook, PlaceReference, SiteObject, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, UavModel, VehicleModel};
 
+use super::look::CHECK_LOOKS;
 use super::pd::Pd;
+use super::shared::{nearest_heading, nominal_reference};
 use super::{ControlSample, Ctx, StageResult};
 use crate::convert::Frame;
 use crate::magnet::MagnetStatus;
@@ -33,10 +34,6 @@ pub const RELEASE_GAP_M: f64 = 0.04;
 pub const CHECK_RISE_M: f64 = 0.6;
 /// ... for at most this long.
 pub const CHECK_SECS: f64 = 2.0;
-/// Frames in a row without the brick before the look after a place says it is not there. A
-/// false "gone" sends a second brick onto a full slot: three frames in a row dropped out once
-/// in 16 trials (seed 6).
-pub const CHECK_LOOKS: u32 = 10;
 /// How close and how long the vehicle holds over a drop pose before it lets go.
 pub const SETTLE_TOLERANCE_M: f64 = 0.03;
 pub const SETTLE_SECS: f64 = 0.4;
@@ -986,51 +983,6 @@ pub fn drop_shift(
 
 fn reached(p: DVec3, target: DVec3, tol: f64) -> bool {
     super::reached(p, target, tol)
-}
-
-/// Of `yaw` and `yaw + pi` (a brick is symmetric), the heading nearer `current`.
-pub fn nearest_heading(yaw: f64, current: f64) -> f64 {
-    let a = wrap_angle(yaw);
-    let b = wrap_angle(yaw + std::f64::consts::PI);
-    if wrap_angle(a - current).abs() <= wrap_angle(b - current).abs() {
-        a
-    } else {
-        b
-    }
-}
-
-/// Where the layout puts the reference a placement is measured from: the start of the run at
-/// the layer's base, or the top of the previous brick's far end.
-pub fn nominal_reference(
-    world: &World,
-    layout: &Layout,
-    wall: WallKind,
-    run: u32,
-    layer: u32,
-    reference: PlaceReference,
-) -> DVec3 {
-    let Some(r) = layout.run(wall, run) else {
-        return DVec3::ZERO;
-    };
-    let bricks = &world.mission().bricks;
-    match reference {
-        PlaceReference::LastBrick { slot } => {
-            let prev = layout.slot(slot);
-            r.point(prev.end_m, 0.0)
-                .truncate()
-                .extend(prev.pose.p_m.z + bricks.get(prev.colour).height_m / 2.0)
-        }
-        PlaceReference::Channel => {
-            let base = layout
-                .slots
-                .iter()
-                .find(|s| s.wall == wall && s.run == run && s.layer == layer)
-                .map_or(r.start_m.z, |s| {
-                    s.pose.p_m.z - bricks.get(s.colour).height_m / 2.0
-                });
-            r.point(0.0, 0.0).truncate().extend(base)
-        }
-    }
 }
 
 /// Objects of the site under the down camera: reported once each, at the pose the vehicle

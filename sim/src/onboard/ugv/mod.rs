@@ -13,9 +13,10 @@ use mason_planner::mission::{AgentId, UgvModel};
 
 mod geometry;
 
+use super::look::CHECK_LOOKS;
 use super::pd::Pd;
 use super::route::{ARRIVE_M, Grid, WAYPOINT_PASS_M, follow, turn_rate};
-use super::uav::nominal_reference;
+use super::shared::{nearest_heading, nominal_reference};
 use super::{ControlSample, Ctx, StageResult};
 use crate::convert::Frame;
 use crate::magnet::MagnetStatus;
@@ -898,7 +899,7 @@ impl UgvMachine {
                         };
                         let h = ctx.world.mission().bricks.get(s.colour).height_m;
                         let top = slot_c + shift + DVec3::Z * (h / 2.0);
-                        self.drop = Some((top, super::uav::nearest_heading(yaw, 0.0)));
+                        self.drop = Some((top, nearest_heading(yaw, 0.0)));
                         StageResult::Done
                     } else {
                         StageResult::Running
@@ -912,7 +913,7 @@ impl UgvMachine {
                 let blob = ctx.perception.pick(ctx.world, &cam, Some(*colour))?;
                 *looks += 1;
                 // A frame can miss what is there: only several in a row say it is gone.
-                if blob.is_none() && *looks < super::uav::CHECK_LOOKS {
+                if blob.is_none() && *looks < CHECK_LOOKS {
                     StageResult::Running
                 } else {
                     if let Some((top, yaw)) = self.drop {

@@ -1,0 +1,265 @@
+//! The link as the vehicle sees it: what each of the station's messages does, and what the
+//! vehicle sends unasked (heartbeat, telemetry, its last status repeated) and when it stops on
+//! its own because the station has gone silent (the lost-link failsafe).
+
+use mason_planner::messages::{Command, ReportedStatus, TaskKind, ToStation, ToVehicle};
+
+use super::{Ctx, Machine, Onboard};
+use crate::world::{SimError, World};
+
+/// A query with no answer is sent again after this long.
+pub const QUERY_RESEND_SECS: f64 = 3.0;
+/// A task's final status is sent this many times, a telemetry period apart, before the
+/// vehicle asks for new work: one lost report must not look like a vehicle that forgot its task.
+/// So is its engagement: the station takes back a task it does not hear engaged in time, and a
+/// task can take longer than that.
+pub const STATUS_REPEATS: u32 = 3;
+
+impl Onboard {
+    /// A message from the station.
+    pub fn receive(
+        &mut self,
+        now: f64,
+        world: &mut World,
+        msg: ToVehicle,
+        out: &mut Vec<ToStation>,
+    ) -> Result<(), SimError> {
+        if self.is_down() {
+            return Ok(());
+        }
+        self.last_heard = now;
+        match msg {
+            ToVehicle::Heartbeat => {}
+            ToVehicle::Assign { task, kind } => {
+                if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
+                    // A repeat of the assignment we are doing: confirm again.
+                } else {
+                    match &mut self.machine {
+                        Machine::Uav(m) => m.start(world, &self.agent, &kind)?,
+                        Machine::Ugv(m) => m.start(world, &self.agent, &kind)?,
+                    }
+                    if matches!(kind, TaskKind::Pick { .. }) {
+                        self.picks += 1;
+                    }
+                    if matches!(kind, TaskKind::Place { .. }) {
+                        self.places += 1;
+                    }
+                    self.task = Some((task, kind));
+                }
+                let engaged = ToStation::TaskStatus {
+                    agent: self.agent.clone(),
+                    task,
+                    status: ReportedStatus::Engaged,
+                };
+                out.push(engaged.clone());
+                self.unconfirmed = Some((engaged, STATUS_REPEATS - 1));
+            }
+            ToVehicle::NoTask { retry_after_secs, .. } => {
+                if self.task.is_none() {
+                    self.query_at = now + retry_after_secs;
+                }
+            }
+            ToVehicle::Command(command) => match command {
+                Command::Hold { .. } => self.frozen = true,
+                Command::Yield { hold_at_m, .. } => {
+                    if let Machine::Uav(m) = &mut self.machine {
+                        match hold_at_m {
+                            Some(at) => m.hold_at(world, &self.agent, at)?,
+                            // Stop where it is now, not where an earlier hold was.
+                            None if !self.frozen => m.forget_hold(),
+                            None => {}
+                        }
+                    }
+                    self.frozen = true;
+                }
+                Command::Resume => {
+                    if let Machine::Uav(m) = &mut self.machine {
+                        m.resume(world, &self.agent)?;
+                    }
+                    self.frozen = false;
+                }
+                Command::Cancel { task } => {
+                    if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
+                        self.task = None;
+                        self.unconfirmed = None;
+                        self.idle(world)?;
+                        self.query_at = now + 0.5;
+                    }
+                }
+                Command::Reset { home_m } => {
+                    self.reset(world, home_m)?;
+                    self.query_at = now + 1.0;
+                }
+            },
+        }
+        Ok(())
+    }
+
+    /// Each telemetry period: a heartbeat, telemetry, and the status still being repeated.
+    pub(super) fn send_when_due(&mut self, ctx: &mut Ctx<'_>) -> Result<(), SimError> {
+        if ctx.now >= self.next_telemetry {
+            self.next_telemetry = ctx.now + self.telemetry_period;
+            ctx.out.push(ToStation::Heartbeat {
+                agent: self.agent.clone(),
+            });
+            ctx.out.push(self.telemetry(ctx.world)?);
+            if let Some((msg, left)) = &mut self.unconfirmed {
+                ctx.out.push(msg.clone());
+                *left -= 1;
+                if *left == 0 {
+                    self.unconfirmed = None;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The lost-link failsafe: hold from where it is when the silence runs out; go on where
+    /// it held once the station is heard again (unless the station holds it too).
+    pub(super) fn lost_link_failsafe(&mut self, ctx: &mut Ctx<'_>) -> Result<(), SimError> {
+        let silent = ctx.now - self.last_heard > self.link_timeout;
+        if silent != self.link_hold {
+            self.link_hold = silent;
+            if let Machine::Uav(m) = &mut self.machine
+                && !self.frozen
+            {
+                if silent {
+                    m.forget_hold();
+                } else {
+                    m.resume(ctx.world, &self.agent)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::onboard::ugv;
+    use glam::DVec2;
+    use mason_planner::messages::TaskId;
+    use mason_planner::mission::{AgentId, Mission, VehicleModel};
+
+    /// The default world, its oracle, and ugv1's onboard computer with the telemetry period
+    /// and link time-out given, at ugv1's start (returned).
+    fn ugv1_onboard(period: f64, link_timeout: f64) -> (World, crate::Oracle, Onboard, DVec2) {
+        let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
+        let oracle = crate::Oracle::new(&world);
+        let agent = AgentId::new("ugv1");
+        let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
+            panic!("ugv1 is a UGV")
+        };
+        let home = world
+            .vehicle_frame(&agent)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .p_m
+            .truncate();
+        let machine = Machine::Ugv(ugv::UgvMachine::new(model));
+        let onboard = Onboard::new(agent, machine, home, period, link_timeout);
+        (world, oracle, onboard, home)
+    }
+
+    /// Steps `onboard` and the world to `until`, its messages to the station into `out`.
+    fn run_to(
+        world: &mut World,
+        onboard: &mut Onboard,
+        oracle: &mut crate::Oracle,
+        out: &mut Vec<ToStation>,
+        until: f64,
+    ) {
+        let layout = world.layout().clone();
+        let dt = world.step_secs();
+        while world.time_secs() < until {
+            let mut ctx = Ctx {
+                now: world.time_secs(),
+                dt,
+                world: &mut *world,
+                perception: &mut *oracle,
+                layout: &layout,
+                out: &mut *out,
+            };
+            onboard.step(&mut ctx).unwrap_or_else(|e| panic!("{e}"));
+            world.step(dt).unwrap_or_else(|e| panic!("{e}"));
+        }
+    }
+
+    #[test]
+    fn a_vehicle_repeats_its_engagement_as_it_repeats_a_tasks_end() {
+        let period = 0.5;
+        let (mut world, mut oracle, mut onboard, home) = ugv1_onboard(period, 3.0);
+        let task = TaskId(7);
+        // A drive of 8 m: longer than the repeats take.
+        let kind = TaskKind::ReturnHome {
+            position_m: home + DVec2::new(0.0, 8.0),
+            corridor_m: None,
+            discard: false,
+        };
+        let mut out = Vec::new();
+        onboard
+            .receive(0.0, &mut world, ToVehicle::Assign { task, kind }, &mut out)
+            .unwrap_or_else(|e| panic!("{e}"));
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, 4.0 * period);
+        let engaged = out
+            .iter()
+            .filter(|m| {
+                matches!(m, ToStation::TaskStatus { task: t, status: ReportedStatus::Engaged, .. } if *t == task)
+            })
+            .count();
+        assert_eq!(engaged as u32, STATUS_REPEATS, "{out:?}");
+        assert!(onboard.task.is_some(), "the drive is still under way");
+        assert!(!out.iter().any(|m| matches!(m, ToStation::TaskQuery { .. })));
+    }
+
+    #[test]
+    fn a_vehicle_that_hears_nothing_from_the_station_holds_and_goes_on_when_heard() {
+        let timeout = 3.0;
+        let (mut world, mut oracle, mut onboard, home) = ugv1_onboard(0.5, timeout);
+        let agent = onboard.agent.clone();
+        let at = |w: &World| w.vehicle_frame(&agent).unwrap_or_else(|e| panic!("{e}")).p_m;
+        let kind = TaskKind::ReturnHome {
+            position_m: home + DVec2::new(0.0, 30.0),
+            corridor_m: None,
+            discard: false,
+        };
+        let mut out = Vec::new();
+        onboard
+            .receive(
+                0.0,
+                &mut world,
+                ToVehicle::Assign {
+                    task: TaskId(7),
+                    kind,
+                },
+                &mut out,
+            )
+            .unwrap_or_else(|e| panic!("{e}"));
+        // Under way while the station was heard lately; stopped once the silence runs out.
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout);
+        let moved = at(&world).distance(home.extend(at(&world).z));
+        assert!(moved > 0.2, "the drive got under way: {moved:.2} m");
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout + 4.0);
+        let held = at(&world);
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout + 6.0);
+        assert!(
+            at(&world).distance(held) < 0.02,
+            "held: {held} then {}",
+            at(&world)
+        );
+        assert!(onboard.task.is_some(), "it keeps its task while it holds");
+        assert!(onboard.holding_for_link());
+        // The station's heartbeat again: it goes on with the task.
+        let now = world.time_secs();
+        onboard
+            .receive(now, &mut world, ToVehicle::Heartbeat, &mut Vec::new())
+            .unwrap_or_else(|e| panic!("{e}"));
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, now + 2.0);
+        assert!(
+            at(&world).distance(held) > 0.2,
+            "went on: {held} to {}",
+            at(&world)
+        );
+        assert!(!onboard.holding_for_link());
+    }
+}
