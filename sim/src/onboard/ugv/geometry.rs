@@ -1,21 +1,19 @@
-//! Where the UGV's gripper goes: face targets for the deck and the drop with the grip offset of
-//! the plate held, which deck plate to take, the plate the arm camera sees in the chassis frame,
-//! and the base poses from which the arm reaches a slot.
+//! Where the UGV's gripper and chassis go: face targets for the deck and the drop with the grip
+//! offset of the plate held, the wrist's wind-up forecast, the plate the arm camera sees in the
+//! chassis frame, and the base poses from which the arm reaches a slot (or a pile plate) from
+//! where the chassis stands.
 
 use glam::{DVec2, DVec3};
 use mason_planner::colour::Colour;
-use mason_planner::geometry::{Pose2, Rect, wrap_angle};
+use mason_planner::geometry::{Pose2, wrap_angle};
 use mason_planner::layout::{Layout, SlotId};
 use mason_planner::mission::{AgentId, UgvModel};
 
-use std::collections::VecDeque;
-
-use super::super::route::Grid;
-use super::{
-    Ctx, PICK_GRIP_HEIGHTS_M, PICK_LIFT_FLOOR_M, PICK_LOOK_HEIGHTS_M, ROUTE_CLEARANCE_M, TURN_MARGIN_M,
-    Target, UgvMachine, lowered_heights,
-};
+use super::arm::{PICK_LIFT_FLOOR_M, lowered_heights};
+use super::pick::{PICK_GRIP_HEIGHTS_M, PICK_LOOK_HEIGHTS_M};
+use super::{FacePose, Target, UgvMachine};
 use crate::convert::Frame;
+use crate::onboard::Ctx;
 use crate::perception::CameraId;
 use crate::ugv::Ugv;
 use crate::world::{SimError, World};
@@ -29,108 +27,7 @@ const ALONGSIDE_SHIFTS: u32 = 20;
 /// How far off its estimate a chassis may stand for [`reaches_from_here`] to hold.
 const REACH_SLACK_M: f64 = 0.1;
 
-/// A chassis this near the line of a drive in (beside it, between its entry and its end) drives
-/// straight on along it.
-pub const ON_RUN_IN_M: f64 = 0.05;
-
 impl UgvMachine {
-    /// Each brick it believes on its deck as the centre and half extents of its footprint in the
-    /// chassis frame (a brick lies along the chassis).
-    fn deck_footprints(&self, world: &World, agent: &AgentId) -> Result<Vec<(DVec2, DVec2)>, SimError> {
-        let u = world.ugv(agent)?;
-        Ok(self
-            .deck
-            .iter()
-            .enumerate()
-            .filter_map(|(k, colour)| {
-                let t = world.mission().bricks.get((*colour)?);
-                let at = u.deck_slot(k as u32, t.length_m, t.height_m).p_m.truncate();
-                Some((at, DVec2::new(t.length_m, t.width_m) / 2.0))
-            })
-            .collect())
-    }
-
-    /// The clearance routes keep round the runs and piles: the chassis' half diagonal, or the
-    /// furthest a corner of a brick it believes on its deck stands from its centre, and
-    /// [`TURN_MARGIN_M`]; never under [`ROUTE_CLEARANCE_M`].
-    pub(super) fn clearance(&self, world: &World, agent: &AgentId) -> Result<f64, SimError> {
-        let radius = self
-            .deck_footprints(world, agent)?
-            .into_iter()
-            .map(|(at, half)| (at.abs() + half).length())
-            .fold((self.model.size_m.truncate() / 2.0).length(), f64::max);
-        // In whole centimetres, so that loads alike share a grid.
-        let clearance = ((radius + TURN_MARGIN_M) * 100.0).ceil() / 100.0;
-        Ok(clearance.max(ROUTE_CLEARANCE_M))
-    }
-
-    /// How far the bricks it believes on its deck stand out past the chassis' left and right
-    /// sides (the outer two fixtures overhang them).
-    pub(super) fn overhang(&self, world: &World, agent: &AgentId) -> Result<[f64; 2], SimError> {
-        let half = self.model.size_m.y / 2.0;
-        let mut out = [0.0_f64; 2];
-        for (at, extent) in self.deck_footprints(world, agent)? {
-            let side = usize::from(at.y < 0.0);
-            out[side] = out[side].max(at.y.abs() + extent.y - half);
-        }
-        Ok(out)
-    }
-
-    /// The route grid that keeps `clearance_m` round the runs and the pile bricks.
-    pub(super) fn grid(&mut self, world: &World, clearance_m: f64) -> &Grid {
-        let k = match self.grids.iter().position(|(c, _)| *c == clearance_m) {
-            Some(k) => k,
-            None => {
-                let m = world.mission();
-                let layout = world.layout();
-                let mut obstacles: Vec<Rect> = layout.runs.iter().map(|r| r.footprint()).collect();
-                for b in &layout.pile_bricks {
-                    let t = m.bricks.get(b.colour);
-                    obstacles.push(Rect::new(
-                        b.pose.xy(),
-                        DVec2::new(t.length_m, t.width_m),
-                        b.pose.yaw_rad,
-                    ));
-                }
-                let grid = Grid::new(DVec2::ZERO, m.arena.size_m.truncate(), &obstacles, clearance_m);
-                self.grids.push((clearance_m, grid));
-                self.grids.len() - 1
-            }
-        };
-        &self.grids[k].1
-    }
-
-    /// A route to `entry` (then straight on to `goal`), keeping `clearance_m`. Starting on the
-    /// line from `entry` to `goal` already (backed out along it), it goes straight on to `goal`.
-    pub(super) fn route(
-        &mut self,
-        world: &World,
-        clearance_m: f64,
-        from: DVec2,
-        entry: DVec2,
-        goal: DVec2,
-    ) -> VecDeque<DVec2> {
-        let run_in = goal - entry;
-        if run_in.length() > 1e-6 {
-            let along = (from - entry).dot(run_in) / run_in.length_squared();
-            let off = (from - entry).perp_dot(run_in).abs() / run_in.length();
-            if (0.0..1.0).contains(&along) && off < ON_RUN_IN_M {
-                return VecDeque::from([goal]);
-            }
-        }
-        let mut path: VecDeque<DVec2> = self
-            .grid(world, clearance_m)
-            .route(from, entry)
-            .unwrap_or_else(|| vec![from, entry])
-            .into_iter()
-            .skip(1)
-            .collect();
-        if goal.distance(entry) > 1e-6 {
-            path.push_back(goal);
-        }
-        path
-    }
-
     /// The gripper face targets for `to`, `up_m` above it, in the chassis frame, best first. The
     /// brick's centre goes where the target says; the face sits at the plate held, and either of
     /// two headings puts it there. Best is the one whose face the arm reaches at the target
@@ -144,7 +41,7 @@ impl UgvMachine {
         agent: &AgentId,
         to: Target,
         up_m: f64,
-    ) -> Result<Vec<(DVec3, f64)>, SimError> {
+    ) -> Result<Vec<FacePose>, SimError> {
         let u = world.ugv(agent)?;
         let arm = u.model.arm.mount_xyz_m.truncate();
         let base = u.arm_base(&Frame::IDENTITY);
@@ -182,10 +79,10 @@ impl UgvMachine {
             both
         };
         let base = match to {
-            Target::Looked => self.looked.into_iter().collect(),
+            Target::Looked => self.looked.into_iter().map(|f| (f.p_m, f.yaw_rad)).collect(),
             Target::Drop => self
                 .drop
-                .map(|(c, yaw)| centred(c, yaw, self.grip_offset))
+                .map(|d| centred(d.p_m, d.yaw_rad, self.grip_offset))
                 .unwrap_or_default(),
             Target::Deck(k) => {
                 let colour = self.deck[k as usize].or(self.holding);
@@ -197,7 +94,10 @@ impl UgvMachine {
         };
         Ok(base
             .into_iter()
-            .map(|(p, yaw)| (p + DVec3::Z * up_m, yaw))
+            .map(|(p, yaw)| FacePose {
+                p_m: p + DVec3::Z * up_m,
+                yaw_rad: yaw,
+            })
             .collect())
     }
 
@@ -216,37 +116,6 @@ impl UgvMachine {
             .ok()
             .map(|path| path.back().map_or(u.arm.q_rad[5], |q| q[5]).abs())
     }
-
-    /// Before taking a brick off the deck: the plate nearest the arm, so that the long orange
-    /// brick is reached by an end plate.
-    pub(super) fn choose_deck_plate(
-        &mut self,
-        world: &World,
-        agent: &AgentId,
-        k: u32,
-    ) -> Result<(), SimError> {
-        let u = world.ugv(agent)?;
-        let arm = u.model.arm.mount_xyz_m.truncate();
-        let Some(colour) = self.deck[k as usize] else {
-            return Ok(());
-        };
-        let t = world.mission().bricks.get(colour);
-        let slot = u.deck_slot(k, t.length_m, t.height_m);
-        let axis = DVec2::from_angle(crate::bricks::brick_yaw(&slot));
-        let best = t
-            .plates
-            .iter()
-            .map(|p| p.offset_m)
-            .min_by(|a, b| {
-                let pa = slot.p_m.truncate() + axis * *a;
-                let pb = slot.p_m.truncate() + axis * *b;
-                pa.distance(arm).total_cmp(&pb.distance(arm))
-            })
-            .unwrap_or(0.0);
-        // Centre from face, in the slot's heading frame.
-        self.grip_offset = DVec2::new(-best, 0.0);
-        Ok(())
-    }
 }
 
 /// The plate the arm camera sees: its centre on the plate's surface and its heading, both in
@@ -256,7 +125,7 @@ pub(super) fn locate_plate(
     agent: &AgentId,
     colour: Colour,
     chassis: &Frame,
-) -> Result<Option<(DVec3, f64)>, SimError> {
+) -> Result<Option<FacePose>, SimError> {
     let cam_id = CameraId::new(agent, "arm");
     let Some(d) = ctx.perception.pick(ctx.world, &cam_id, Some(colour))? else {
         return Ok(None);
@@ -269,7 +138,10 @@ pub(super) fn locate_plate(
     let a = at(d.centre_px - axis);
     let b = at(d.centre_px + axis);
     let yaw = (b - a).truncate().to_angle();
-    Ok(Some((at(d.centre_px), yaw)))
+    Ok(Some(FacePose {
+        p_m: at(d.centre_px),
+        yaw_rad: yaw,
+    }))
 }
 
 /// What decides whether the arm reaches a slot from a chassis pose: the other runs of its wall
