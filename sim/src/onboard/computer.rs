@@ -8,7 +8,7 @@ use mason_planner::colour::Colour;
 use mason_planner::messages::{ReportedStatus, TaskId, TaskKind, Telemetry, ToStation};
 use mason_planner::mission::AgentId;
 
-use super::link::{QUERY_RESEND_SECS, STATUS_REPEATS};
+use super::link::{QUERY_RESEND_SECS, STATUS_REPEATS, Unconfirmed};
 use super::{Armed, ControlSample, Ctx, Machine, StageResult};
 use crate::world::{SimError, World};
 
@@ -29,7 +29,7 @@ pub struct Onboard {
     pub(super) query_at: f64,
     pub(super) next_telemetry: f64,
     /// The last status (a task's engagement or its end), still being repeated.
-    pub(super) unconfirmed: Option<(ToStation, u32)>,
+    pub(super) unconfirmed: Option<Unconfirmed>,
     pub(super) telemetry_period: f64,
     /// When the station was last heard (any message: it sends a heartbeat every second).
     pub(super) last_heard: f64,
@@ -202,7 +202,10 @@ impl Onboard {
         };
         ctx.out.push(report.clone());
         ctx.out.push(self.telemetry(ctx.world)?);
-        self.unconfirmed = Some((report, STATUS_REPEATS - 1));
+        self.unconfirmed = Some(Unconfirmed {
+            msg: report,
+            repeats_left: STATUS_REPEATS - 1,
+        });
         Ok(())
     }
 

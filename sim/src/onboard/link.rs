@@ -15,6 +15,14 @@ pub const QUERY_RESEND_SECS: f64 = 3.0;
 /// task can take longer than that.
 pub const STATUS_REPEATS: u32 = 3;
 
+/// The last status sent (a task's engagement or its end), still to be repeated.
+#[derive(Debug, Clone)]
+pub(super) struct Unconfirmed {
+    pub(super) msg: ToStation,
+    /// Telemetry periods it is still to be sent in.
+    pub(super) repeats_left: u32,
+}
+
 impl Onboard {
     /// A message from the station.
     pub fn receive(
@@ -52,7 +60,10 @@ impl Onboard {
                     status: ReportedStatus::Engaged,
                 };
                 out.push(engaged.clone());
-                self.unconfirmed = Some((engaged, STATUS_REPEATS - 1));
+                self.unconfirmed = Some(Unconfirmed {
+                    msg: engaged,
+                    repeats_left: STATUS_REPEATS - 1,
+                });
             }
             ToVehicle::NoTask { retry_after_secs, .. } => {
                 if self.task.is_none() {
@@ -103,7 +114,11 @@ impl Onboard {
                 agent: self.agent.clone(),
             });
             ctx.out.push(self.telemetry(ctx.world)?);
-            if let Some((msg, left)) = &mut self.unconfirmed {
+            if let Some(Unconfirmed {
+                msg,
+                repeats_left: left,
+            }) = &mut self.unconfirmed
+            {
                 ctx.out.push(msg.clone());
                 *left -= 1;
                 if *left == 0 {

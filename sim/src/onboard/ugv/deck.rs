@@ -3,6 +3,7 @@
 //! deck brick the magnet takes.
 
 use glam::DVec2;
+use mason_planner::colour::Colour;
 use mason_planner::messages::FailReason;
 use mason_planner::mission::AgentId;
 
@@ -13,6 +14,13 @@ use crate::world::{SimError, World};
 /// A deck fixture whose brick the magnet failed to take this many times in a row is written off:
 /// the brick stays clamped there, no longer counted as carried, and the fixture is not used again.
 pub const DECK_MISS_LIMIT: u32 = 2;
+
+/// A deck brick and the fixture it came from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct DeckBrick {
+    pub(super) fixture: u32,
+    pub(super) colour: Colour,
+}
 
 /// A brick's footprint on the deck, in the chassis frame (a brick lies along the chassis).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -129,7 +137,10 @@ impl UgvMachine {
             unreachable!("step dispatches only an Unstowed stage here");
         };
         self.holding = self.deck[*slot as usize].take();
-        self.unstowed = self.holding.map(|c| (*slot, c));
+        self.unstowed = self.holding.map(|c| DeckBrick {
+            fixture: *slot,
+            colour: c,
+        });
         self.deck_misses[*slot as usize] = 0;
         Ok(StageResult::Done)
     }

@@ -32,6 +32,7 @@ use crate::ugv::arm::HOME_RAD;
 use crate::world::{SimError, World};
 pub use arm::{DROP_APPROACH_FLOOR_M, PICK_LIFT_FLOOR_M};
 pub use deck::DECK_MISS_LIMIT;
+use deck::DeckBrick;
 pub use drive::{
     APPROACH_HOLD_M, DRIVE_TIMEOUT_SECS, REVERSE_TIMEOUT_SECS, ROUTE_CLEARANCE_M, TURN_MARGIN_M,
 };
@@ -184,7 +185,7 @@ pub struct UgvMachine {
     placing_from: Option<u32>,
     /// A deck brick in the gripper on its way to the wall, and the fixture it came from: still
     /// carried (telemetry reports it) until the look after the place, or until it is back.
-    unstowed: Option<(u32, Colour)>,
+    unstowed: Option<DeckBrick>,
     /// A place that failed with its brick in the gripper: the reason, reported once the brick
     /// is back on the deck.
     failing: Option<FailReason>,
@@ -232,7 +233,7 @@ impl UgvMachine {
         self.deck
             .iter()
             .flatten()
-            .chain(self.unstowed.as_ref().map(|(_, c)| c))
+            .chain(self.unstowed.as_ref().map(|b| &b.colour))
             .copied()
             .collect()
     }
@@ -299,7 +300,9 @@ impl UgvMachine {
         // its fixture before anything else, and the new task plans with it there. One let go
         // already lies where it was let go.
         let restow = match self.unstowed.take() {
-            Some((k, colour)) if matches!(world.magnet_status(agent)?, MagnetStatus::Holding { .. }) => {
+            Some(DeckBrick { fixture: k, colour })
+                if matches!(world.magnet_status(agent)?, MagnetStatus::Holding { .. }) =>
+            {
                 self.deck[k as usize] = Some(colour);
                 Some(restow_stages(k, colour))
             }

@@ -6,7 +6,7 @@ use mason_planner::colour::Colour;
 use mason_planner::messages::{FailReason, TaskKind};
 use mason_planner::mission::AgentId;
 
-use super::deck::DECK_MISS_LIMIT;
+use super::deck::{DECK_MISS_LIMIT, DeckBrick};
 use super::{Stage, Target, UgvMachine};
 use crate::magnet::MagnetStatus;
 use crate::onboard::{Ctx, StageResult};
@@ -55,7 +55,7 @@ impl UgvMachine {
                     self.drive_next_place = true;
                 }
                 let held = matches!(ctx.world.magnet_status(agent)?, MagnetStatus::Holding { .. });
-                if let Some((k, colour)) = self.unstowed
+                if let Some(DeckBrick { fixture: k, colour }) = self.unstowed
                     && held
                     && self.failing.is_none()
                 {
