@@ -65,6 +65,7 @@ pub struct Armed {
     pub slip_next_place: bool,
 }
 
+/// Each vehicle kind's state machine.
 #[derive(Debug, Clone)]
 pub enum Machine {
     Uav(uav::UavMachine),
