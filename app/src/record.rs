@@ -158,7 +158,7 @@ impl Recorder {
             let task = o
                 .task
                 .as_ref()
-                .map_or("idle".to_string(), |(id, k)| format!("{id}: {}", k.name()));
+                .map_or("idle".to_string(), |t| format!("{}: {}", t.id, t.kind.name()));
             let carrying = match &o.machine {
                 Machine::Uav(m) => m.carrying.map(|c| c.to_string()).unwrap_or_default(),
                 Machine::Ugv(m) => m

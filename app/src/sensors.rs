@@ -294,7 +294,7 @@ impl RenderedPerception {
             return Ok(None);
         };
         let point = DVec3::new(p.x, p.y, exp.point.z);
-        let (body, _) = world.mount_frames(&camera.agent)?;
+        let body = world.mount_frames(&camera.agent)?.body;
         let run_dir = body.q.conjugate() * (q - p).normalize_or(run.dir.extend(0.0));
         // The line's point, level with the edge's: in the plane the last brick stands on (the
         // channel's floor), or for a channel's start in the edge's own.

@@ -15,7 +15,7 @@ use serde::Serialize;
 use crate::bricks::Balance;
 use crate::faults::Fault;
 use crate::link::{Link, LinkStats};
-use crate::onboard::{Ctx, Machine, Onboard, uav::UavMachine, ugv::UgvMachine};
+use crate::onboard::{Ctx, Machine, Onboard, TaskInHand, uav::UavMachine, ugv::UgvMachine};
 use crate::perception::{Oracle, Perception};
 use crate::scoring::{self, Score};
 use crate::world::{SimError, Vehicle, World};
@@ -242,7 +242,14 @@ impl Trial {
                         !self.world.attach_fail_armed(agent)?
                     } else {
                         let due = self.onboard_of(agent).is_some_and(|o| {
-                            o.picks == *nth && matches!(o.task, Some((_, TaskKind::Pick { .. })))
+                            o.picks == *nth
+                                && matches!(
+                                    o.task,
+                                    Some(TaskInHand {
+                                        kind: TaskKind::Pick { .. },
+                                        ..
+                                    })
+                                )
                         });
                         if due {
                             self.world.fail_next_attach(agent)?;
@@ -253,7 +260,14 @@ impl Trial {
                 }
                 Fault::PlaceSlip { agent, nth } => {
                     let due = self.onboard_of(agent).is_some_and(|o| {
-                        o.places == *nth && matches!(o.task, Some((_, TaskKind::Place { .. })))
+                        o.places == *nth
+                            && matches!(
+                                o.task,
+                                Some(TaskInHand {
+                                    kind: TaskKind::Place { .. },
+                                    ..
+                                })
+                            )
                     });
                     if due && let Some(o) = self.onboard.iter_mut().find(|o| &o.agent == agent) {
                         o.armed.slip_next_place = true;

@@ -381,7 +381,7 @@ fn the_ugv_fills_its_deck_with_mixed_bricks_and_picks_and_lays_neighbours_from_o
     let mut oracle = Oracle::new(&world);
     let agent = AgentId::new("ugv1");
     let mut m = M::Ugv(ugv(&world));
-    let chassis = |world: &World| world.mount_frames(&agent).unwrap().0.p_m;
+    let chassis = |world: &World| world.mount_frames(&agent).unwrap().body.p_m;
     let mut picked_from_here = 0;
     for (k, colour) in [Colour::Red, Colour::Red, Colour::Red, Colour::Blue]
         .into_iter()
@@ -504,7 +504,8 @@ fn every_ugv_base_pose_keeps_the_chassis_off_the_walls_other_runs() {
     for slot in layout.slots.iter().filter(|s| s.wall == WallKind::Ugv) {
         // Held by the centre plate (placed facing the wall) and by an end plate (alongside).
         for grip in [0.0, 0.805] {
-            let Some((base, _)) = mason_sim::onboard::ugv::base_pose(&world, &model, slot.id, grip, [0.0; 2])
+            let Some(mason_sim::onboard::ugv::BasePose { chassis: base, .. }) =
+                mason_sim::onboard::ugv::base_pose(&world, &model, slot.id, grip, [0.0; 2])
             else {
                 continue;
             };
@@ -747,7 +748,7 @@ fn a_place_whose_reference_is_out_of_the_arms_reach_to_look_at_is_driven_to() {
         eprintln!("pick #{k}: {r:?} after {t:.1} s");
         assert_eq!(r, StageResult::Done);
     }
-    let chassis = |world: &World| world.mount_frames(&agent).unwrap().0.p_m;
+    let chassis = |world: &World| world.mount_frames(&agent).unwrap().body.p_m;
     let place = place_task(&world, second.id, None);
     let (r, _) = run_ugv(&mut world, &mut oracle, &mut m, &agent, &place);
     assert_eq!(r, StageResult::Done);
@@ -796,7 +797,9 @@ fn an_alongside_base_pose_stands_off_the_run_by_what_overhangs_the_chassis_on_it
         .unwrap()
         .clone();
     let off_line = |overhang: [f64; 2]| {
-        let (base, _) = mason_sim::onboard::ugv::base_pose(&world, &model, slot.id, 0.805, overhang).unwrap();
+        let base = mason_sim::onboard::ugv::base_pose(&world, &model, slot.id, 0.805, overhang)
+            .unwrap()
+            .chassis;
         (base.p_m - line.start_m.truncate()).perp_dot(line.dir).abs()
     };
     let bare = off_line([0.0; 2]);

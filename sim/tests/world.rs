@@ -312,7 +312,7 @@ fn the_magnet_pulls_a_plate_within_its_reach_up_against_the_face() {
     let mut w = world();
     // The face stops 1.5 cm over the plate, within the magnet's 2 cm reach.
     let (id, target, yaw) = grip_the_top_brick_from(&mut w, Colour::Red, 0.015);
-    let face = |w: &World| w.mount_frames(&ugv1).unwrap().1.unwrap().p_m;
+    let face = |w: &World| w.mount_frames(&ugv1).unwrap().tool.unwrap().p_m;
     let top = plate_top(&w, id, 0.0);
     assert!(
         (top.z - face(&w).z).abs() < 0.002,

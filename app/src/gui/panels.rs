@@ -195,7 +195,7 @@ pub fn fleet(app: &mut MasonApp, ui: &mut egui::Ui) {
                 let task = o
                     .task
                     .as_ref()
-                    .map_or("idle".to_string(), |(id, k)| format!("{id}: {}", k.name()));
+                    .map_or("idle".to_string(), |t| format!("{}: {}", t.id, t.kind.name()));
                 let carrying = match &o.machine {
                     Machine::Uav(m) => m.carrying.map(|c| c.to_string()).unwrap_or("nothing".into()),
                     Machine::Ugv(m) => {
@@ -407,7 +407,7 @@ fn cameras_of(app: &MasonApp, agent: &AgentId) -> Vec<String> {
 /// The run and layer the agent is about to place in, if its task is a place.
 fn place_target(app: &MasonApp, agent: &AgentId) -> Option<mason_sim::PlaceTarget> {
     let o = app.live.trial.onboard().iter().find(|o| &o.agent == agent)?;
-    let TaskKind::Place { slot, .. } = &o.task.as_ref()?.1 else {
+    let TaskKind::Place { slot, .. } = &o.task.as_ref()?.kind else {
         return None;
     };
     let s = app.live.trial.world().layout().slot(*slot);
@@ -421,7 +421,7 @@ fn place_target(app: &MasonApp, agent: &AgentId) -> Option<mason_sim::PlaceTarge
 /// The colour the agent's task is after, for the detector overlay.
 fn task_colour(app: &MasonApp, agent: &AgentId) -> Option<Colour> {
     let o = app.live.trial.onboard().iter().find(|o| &o.agent == agent)?;
-    match &o.task.as_ref()?.1 {
+    match &o.task.as_ref()?.kind {
         TaskKind::Pick { colour, .. } | TaskKind::Place { colour, .. } => Some(*colour),
         _ => None,
     }

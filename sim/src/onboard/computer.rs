@@ -12,13 +12,20 @@ use super::link::{QUERY_RESEND_SECS, STATUS_REPEATS, Unconfirmed};
 use super::{Armed, ControlSample, Ctx, Machine, StageResult};
 use crate::world::{SimError, World};
 
+/// The task a vehicle has in hand: the station's id for it and what it asks.
+#[derive(Debug, Clone)]
+pub struct TaskInHand {
+    pub id: TaskId,
+    pub kind: TaskKind,
+}
+
 /// One vehicle's onboard computer.
 #[derive(Debug, Clone)]
 pub struct Onboard {
     pub agent: AgentId,
     pub machine: Machine,
     /// The task in hand.
-    pub task: Option<(TaskId, TaskKind)>,
+    pub task: Option<TaskInHand>,
     pub frozen: bool,
     pub down_until: Option<f64>,
     pub picks: u32,
@@ -121,7 +128,7 @@ impl Onboard {
                 Machine::Ugv(m) => m.stop(ctx.world, &self.agent),
             };
         }
-        let Some((task, kind)) = self.task.clone() else {
+        let Some(TaskInHand { id: task, kind }) = self.task.clone() else {
             if ctx.now >= self.query_at && self.unconfirmed.is_none() {
                 self.query_at = ctx.now + QUERY_RESEND_SECS;
                 ctx.out.push(ToStation::TaskQuery {

@@ -4,7 +4,7 @@
 
 use mason_planner::messages::{Command, ReportedStatus, TaskKind, ToStation, ToVehicle};
 
-use super::{Ctx, Machine, Onboard};
+use super::{Ctx, Machine, Onboard, TaskInHand};
 use crate::world::{SimError, World};
 
 /// A query with no answer is sent again after this long.
@@ -39,7 +39,7 @@ impl Onboard {
         match msg {
             ToVehicle::Heartbeat => {}
             ToVehicle::Assign { task, kind } => {
-                if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
+                if self.task.as_ref().is_some_and(|t| t.id == task) {
                     // A repeat of the assignment we are doing: confirm again.
                 } else {
                     match &mut self.machine {
@@ -52,7 +52,7 @@ impl Onboard {
                     if matches!(kind, TaskKind::Place { .. }) {
                         self.places += 1;
                     }
-                    self.task = Some((task, kind));
+                    self.task = Some(TaskInHand { id: task, kind });
                 }
                 let engaged = ToStation::TaskStatus {
                     agent: self.agent.clone(),
@@ -90,7 +90,7 @@ impl Onboard {
                     self.frozen = false;
                 }
                 Command::Cancel { task } => {
-                    if self.task.as_ref().is_some_and(|(t, _)| *t == task) {
+                    if self.task.as_ref().is_some_and(|t| t.id == task) {
                         self.task = None;
                         self.unconfirmed = None;
                         self.idle(world)?;

@@ -125,7 +125,7 @@ impl World {
             });
         };
         let camera = PinholeCamera::new(spec);
-        let (body, tool) = self.mount_frames(&id.agent)?;
+        let crate::world::MountFrames { body, tool } = self.mount_frames(&id.agent)?;
         let link = match (spec.mount_link, tool) {
             (MountLink::Tool, Some(tool)) => tool,
             _ => body,
@@ -368,7 +368,7 @@ pub fn true_place(
     if !cam.in_image(point_px) {
         return Ok(None);
     }
-    let (body, _) = world.mount_frames(&camera.agent)?;
+    let body = world.mount_frames(&camera.agent)?.body;
     let d = ahead_px - point_px;
     let body_dir = body.q.conjugate() * dir;
     let along = (point - run.start_m).truncate().dot(run.dir);

@@ -12,6 +12,7 @@ use mason_planner::mission::AgentId;
 
 use super::Probe;
 use crate::magnet::MagnetStatus;
+use crate::onboard::TaskInHand;
 use crate::world::{Vehicle, World};
 use crate::{BrickId, BrickState, Trial};
 
@@ -110,7 +111,11 @@ impl PlaceLog {
                     return;
                 };
                 let o = trial.onboard().iter().find(|o| &o.agent == agent);
-                if let Some((_, TaskKind::Place { slot, .. })) = o.and_then(|o| o.task.as_ref()) {
+                if let Some(TaskInHand {
+                    kind: TaskKind::Place { slot, .. },
+                    ..
+                }) = o.and_then(|o| o.task.as_ref())
+                {
                     self.falling.push(Release {
                         brick: held.brick,
                         slot: *slot,

@@ -118,7 +118,7 @@ fn episode_line(e: &Episode, end_secs: f64) -> String {
 
 fn onboard_task(trial: &Trial, agent: &AgentId) -> Option<String> {
     let o = trial.onboard().iter().find(|o| &o.agent == agent)?;
-    o.task.as_ref().map(|(_, k)| k.name().to_string())
+    o.task.as_ref().map(|t| t.kind.name().to_string())
 }
 
 /// An agent's task, whether it is frozen, and the station's mode and leg altitude for it.

@@ -8,6 +8,7 @@ use std::str::FromStr;
 use super::{Probe, on_period};
 use crate::Trial;
 use crate::onboard::Machine;
+use crate::world::MountFrames;
 
 /// How often the trace samples, in sim seconds.
 pub const TRACE_PERIOD_SECS: f64 = 0.5;
@@ -84,7 +85,7 @@ fn trace_vehicle(trial: &Trial, o: &crate::onboard::Onboard, out: &mut Vec<Strin
     out.push(format!(
         "{now:7.1} s {} task {:?} at {:.2?} frozen {} link hold {} mode {mode:?} waits at {:.2?} control {:?}",
         o.agent,
-        o.task.as_ref().map(|t| t.1.name()),
+        o.task.as_ref().map(|t| t.kind.name()),
         frame.p_m,
         o.frozen,
         o.holding_for_link(),
@@ -94,7 +95,7 @@ fn trace_vehicle(trial: &Trial, o: &crate::onboard::Onboard, out: &mut Vec<Strin
     let Machine::Ugv(m) = &o.machine else {
         return;
     };
-    let Ok((_, Some(tool))) = w.mount_frames(&o.agent) else {
+    let Ok(MountFrames { tool: Some(tool), .. }) = w.mount_frames(&o.agent) else {
         return;
     };
     let magnet = w

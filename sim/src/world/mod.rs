@@ -45,6 +45,14 @@ pub const ARM_TIP_SPEED_MPS: f64 = 1.0;
 /// A gripped brick forced this far from where the magnet holds it has been torn off.
 pub const MAGNET_TEAR_M: f64 = 0.03;
 
+/// The frames a vehicle's cameras mount on: the body (UAV) or chassis (UGV), and a UGV's tool
+/// mount frame (x along the flange's x, z back out of the gripper face).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MountFrames {
+    pub body: Frame,
+    pub tool: Option<Frame>,
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     #[error("the mission has errors:\n{}", list(.0))]
@@ -640,11 +648,13 @@ impl World {
             .collect()
     }
 
-    /// The frames cameras mount on: the body (UAV) or chassis (UGV), and a UGV's tool mount
-    /// frame (x along the flange's x, z back out of the gripper face).
-    pub fn mount_frames(&self, agent: &AgentId) -> Result<(Frame, Option<Frame>), SimError> {
+    /// The frames cameras mount on ([`MountFrames`]).
+    pub fn mount_frames(&self, agent: &AgentId) -> Result<MountFrames, SimError> {
         Ok(match self.vehicle(agent)? {
-            Vehicle::Uav(u) => (u.frame(&self.physics.bodies), None),
+            Vehicle::Uav(u) => MountFrames {
+                body: u.frame(&self.physics.bodies),
+                tool: None,
+            },
             Vehicle::Ugv(u) => {
                 let chassis = u.chassis(&self.physics.bodies);
                 let tool = Frame::from_pose(self.physics.bodies[u.tool].position());
@@ -652,7 +662,10 @@ impl World {
                     DVec3::ZERO,
                     DQuat::from_rotation_x(std::f64::consts::PI),
                 ));
-                (chassis, Some(mount))
+                MountFrames {
+                    body: chassis,
+                    tool: Some(mount),
+                }
             }
         })
     }

@@ -202,8 +202,16 @@ impl<'a> SlotReach<'a> {
     }
 }
 
+/// Where the UGV stands to place a brick: a chassis pose from which the arm reaches the slot,
+/// and the free point it is driven to that pose from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BasePose {
+    pub chassis: Pose2,
+    pub entry_m: DVec2,
+}
+
 /// A chassis pose from which the arm reaches the slot, and the free point it is driven to
-/// from. A brick held by its centre is placed facing the wall (the outer side of the L first, the
+/// from ([`BasePose`]). A brick held by its centre is placed facing the wall (the outer side of the L first, the
 /// slot ahead or 0.2 m to either side); one held `grip_offset_m` off centre (the orange brick by an
 /// end plate) is placed from alongside the run, driven in straight from beyond its far end.
 ///
@@ -215,7 +223,7 @@ pub fn base_pose(
     slot: SlotId,
     grip_offset_m: f64,
     overhang_m: [f64; 2],
-) -> Option<(Pose2, DVec2)> {
+) -> Option<BasePose> {
     let (reach, run) = SlotReach::new(world, model, slot)?;
     let s = world.layout().slot(slot);
     let along = (s.start_m + s.end_m) / 2.0;
@@ -237,7 +245,10 @@ pub fn base_pose(
                 let p = run.start_m.truncate() + run.dir * (along + shift) + side * (sign * standoff);
                 let chassis = Pose2::new(p, (-side * sign).to_angle());
                 if reach.reaches(&chassis, reach.top) {
-                    return Some((chassis, p - DVec2::from_angle(chassis.yaw_rad) * 1.5));
+                    return Some(BasePose {
+                        chassis,
+                        entry_m: p - DVec2::from_angle(chassis.yaw_rad) * 1.5,
+                    });
                 }
             }
         }
@@ -264,7 +275,10 @@ pub fn base_pose(
             if let Some(k) = middle_of_longest_stretch(&reached) {
                 let (shift, chassis) = at(k);
                 let beyond = run.length_m - (along + shift) + 2.0;
-                return Some((chassis, chassis.p_m + run.dir * beyond));
+                return Some(BasePose {
+                    chassis,
+                    entry_m: chassis.p_m + run.dir * beyond,
+                });
             }
         }
     }

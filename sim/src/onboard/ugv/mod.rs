@@ -36,7 +36,7 @@ use deck::DeckBrick;
 pub use drive::{
     APPROACH_HOLD_M, DRIVE_TIMEOUT_SECS, REVERSE_TIMEOUT_SECS, ROUTE_CLEARANCE_M, TURN_MARGIN_M,
 };
-pub use geometry::{ALONGSIDE_CLEARANCE_M, base_pose};
+pub use geometry::{ALONGSIDE_CLEARANCE_M, BasePose, base_pose};
 use outcome::{restow_stages, unplanned};
 pub use pick::{PICK_GRIP_HEIGHTS_M, PICK_LOOK_HEIGHTS_M, PICK_RANGE_SLACK_M};
 pub use place::{LOOK_CLEAR_RADIUS_M, LOOK_CLEARANCE_M, LOOK_SHIFT_PER_HEIGHT, LOOK_SHIFTS_M};

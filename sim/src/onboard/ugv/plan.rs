@@ -9,7 +9,7 @@ use mason_planner::layout::SlotId;
 use mason_planner::messages::{PlaceReference, TaskKind};
 use mason_planner::mission::AgentId;
 
-use super::geometry::{self, base_pose};
+use super::geometry::{self, BasePose, base_pose};
 use super::pick::PICK_GRIP_HEIGHTS_M;
 use super::{LOOK_HEIGHT_M, Stage, Target, UgvMachine};
 use crate::convert::Frame;
@@ -228,13 +228,17 @@ impl UgvMachine {
         };
         self.placing_from = Some(k as u32);
         if !stay {
-            let Some((base, entry)) = base_pose(
+            let Some(BasePose {
+                chassis: base,
+                entry_m: entry,
+            }) = base_pose(
                 world,
                 &self.model,
                 slot,
                 self.place_grip(world, colour),
                 self.overhang(world, agent)?,
-            ) else {
+            )
+            else {
                 self.stages.clear();
                 return Ok(());
             };
