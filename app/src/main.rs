@@ -48,6 +48,9 @@ enum Command {
     Shot(cli::shot::Args),
     /// Run one of the seed's detectors on an image and print the detection as JSON.
     Detect(cli::detect::Args),
+    /// Run many trials over seeds and variants (missions, patterns, --set values) and sum them
+    /// up with standard errors and paired differences.
+    Sweep(cli::sweep::Args),
     /// Run the trials behind docs/figures.md and write its tables (Markdown).
     Figures(cli::figures::Args),
 }
@@ -65,6 +68,7 @@ impl Command {
             Command::Shot(args) => cli::shot::run(&args),
             Command::Detect(args) => cli::detect::run(&args),
             Command::Figures(args) => cli::figures::run(&args),
+            Command::Sweep(args) => cli::sweep::run(&args),
         }
     }
 }

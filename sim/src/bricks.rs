@@ -8,7 +8,7 @@ use mason_planner::geometry::wrap_angle;
 use mason_planner::layout::{Layout, PileBrickId, SlotId};
 use mason_planner::mission::{AgentId, Plate, ScoringRule};
 use rapier3d::prelude::RigidBodyHandle;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::convert::Frame;
 
@@ -64,7 +64,7 @@ pub struct Brick {
 }
 
 /// How many bricks are in each state; the total never changes.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Balance {
     pub in_pile: u32,
     pub gripped: u32,

@@ -27,6 +27,7 @@ pub mod rehearsal;
 pub mod scene;
 pub mod scoring;
 pub mod site;
+pub mod sweep;
 pub mod trial;
 pub mod uav;
 pub mod ugv;

@@ -7,7 +7,7 @@ use mason_planner::colour::{Colour, WallKind};
 use mason_planner::geometry::wrap_angle;
 use mason_planner::layout::SlotId;
 use mason_planner::mission::ScoringKind;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::bricks::{BrickId, BrickState, brick_yaw};
 use crate::world::World;
@@ -37,7 +37,7 @@ pub struct WallScore {
     pub max_points: f64,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct ErrorStats {
     pub bricks: usize,
     pub mean_position_m: f64,

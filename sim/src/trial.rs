@@ -10,7 +10,7 @@ use mason_planner::messages::{STATION_HEARTBEAT_SECS, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_planner::rng::{RunRng, subsystem_rng};
 use mason_planner::station::{GroundStation, StationError};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::bricks::Balance;
 use crate::faults::Fault;
@@ -36,7 +36,7 @@ pub enum TrialError {
 }
 
 /// A fault of the schedule, when it fired and what the station did about it.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FaultRecord {
     pub fault: Fault,
     pub fired_at_secs: Option<f64>,
@@ -45,7 +45,7 @@ pub struct FaultRecord {
     pub handled: Vec<String>,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct AgentCounts {
     pub picks_started: u32,
     pub places_started: u32,
@@ -53,7 +53,7 @@ pub struct AgentCounts {
 }
 
 /// The moment two flying UAVs came closest.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClosestApproach {
     pub time_secs: f64,
     pub agents: [AgentId; 2],
@@ -61,7 +61,7 @@ pub struct ClosestApproach {
 }
 
 /// What a trial ended with.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrialReport {
     /// Every slot of the pattern was reported laid.
     pub completed: bool,

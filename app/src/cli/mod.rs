@@ -11,6 +11,7 @@ pub mod plan;
 pub mod report;
 pub mod run;
 pub mod shot;
+pub mod sweep;
 pub mod validate;
 
 use std::path::{Path, PathBuf};

@@ -1,0 +1,252 @@
+//! A sweep's directory: `sweep.json` (its id and parameters, so that a directory never mixes
+//! two sweeps), `trials/v0-seed17.json` (one report per trial) or `trials/v0-seed17.failed.json`
+//! (a trial's error), and the summary files. Every file is written atomically.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use mason_planner::mission::write_atomic;
+use mason_sim::TrialReport;
+use mason_sim::sweep::{self, Shard, SweepSummary, TrialKey, TrialOutcome, Variant};
+use serde::{Deserialize, Serialize};
+
+use super::{Sweep, markdown};
+
+/// What `sweep.json` holds: the sweep's id and parameters, and every seed any run of it has
+/// asked for.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Manifest {
+    pub id: String,
+    pub seeds: Vec<u64>,
+    pub variants: Vec<String>,
+    pub time_limit_secs: f64,
+    pub faults: Vec<mason_sim::Fault>,
+}
+
+pub fn manifest(sweep: &Sweep) -> Manifest {
+    Manifest {
+        id: sweep.id.clone(),
+        seeds: sweep.seeds.clone(),
+        variants: sweep.variants.iter().map(|v| v.label.clone()).collect(),
+        time_limit_secs: sweep.limit_secs,
+        faults: sweep.faults.clone(),
+    }
+}
+
+/// One trial's report as a sweep keeps it: which variant and seed, and the trial's report.
+#[derive(Debug, Serialize, Deserialize)]
+struct TrialFile {
+    variant: usize,
+    label: String,
+    seed: u64,
+    #[serde(flatten)]
+    report: TrialReport,
+}
+
+/// A trial that failed, and why.
+#[derive(Debug, Serialize, Deserialize)]
+struct FailedFile {
+    variant: usize,
+    label: String,
+    seed: u64,
+    error: String,
+}
+
+/// The slice this process runs: `--shard I/N`, else a Slurm array task's, else a Kubernetes
+/// indexed job's (with `--shards N`), else the whole list.
+pub fn shard_from(flag: Option<Shard>, shards: Option<usize>) -> anyhow::Result<Option<Shard>> {
+    if flag.is_some() {
+        return Ok(flag);
+    }
+    let var = |name: &str| -> anyhow::Result<Option<usize>> {
+        match std::env::var(name) {
+            Ok(v) => v
+                .trim()
+                .parse()
+                .map(Some)
+                .with_context(|| format!("{name}={v:?}: expected a whole number")),
+            Err(_) => Ok(None),
+        }
+    };
+    if let (Some(id), Some(count)) = (var("SLURM_ARRAY_TASK_ID")?, var("SLURM_ARRAY_TASK_COUNT")?) {
+        let min = var("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+        let index = id.checked_sub(min).map(|i| i + 1);
+        return index
+            .and_then(|i| Shard::new(i, count))
+            .map(Some)
+            .with_context(|| {
+                format!("SLURM_ARRAY_TASK_ID={id} is outside the array's {count} tasks from {min}")
+            });
+    }
+    if let Some(index) = var("JOB_COMPLETION_INDEX")? {
+        let count =
+            shards.context("JOB_COMPLETION_INDEX is set: give the Job's completions as --shards N")?;
+        return Shard::new(index + 1, count)
+            .map(Some)
+            .with_context(|| format!("JOB_COMPLETION_INDEX={index} is outside --shards {count}"));
+    }
+    match shards {
+        Some(_) => {
+            anyhow::bail!("--shards is for a Kubernetes indexed job (JOB_COMPLETION_INDEX); use --shard I/N")
+        }
+        None => Ok(None),
+    }
+}
+
+/// An open sweep directory.
+#[derive(Debug)]
+pub struct SweepDir {
+    path: PathBuf,
+    /// Every seed the sweep has asked for, in this run and before.
+    seeds: Vec<u64>,
+}
+
+fn write_json(path: &Path, value: &impl Serialize) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(value)? + "\n";
+    write_atomic(path, text.as_bytes()).with_context(|| format!("{}: cannot write the file", path.display()))
+}
+
+impl SweepDir {
+    /// Opens `path` for the sweep `manifest` describes, creating it, and adds its seeds to
+    /// those the directory holds; a directory that holds another sweep, or anything that is
+    /// not a sweep, is refused and left as it is.
+    pub fn open(path: &Path, manifest: &Manifest) -> anyhow::Result<SweepDir> {
+        let shown = path.display();
+        let file = path.join("sweep.json");
+        let id = &manifest.id;
+        let mut seeds = manifest.seeds.clone();
+        if file.exists() {
+            let text =
+                std::fs::read_to_string(&file).with_context(|| format!("{shown}/sweep.json: cannot read"))?;
+            let held: Manifest = serde_json::from_str(&text)
+                .with_context(|| format!("{shown}/sweep.json: not a sweep's parameters"))?;
+            if held.id != *id {
+                anyhow::bail!(
+                    "{shown} holds another sweep (id {}, this one is {id}): choose another --out; nothing was \
+                     overwritten",
+                    held.id
+                );
+            }
+            seeds = held.seeds.clone();
+            seeds.extend(manifest.seeds.iter().filter(|s| !held.seeds.contains(s)));
+        } else if path.exists()
+            && std::fs::read_dir(path)
+                .map(|mut d| d.next().is_some())
+                .unwrap_or(true)
+        {
+            anyhow::bail!(
+                "{shown} is not empty and holds no sweep: choose another --out; nothing was overwritten"
+            );
+        }
+        std::fs::create_dir_all(path.join("trials")).with_context(|| format!("{shown}: cannot create"))?;
+        let manifest = Manifest {
+            seeds,
+            ..manifest.clone()
+        };
+        write_json(&file, &manifest)?;
+        Ok(SweepDir {
+            path: path.to_path_buf(),
+            seeds: manifest.seeds,
+        })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    fn report_path(&self, key: TrialKey) -> PathBuf {
+        self.path.join("trials").join(format!("{}.json", key.stem()))
+    }
+
+    fn failed_path(&self, key: TrialKey) -> PathBuf {
+        self.path
+            .join("trials")
+            .join(format!("{}.failed.json", key.stem()))
+    }
+
+    fn read_report(&self, key: TrialKey) -> Option<TrialReport> {
+        let text = std::fs::read_to_string(self.report_path(key)).ok()?;
+        let file: TrialFile = serde_json::from_str(&text).ok()?;
+        (file.variant == key.variant && file.seed == key.seed).then_some(file.report)
+    }
+
+    /// Whether the trial's report is there and reads as one (a damaged one is run again).
+    pub fn has_report(&self, key: TrialKey) -> bool {
+        self.read_report(key).is_some()
+    }
+
+    /// Writes a trial's report, or its error.
+    pub fn write_trial(
+        &self,
+        key: TrialKey,
+        label: &str,
+        result: &Result<TrialReport, String>,
+    ) -> anyhow::Result<()> {
+        match result {
+            Ok(report) => {
+                write_json(
+                    &self.report_path(key),
+                    &TrialFile {
+                        variant: key.variant,
+                        label: label.to_string(),
+                        seed: key.seed,
+                        report: report.clone(),
+                    },
+                )?;
+                let _ = std::fs::remove_file(self.failed_path(key));
+                Ok(())
+            }
+            Err(error) => write_json(
+                &self.failed_path(key),
+                &FailedFile {
+                    variant: key.variant,
+                    label: label.to_string(),
+                    seed: key.seed,
+                    error: error.clone(),
+                },
+            ),
+        }
+    }
+
+    /// Each variant's outcomes as they stand in the directory, and the trials missing.
+    pub fn outcomes(&self, variants: &[Variant], seeds: &[u64]) -> (Vec<(String, Vec<TrialOutcome>)>, usize) {
+        let mut missing = 0;
+        let mut out = Vec::new();
+        for (index, v) in variants.iter().enumerate() {
+            let mut outcomes = Vec::new();
+            for &seed in seeds {
+                let key = TrialKey { variant: index, seed };
+                let result = match self.read_report(key) {
+                    Some(report) => Ok(report),
+                    None => match std::fs::read_to_string(self.failed_path(key))
+                        .ok()
+                        .and_then(|t| serde_json::from_str::<FailedFile>(&t).ok())
+                    {
+                        Some(f) => Err(f.error),
+                        None => {
+                            missing += 1;
+                            continue;
+                        }
+                    },
+                };
+                outcomes.push(TrialOutcome { seed, result });
+            }
+            out.push((v.label.clone(), outcomes));
+        }
+        (out, missing)
+    }
+
+    /// Writes `summary.json`, `summary.csv` and `summary.md` from the reports in the directory,
+    /// over every seed the sweep has asked for.
+    pub fn write_summary(&self, variants: &[Variant], rule_m: f64) -> anyhow::Result<SweepSummary> {
+        let seeds = &self.seeds;
+        let (outcomes, missing) = self.outcomes(variants, seeds);
+        let summary = sweep::summarize(&outcomes, rule_m);
+        write_json(&self.path.join("summary.json"), &summary)?;
+        let csv = markdown::csv(&summary);
+        write_atomic(&self.path.join("summary.csv"), csv.as_bytes()).context("cannot write summary.csv")?;
+        let md = markdown::summary(&summary, seeds, missing, rule_m);
+        write_atomic(&self.path.join("summary.md"), md.as_bytes()).context("cannot write summary.md")?;
+        Ok(summary)
+    }
+}

@@ -1,0 +1,143 @@
+//! A sweep's summary as a person reads it (`summary.md`: a table per variant and the paired
+//! differences) and as a spreadsheet takes it (`summary.csv`, one row per variant).
+
+use std::fmt::Write as _;
+
+use mason_sim::sweep::{MeanSe, SweepSummary, VariantSummary};
+
+fn mean_se(m: Option<MeanSe>) -> String {
+    m.map_or("-".to_string(), |m| m.to_string())
+}
+
+fn secs(t: Option<f64>) -> String {
+    t.map_or("-".to_string(), |t| format!("{t:.0}"))
+}
+
+fn percent(share: f64) -> String {
+    format!("{:.0} %", share * 100.0)
+}
+
+/// One line per variant: the figures an operator compares.
+pub fn variants_table(summary: &SweepSummary) -> String {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "| variant | trials (failed) | points | UAV wall done | UGV wall done | both | UAV wall done at \
+         (s, 10/50/90 %) | UGV bricks | closest UAVs | trials under the rule | bricks dropped | faults handled |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for v in &summary.variants {
+        let [q10, q50, q90] = v.uav_wall_done_secs;
+        let _ = writeln!(
+            md,
+            "| {} | {} ({}) | {} | {} | {} | {} | {} / {} / {} | {} | {} | {} | {} | {}/{} |",
+            v.variant,
+            v.trials,
+            v.failed,
+            mean_se(v.points),
+            percent(v.uav_wall_done),
+            percent(v.ugv_wall_done),
+            percent(v.both_done),
+            secs(q10),
+            secs(q50),
+            secs(q90),
+            mean_se(v.ugv_bricks),
+            v.closest_uavs_m.map_or("-".to_string(), |d| format!("{d:.2} m")),
+            v.trials_under_rule,
+            mean_se(v.dropped_bricks),
+            v.faults_handled,
+            v.faults_fired,
+        );
+    }
+    md
+}
+
+/// `summary.md`: what was run, the variants' table and the paired differences.
+pub fn summary(summary: &SweepSummary, seeds: &[u64], missing: usize, rule_m: f64) -> String {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "# Sweep summary\n\n{} variants over {} seeds. Points are the mean with its standard error; \
+         \"under the rule\" counts trials in which two flying UAVs came closer than {rule_m} m.{}\n",
+        summary.variants.len(),
+        seeds.len(),
+        if missing > 0 {
+            format!(
+                " {missing} trials have no report yet (another shard, or not run): the figures are of the rest."
+            )
+        } else {
+            String::new()
+        }
+    );
+    md.push_str(&variants_table(summary));
+    if !summary.paired.is_empty() {
+        let _ = writeln!(
+            md,
+            "\n## Against the first variant, seed by seed\n\nThe mean of the per-seed differences in points \
+             over the seeds both ran, with its standard error: a difference within about two standard \
+             errors of zero is no difference these seeds can tell.\n\n| variant | against | points difference \
+             | seeds |\n|---|---|---|---|"
+        );
+        for p in &summary.paired {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} |",
+                p.variant,
+                p.against,
+                mean_se(p.points),
+                p.points.map_or(0, |m| m.n)
+            );
+        }
+    }
+    md
+}
+
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |v| format!("{v}"))
+}
+
+fn csv_row(v: &VariantSummary) -> String {
+    let [q10, q50, q90] = v.uav_wall_done_secs;
+    [
+        csv_field(&v.variant),
+        v.trials.to_string(),
+        v.failed.to_string(),
+        opt(v.points.map(|m| m.mean)),
+        opt(v.points.and_then(|m| m.se)),
+        v.uav_wall_done.to_string(),
+        v.ugv_wall_done.to_string(),
+        v.both_done.to_string(),
+        opt(q10),
+        opt(q50),
+        opt(q90),
+        opt(v.ugv_bricks.map(|m| m.mean)),
+        opt(v.closest_uavs_m),
+        v.trials_under_rule.to_string(),
+        opt(v.dropped_bricks.map(|m| m.mean)),
+        v.faults_fired.to_string(),
+        v.faults_handled.to_string(),
+    ]
+    .join(",")
+}
+
+/// `summary.csv`: a header and one row per variant.
+pub fn csv(summary: &SweepSummary) -> String {
+    let mut out = String::from(
+        "variant,trials,failed,points_mean,points_se,uav_wall_done,ugv_wall_done,both_done,\
+         uav_wall_done_secs_p10,uav_wall_done_secs_p50,uav_wall_done_secs_p90,ugv_bricks_mean,\
+         closest_uavs_m,trials_under_rule,dropped_bricks_mean,faults_fired,faults_handled\n",
+    );
+    for v in &summary.variants {
+        out.push_str(&csv_row(v));
+        out.push('\n');
+    }
+    out
+}

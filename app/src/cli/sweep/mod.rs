@@ -1,0 +1,248 @@
+//! `mason sweep`: the cross product of missions x patterns x `--set` variants x seeds, run in
+//! parallel on `--jobs` threads, one JSON report per trial in `DIR/trials/`, and a summary
+//! (`summary.json`, `summary.csv`, `summary.md`) with each variant's figures and each later
+//! variant against the first over the same seeds. A rerun into the same directory skips the
+//! trials whose report is there; `--shard I/N` (or a Slurm or Kubernetes array index) runs one
+//! deterministic slice.
+
+mod files;
+mod markdown;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use mason_planner::validate::{Severity, validate};
+use mason_sim::sweep::{self, NamedMission, Shard, TrialKey, Variant};
+
+use super::{EXIT_INVALID, MissionSource, PatternSource};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The seeds: a list and inclusive ranges, e.g. 1..64 or 1..16,2020.
+    #[arg(long, value_name = "LIST")]
+    pub seeds: String,
+    /// A mission file (repeatable: each is a variant); the embedded mission when left out.
+    #[arg(long = "mission", value_name = "FILE")]
+    pub missions: Vec<PathBuf>,
+    /// An official pattern file that replaces each mission's pattern (repeatable).
+    #[arg(long = "pattern", value_name = "FILE")]
+    pub patterns: Vec<PathBuf>,
+    /// A fault schedule every trial runs under (TOML `[[fault]]` tables).
+    #[arg(long, value_name = "FILE")]
+    pub faults: Option<PathBuf>,
+    /// A mission field's values, KEY=V1,V2,... (repeatable): each value is a variant, and
+    /// several lists give their cross product, e.g. `--set planner.ugv_trip_load=2,3,4`.
+    #[arg(long = "set", value_name = "KEY=V1,V2,...")]
+    pub sets: Vec<String>,
+    /// Stop each trial after this much sim time (default: the mission's time limit).
+    #[arg(long, value_name = "SECS")]
+    pub time_limit: Option<f64>,
+    /// The sweep's directory: reports, summary and the sweep's parameters.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Trials run at once (default: every core).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Run only the I-th of N slices of the trial list, e.g. 2/4. Without it, a Slurm array
+    /// task (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT) or a Kubernetes indexed job
+    /// (JOB_COMPLETION_INDEX with --shards N) takes its slice from its scheduler.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<Shard>,
+    /// With a Kubernetes indexed job: how many shards there are (the Job's completions).
+    #[arg(long, value_name = "N")]
+    pub shards: Option<usize>,
+}
+
+/// Everything a sweep runs, resolved from the arguments.
+struct Sweep {
+    id: String,
+    seeds: Vec<u64>,
+    variants: Vec<Variant>,
+    faults: Vec<mason_sim::Fault>,
+    limit_secs: f64,
+    rule_m: f64,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
+    let Some(sweep) = resolve(args)? else {
+        return Ok(ExitCode::from(EXIT_INVALID));
+    };
+    let jobs = match args.jobs {
+        Some(0) => anyhow::bail!("--jobs 0: expected at least one trial at a time"),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
+    };
+    let shard = files::shard_from(args.shard, args.shards)?;
+    let dir = files::SweepDir::open(&args.out, &files::manifest(&sweep))?;
+    let all = sweep::trial_list(sweep.variants.len(), &sweep.seeds);
+    let mine = shard.map_or_else(|| all.clone(), |s| s.take(&all));
+    let todo: Vec<TrialKey> = mine.iter().copied().filter(|k| !dir.has_report(*k)).collect();
+    eprintln!(
+        "sweep {}: {} variants x {} seeds = {} trials{}; {} to run on {jobs} threads",
+        sweep.id,
+        sweep.variants.len(),
+        sweep.seeds.len(),
+        all.len(),
+        shard.map_or(String::new(), |s| format!(
+            ", shard {}/{}: {}",
+            s.index,
+            s.count,
+            mine.len()
+        )),
+        todo.len(),
+    );
+    let started = Instant::now();
+    let failed = run_and_write(&sweep, &dir, &todo, jobs)?;
+    let wall_secs = started.elapsed().as_secs_f64();
+    let summary = dir.write_summary(&sweep.variants, sweep.rule_m)?;
+    eprintln!(
+        "{} trials run in {wall_secs:.1} s ({failed} failed); summary in {}",
+        todo.len(),
+        dir.path().join("summary.md").display()
+    );
+    print!("{}", markdown::variants_table(&summary));
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Runs the trials, writing each report (or its failure) as it comes; the count that failed.
+fn run_and_write(
+    sweep: &Sweep,
+    dir: &files::SweepDir,
+    todo: &[TrialKey],
+    jobs: usize,
+) -> anyhow::Result<usize> {
+    let bar = indicatif::ProgressBar::new(todo.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "[{bar:30}] {pos}/{len} trials, {msg}, {elapsed} elapsed, ETA {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("#>."),
+    );
+    let running = jobs.min(todo.len());
+    bar.set_message(format!("{running} running, 0 failed"));
+    let mut failed = 0;
+    let mut write_error = None;
+    sweep::run_trials(
+        &sweep.variants,
+        todo,
+        &sweep.faults,
+        sweep.limit_secs,
+        jobs,
+        |key, result| {
+            if result.is_err() {
+                failed += 1;
+            }
+            let label = &sweep.variants[key.variant].label;
+            if let Err(e) = dir.write_trial(key, label, &result)
+                && write_error.is_none()
+            {
+                write_error = Some(e);
+            }
+            bar.inc(1);
+            let left = todo.len() as u64 - bar.position();
+            bar.set_message(format!("{} running, {failed} failed", (jobs as u64).min(left)));
+        },
+    );
+    bar.finish_and_clear();
+    match write_error {
+        Some(e) => Err(e),
+        None => Ok(failed),
+    }
+}
+
+/// The sweep the arguments describe, or `None` after printing the validation errors of a
+/// variant's mission.
+fn resolve(args: &Args) -> anyhow::Result<Option<Sweep>> {
+    let seeds = sweep::parse_seeds(&args.seeds).map_err(anyhow::Error::msg)?;
+    let set_lists = args
+        .sets
+        .iter()
+        .map(|s| sweep::parse_set_list(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let missions = named_missions(args)?;
+    let variants = sweep::variants(&missions, &set_lists)?;
+    for v in &variants {
+        let errors: Vec<_> = validate(&v.mission)
+            .into_iter()
+            .filter(|d| d.severity == Severity::Error)
+            .collect();
+        if !errors.is_empty() {
+            for d in &errors {
+                eprintln!("variant {}: {} [{}] {}", v.label, d.field, d.code, d.message);
+            }
+            eprintln!("variant {} has {} errors; nothing was run", v.label, errors.len());
+            return Ok(None);
+        }
+    }
+    let faults = super::load_faults(args.faults.as_deref())?;
+    let limit_secs = args
+        .time_limit
+        .unwrap_or(variants[0].mission.rules.time_limit_secs);
+    if !(limit_secs.is_finite() && limit_secs > 0.0) {
+        anyhow::bail!("--time-limit {limit_secs}: expected a positive number of seconds");
+    }
+    let rule_m = variants[0].mission.rules.min_uav_separation_m;
+    let id = sweep_id(&variants, &faults, limit_secs)?;
+    Ok(Some(Sweep {
+        id,
+        seeds,
+        variants,
+        faults,
+        limit_secs,
+        rule_m,
+    }))
+}
+
+/// Each mission file (or the embedded mission) with each pattern file, named for the labels.
+fn named_missions(args: &Args) -> anyhow::Result<Vec<NamedMission>> {
+    let sources = if args.missions.is_empty() {
+        vec![MissionSource::load(None)?]
+    } else {
+        args.missions
+            .iter()
+            .map(|p| MissionSource::load(Some(p)))
+            .collect::<anyhow::Result<Vec<_>>>()?
+    };
+    let patterns = args
+        .patterns
+        .iter()
+        .map(|p| PatternSource::load(p))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let mut out = Vec::new();
+    for s in &sources {
+        if patterns.is_empty() {
+            out.push(NamedMission {
+                name: format!("mission={}", s.name),
+                mission: s.mission.clone(),
+            });
+        }
+        for p in &patterns {
+            let mut mission = s.mission.clone();
+            mission.pattern = p.pattern.clone();
+            let name = if sources.len() > 1 {
+                format!("mission={} pattern={}", s.name, p.name)
+            } else {
+                format!("pattern={}", p.name)
+            };
+            out.push(NamedMission { name, mission });
+        }
+    }
+    Ok(out)
+}
+
+/// The sweep's id: a stable hash of every variant's mission, the faults and the limit, so that
+/// a directory never mixes two sweeps and shards of one sweep agree. The seeds are not part of
+/// it: a later run may add seeds to a sweep.
+fn sweep_id(variants: &[Variant], faults: &[mason_sim::Fault], limit_secs: f64) -> anyhow::Result<String> {
+    let mut text = String::new();
+    for v in variants {
+        text.push_str(&v.label);
+        text.push('\n');
+        text.push_str(&v.mission.to_toml().context("cannot write a variant's mission")?);
+    }
+    text.push_str(&serde_json::to_string(&(faults, limit_secs))?);
+    Ok(sweep::stable_id(&text))
+}
