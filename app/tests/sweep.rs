@@ -1,0 +1,214 @@
+//! `mason sweep`: variants compared over seeds, resumed without rerunning, sliced as Slurm and
+//! Kubernetes array jobs slice it (the slices together give the unsliced summary), and bad
+//! input refused before anything runs or is overwritten.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A scratch directory removed on drop.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(name: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("mason-sweep-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        Scratch(dir)
+    }
+
+    fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A short sweep: two trip loads over three seeds, a minute of sim time each.
+const SWEEP: [&str; 7] = [
+    "sweep",
+    "--seeds",
+    "1..3",
+    "--set",
+    "planner.ugv_trip_load=2,3",
+    "--time-limit",
+    "60",
+];
+
+fn sweep(out: &Path, extra: &[&str], env: &[(&str, &str)]) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_mason"));
+    cmd.args(SWEEP).arg("--out").arg(out).args(extra);
+    for name in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "JOB_COMPLETION_INDEX",
+    ] {
+        cmd.env_remove(name);
+    }
+    for (k, v) in env {
+        cmd.env(k, v);
+    }
+    cmd.output().unwrap()
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+fn trial_files(dir: &Path) -> Vec<(String, String)> {
+    let mut files: Vec<(String, String)> = std::fs::read_dir(dir.join("trials"))
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read_to_string(&p).unwrap())
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn a_sweep_compares_variants_over_the_same_seeds_and_resumes() {
+    let scratch = Scratch::new("resume");
+    let dir = scratch.join("s");
+    let out = sweep(&dir, &["--jobs", "2"], &[]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = summary(&dir);
+    let variants = s["variants"].as_array().unwrap();
+    assert_eq!(variants.len(), 2);
+    assert_eq!(variants[0]["variant"], "planner.ugv_trip_load=2");
+    assert_eq!(variants[1]["variant"], "planner.ugv_trip_load=3");
+    for v in variants {
+        assert_eq!(v["trials"], 3);
+        assert_eq!(v["failed"], 0);
+        assert_eq!(v["points"]["n"], 3);
+        assert!(v["points"]["se"].is_number(), "three seeds give a standard error");
+    }
+    let paired = s["paired"].as_array().unwrap();
+    assert_eq!(paired.len(), 1);
+    assert_eq!(
+        paired[0]["points"]["n"], 3,
+        "paired over the three seeds both ran"
+    );
+    assert_eq!(trial_files(&dir).len(), 6);
+    let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
+    assert!(
+        md.contains("| planner.ugv_trip_load=3 | planner.ugv_trip_load=2 |"),
+        "{md}"
+    );
+    let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "a header and a row per variant: {csv}");
+
+    let before = trial_files(&dir);
+    let again = sweep(&dir, &[], &[]);
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(stderr(&again).contains("0 to run"), "{}", stderr(&again));
+    assert_eq!(trial_files(&dir), before, "a resumed sweep rewrites no report");
+    assert_eq!(summary(&dir), s);
+}
+
+#[test]
+fn slices_run_as_slurm_and_kubernetes_set_them_and_give_the_unsliced_summary() {
+    let scratch = Scratch::new("shards");
+    let whole = scratch.join("whole");
+    assert!(sweep(&whole, &["--jobs", "1"], &[]).status.success());
+
+    let slurm = scratch.join("slurm");
+    for id in ["1", "2", "3"] {
+        let env = [
+            ("SLURM_ARRAY_TASK_ID", id),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+        ];
+        let out = sweep(&slurm, &["--jobs", "1"], &env);
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(
+            stderr(&out).contains(&format!("shard {id}/3: 2")),
+            "{}",
+            stderr(&out)
+        );
+    }
+    let k8s = scratch.join("k8s");
+    for index in ["0", "1"] {
+        let out = sweep(&k8s, &["--shards", "2"], &[("JOB_COMPLETION_INDEX", index)]);
+        assert!(out.status.success(), "{}", stderr(&out));
+    }
+    assert_eq!(summary(&slurm), summary(&whole));
+    assert_eq!(summary(&k8s), summary(&whole));
+
+    let first = scratch.join("first");
+    assert!(sweep(&first, &["--shard", "1/2"], &[]).status.success());
+    let md = std::fs::read_to_string(first.join("summary.md")).unwrap();
+    assert!(md.contains("3 trials have no report yet"), "{md}");
+}
+
+#[test]
+fn bad_sweep_input_is_refused_before_anything_runs_or_is_overwritten() {
+    let scratch = Scratch::new("bad");
+    let dir = scratch.join("s");
+    let refused = |args: &[&str], env: &[(&str, &str)], says: &str| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_mason"));
+        cmd.arg("sweep").args(args).arg("--out").arg(&dir);
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        let out = cmd.output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", stderr(&out));
+        assert!(stderr(&out).contains(says), "{args:?}: {}", stderr(&out));
+    };
+    refused(&["--seeds", "5..1"], &[], "runs backwards");
+    refused(&["--seeds", ""], &[], "--seeds");
+    refused(&["--seeds", "1..x"], &[], "is not a seed");
+    refused(&["--seeds", "1", "--jobs", "0"], &[], "--jobs 0");
+    refused(&["--seeds", "1", "--shard", "3/2"], &[], "1 <= I <= N");
+    refused(
+        &["--seeds", "1", "--set", "planner.ugv_trip_lod=2"],
+        &[],
+        "ugv_trip_lod",
+    );
+    refused(
+        &["--seeds", "1", "--set", "planner.ugv_trip_load=two"],
+        &[],
+        "ugv_trip_load",
+    );
+    refused(&["--seeds", "1"], &[("JOB_COMPLETION_INDEX", "0")], "--shards N");
+    refused(
+        &["--seeds", "1"],
+        &[("SLURM_ARRAY_TASK_ID", "7"), ("SLURM_ARRAY_TASK_COUNT", "2")],
+        "outside the array",
+    );
+    assert!(!dir.exists(), "nothing was written for refused input");
+
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    refused(&["--seeds", "1"], &[], "holds no sweep");
+    assert_eq!(std::fs::read_to_string(dir.join("notes.txt")).unwrap(), "mine");
+    std::fs::remove_file(dir.join("notes.txt")).unwrap();
+
+    assert!(sweep(&dir, &[], &[]).status.success());
+    let held = std::fs::read_to_string(dir.join("sweep.json")).unwrap();
+    refused(
+        &[
+            "--seeds",
+            "1",
+            "--set",
+            "planner.ugv_trip_load=4",
+            "--time-limit",
+            "60",
+        ],
+        &[],
+        "holds another sweep",
+    );
+    assert_eq!(std::fs::read_to_string(dir.join("sweep.json")).unwrap(), held);
+}
