@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use mason_planner::Mission;
+use mason_sim::sweep;
 use mason_sim::{Fault, Trial, TrialReport};
 
 use super::{EXIT_INVALID, MissionArgs, write_output};
@@ -29,7 +30,7 @@ pub struct Args {
         default_value = "2020,1,2"
     )]
     pub seeds: Vec<u64>,
-    /// The summary's seeds: 1 to this many.
+    /// The multi-seed tables' seeds: 1 to this many.
     #[arg(long, value_name = "N", default_value_t = 16)]
     pub sweep_seeds: u64,
     /// The commit the figures are of, printed in the header (tools/figures passes it).
@@ -85,10 +86,6 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|s| run_trial(mission, *s, &faults))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let sweep = (1..=args.sweep_seeds)
-        .map(|s| run_trial(mission, s, &[]))
-        .collect::<anyhow::Result<Vec<_>>>()?;
-
     let mut md = String::new();
     header(&mut md, &source.name, args.commit.as_deref());
     let _ = writeln!(
@@ -123,12 +120,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
             r.report.faults.len()
         );
     }
-    let _ = writeln!(
-        md,
-        "\n## Over seeds 1 to {}\n\nThe same trial on each seed; mean with its standard error.\n",
-        args.sweep_seeds
-    );
-    summary_table(&mut md, &sweep, mission.rules.min_uav_separation_m);
+    sweep_section(&mut md, mission, args.sweep_seeds, &faults);
     write_output(args.out.as_deref(), &md)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -154,7 +146,7 @@ fn trial_table(md: &mut String, rows: &[Row]) {
     let _ = writeln!(
         md,
         "| seed | points | UAV wall | UGV wall | dropped | placement error mean / max | closest flying UAVs | \
-         looks missed / fell | station's picture off | UAV wall done | wall time |\n\
+         looks missed / fell | station's picture off (slots) | UAV wall done | wall time |\n\
          |---|---|---|---|---|---|---|---|---|---|---|"
     );
     for Row {
@@ -168,7 +160,7 @@ fn trial_table(md: &mut String, rows: &[Row]) {
             .map_or("-".to_string(), |t| format!("{t:.0} s"));
         let _ = writeln!(
             md,
-            "| {seed} | {} | {}/{} | {}/{} | {} | {:.3} / {:.3} m | {:.2} m | {} / {} | {} slots | {done} | {wall_secs:.1} s |",
+            "| {seed} | {} | {}/{} | {}/{} | {} | {:.3} / {:.3} m | {:.2} m | {} / {} | {} | {done} | {wall_secs:.1} s |",
             r.points,
             r.placed_uav_wall,
             r.expected_uav_wall,
@@ -185,64 +177,77 @@ fn trial_table(md: &mut String, rows: &[Row]) {
     }
 }
 
-/// Mean and standard error of the mean.
-fn mean_se(values: &[f64]) -> (f64, f64) {
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, (var / n).sqrt())
-}
-
-fn summary_table(md: &mut String, rows: &[Row], rule_m: f64) {
-    let stat = |f: &dyn Fn(&TrialReport) -> f64| {
-        let values: Vec<f64> = rows.iter().map(|r| f(&r.report)).collect();
-        let (mean, se) = mean_se(&values);
-        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
-        let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        format!("{mean:.1} ± {se:.1} | {min:.1} to {max:.1}")
+/// The multi-seed tables, from the sweep machinery `mason sweep` runs: the default mission with
+/// and without the fault schedule over the same seeds (paired), and the sweep's wall time on one
+/// thread and on every core over the same trials.
+fn sweep_section(md: &mut String, mission: &Mission, seed_count: u64, faults: &[Fault]) {
+    let seeds: Vec<u64> = (1..=seed_count).collect();
+    let limit = mission.rules.time_limit_secs;
+    let variants = [
+        sweep::Variant {
+            label: "no faults".into(),
+            mission: mission.clone(),
+        },
+        sweep::Variant {
+            label: format!("under {FAULT_SCHEDULE}"),
+            mission: mission.clone(),
+        },
+    ];
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let run = |variant: usize, faults: &[Fault], jobs: usize| {
+        let trials = sweep::trial_list(1, &seeds);
+        let mut outcomes = Vec::new();
+        let started = Instant::now();
+        sweep::run_trials(
+            &variants[variant..=variant],
+            &trials,
+            faults,
+            limit,
+            jobs,
+            |key, result| {
+                outcomes.push(sweep::TrialOutcome {
+                    seed: key.seed,
+                    result,
+                });
+            },
+        );
+        outcomes.sort_by_key(|o| o.seed);
+        eprintln!(
+            "{} over {seed_count} seeds, {jobs} at a time: {:.1} s",
+            variants[variant].label,
+            started.elapsed().as_secs_f64()
+        );
+        (outcomes, started.elapsed().as_secs_f64())
     };
-    let _ = writeln!(md, "| figure | mean ± s.e. | range |\n|---|---|---|");
-    let _ = writeln!(md, "| points | {} |", stat(&|r| r.points));
-    let _ = writeln!(
-        md,
-        "| UAV wall bricks | {} |",
-        stat(&|r| r.placed_uav_wall as f64)
+    let (plain, on_all_secs) = run(0, &[], cores);
+    let (faulted, _) = run(1, faults, cores);
+    let (_, on_one_secs) = run(0, &[], 1);
+    let summary = sweep::summarize(
+        &[
+            (variants[0].label.clone(), plain),
+            (variants[1].label.clone(), faulted),
+        ],
+        mission.rules.min_uav_separation_m,
     );
     let _ = writeln!(
         md,
-        "| UGV wall bricks | {} |",
-        stat(&|r| r.placed_ugv_wall as f64)
+        "\n## Over seeds 1 to {seed_count}\n\n`mason sweep --seeds 1..{seed_count} --out s`, and the same with \
+         `--faults {FAULT_SCHEDULE}`: points are the mean with its standard error; the UAV wall's completion \
+         time is over the trials that finished it.\n"
     );
-    let _ = writeln!(
-        md,
-        "| closest flying UAVs (m) | {} |",
-        stat(&|r| r.min_uav_separation_m)
-    );
-    let whole = rows
-        .iter()
-        .filter(|r| r.report.placed_uav_wall == r.report.expected_uav_wall)
-        .count();
-    let under = rows
-        .iter()
-        .filter(|r| r.report.min_uav_separation_m < rule_m)
-        .count();
-    let _ = writeln!(
-        md,
-        "\nThe whole UAV wall was laid on {whole} of {} seeds; on {under}, two flying UAVs came closer \
-         than the rules' {rule_m} m.",
-        rows.len()
-    );
-}
-
-#[cfg(test)]
-mod tests {
-    use super::mean_se;
-
-    #[test]
-    fn the_standard_error_is_of_the_mean() {
-        let (mean, se) = mean_se(&[1.0, 2.0, 3.0, 4.0]);
-        assert_eq!(mean, 2.5);
-        // Sample variance 5/3 over n = 4.
-        assert!((se - (5.0_f64 / 3.0 / 4.0).sqrt()).abs() < 1e-12);
+    md.push_str(&super::sweep::markdown::variants_table(&summary));
+    if let Some(p) = summary.paired.first() {
+        let _ = writeln!(
+            md,
+            "\nThe fault schedule against none, seed by seed: {} points over {} seeds.",
+            p.points.map_or("-".to_string(), |m| m.to_string()),
+            p.points.map_or(0, |m| m.n)
+        );
     }
+    let _ = writeln!(
+        md,
+        "\n## A sweep's speed\n\nThe {seed_count} trials without faults as one sweep: {on_one_secs:.1} s on one \
+         thread, {on_all_secs:.1} s on {cores} (`--jobs 1` against `--jobs {cores}`, this run): {:.2} times as fast.",
+        on_one_secs / on_all_secs
+    );
 }

@@ -6,7 +6,7 @@
 //! deterministic slice.
 
 mod files;
-mod markdown;
+pub mod markdown;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
