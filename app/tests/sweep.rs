@@ -139,11 +139,20 @@ fn slices_run_as_slurm_and_kubernetes_set_them_and_give_the_unsliced_summary() {
             stderr(&out)
         );
     }
+    // An indexed job's pods start together and share the directory.
     let k8s = scratch.join("k8s");
-    for index in ["0", "1"] {
-        let out = sweep(&k8s, &["--shards", "2"], &[("JOB_COMPLETION_INDEX", index)]);
+    let pods: Vec<_> = ["0", "1"]
+        .into_iter()
+        .map(|index| {
+            let k8s = k8s.clone();
+            std::thread::spawn(move || sweep(&k8s, &["--shards", "2"], &[("JOB_COMPLETION_INDEX", index)]))
+        })
+        .collect();
+    for pod in pods {
+        let out = pod.join().unwrap();
         assert!(out.status.success(), "{}", stderr(&out));
     }
+    // Each pod sums up after its own last report, so the summary written last covers them all.
     assert_eq!(summary(&slurm), summary(&whole));
     assert_eq!(summary(&k8s), summary(&whole));
 

@@ -93,6 +93,20 @@ pub fn shard_from(flag: Option<Shard>, shards: Option<usize>) -> anyhow::Result<
     }
 }
 
+/// Whether a directory without `sweep.json` is empty, or holds only what another slice of a
+/// sweep starting at the same moment writes first (`trials/`, the manifest's temporary file),
+/// so that array tasks started together do not refuse each other's directory.
+fn holds_only_a_starting_sweep(path: &Path) -> bool {
+    let Ok(entries) = std::fs::read_dir(path) else {
+        return false;
+    };
+    entries.flatten().all(|e| {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        name == "trials" || name.starts_with(".sweep.json.")
+    })
+}
+
 /// An open sweep directory.
 #[derive(Debug)]
 pub struct SweepDir {
@@ -129,11 +143,7 @@ impl SweepDir {
             }
             seeds = held.seeds.clone();
             seeds.extend(manifest.seeds.iter().filter(|s| !held.seeds.contains(s)));
-        } else if path.exists()
-            && std::fs::read_dir(path)
-                .map(|mut d| d.next().is_some())
-                .unwrap_or(true)
-        {
+        } else if path.exists() && !holds_only_a_starting_sweep(path) {
             anyhow::bail!(
                 "{shown} is not empty and holds no sweep: choose another --out; nothing was overwritten"
             );
