@@ -50,7 +50,7 @@ enum Command {
     Detect(cli::detect::Args),
     /// Run many trials over seeds and variants (missions, patterns, --set values) and sum them
     /// up with standard errors and paired differences.
-    Sweep(cli::sweep::Args),
+    Sweep(cli::sweep::Command),
     /// Run the trials behind docs/figures.md and write its tables (Markdown).
     Figures(cli::figures::Args),
 }
@@ -68,7 +68,7 @@ impl Command {
             Command::Shot(args) => cli::shot::run(&args),
             Command::Detect(args) => cli::detect::run(&args),
             Command::Figures(args) => cli::figures::run(&args),
-            Command::Sweep(args) => cli::sweep::run(&args),
+            Command::Sweep(command) => cli::sweep::command(&command),
         }
     }
 }

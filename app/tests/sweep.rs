@@ -1,6 +1,6 @@
 //! `mason sweep`: variants compared over seeds, resumed without rerunning, sliced as Slurm and
-//! Kubernetes array jobs slice it (the slices together give the unsliced summary), and bad
-//! input refused before anything runs or is overwritten.
+//! Kubernetes array jobs slice it (the slices together, in one directory or merged from several,
+//! give the unsliced summary), and bad input refused before anything runs or is overwritten.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -156,10 +156,47 @@ fn slices_run_as_slurm_and_kubernetes_set_them_and_give_the_unsliced_summary() {
     assert_eq!(summary(&slurm), summary(&whole));
     assert_eq!(summary(&k8s), summary(&whole));
 
+    // Slices in directories of their own, merged.
     let first = scratch.join("first");
     assert!(sweep(&first, &["--shard", "1/2"], &[]).status.success());
     let md = std::fs::read_to_string(first.join("summary.md")).unwrap();
     assert!(md.contains("3 trials have no report yet"), "{md}");
+    let second = scratch.join("second");
+    assert!(sweep(&second, &["--shard", "2/2"], &[]).status.success());
+    let merge = |dirs: &[&Path], out: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_mason"))
+            .arg("sweep")
+            .arg("merge")
+            .args(dirs)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let merged = scratch.join("merged");
+    let out = merge(&[&first, &second], &merged);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(summary(&merged), summary(&whole));
+
+    let partial = scratch.join("partial");
+    let out = merge(&[&first], &partial);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stderr(&out).contains("3 trials missing"), "{}", stderr(&out));
+
+    let other = scratch.join("other");
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_mason"));
+    cmd.args(["sweep", "--seeds", "1", "--time-limit", "30", "--out"])
+        .arg(&other);
+    assert!(cmd.output().unwrap().status.success());
+    let refused = scratch.join("refused");
+    let out = merge(&[&first, &other], &refused);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("not slices of one sweep"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(!refused.exists());
 }
 
 #[test]

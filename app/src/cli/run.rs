@@ -199,34 +199,29 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         }
     };
     let started = std::time::Instant::now();
-    let tty = std::io::stderr().is_terminal();
-    let mut last_line = -1.0;
+    let mut progress = TrialProgress::new(limit);
     let mut record_error = None;
     let mut probes = args.probes.probes();
     let mut lines = Vec::new();
     let report = trial.run(limit, |t| {
         probes.observe(t, &mut lines);
-        print_lines(&mut lines);
+        if !lines.is_empty() {
+            progress.suspend(|| print_lines(&mut lines));
+        }
         if let Some(r) = &mut recorder
             && record_error.is_none()
             && let Err(e) = r.record(t)
         {
             record_error = Some(e);
         }
-        let now = t.time_secs();
-        if now - last_line >= if tty { 0.5 } else { 60.0 } {
-            last_line = now;
-            progress(t, limit, tty);
-        }
+        progress.update(t);
     })?;
+    progress.finish();
     if let Some(e) = record_error {
         return Err(e);
     }
     probes.finish(&trial, &mut lines);
     print_lines(&mut lines);
-    if tty {
-        eprintln!();
-    }
     if let Some(r) = recorder {
         r.finish()?;
     }
@@ -272,26 +267,85 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn progress(t: &Trial, limit: f64, tty: bool) {
-    let score = t.score();
-    let placed = score.uav_wall.placed + score.ugv_wall.placed;
-    let expected = score.uav_wall.expected + score.ugv_wall.expected;
-    let width = 30;
-    let done = ((t.time_secs() / limit).clamp(0.0, 1.0) * f64::from(width)) as usize;
-    let bar: String = "#".repeat(done) + &".".repeat(width as usize - done);
-    let line = format!(
-        "[{bar}] {:6.0}/{limit:.0} s  bricks {placed}/{expected}  points {}/{}",
-        t.time_secs(),
-        score.points,
-        score.max_points
-    );
-    let mut err = std::io::stderr().lock();
-    // A closed stderr is no reason to stop the run.
-    let _ = if tty {
-        write!(err, "\r{line}")
-    } else {
-        writeln!(err, "{line}")
-    };
+/// The run's progress on stderr: a bar of sim time with the bricks and points so far on a
+/// terminal (indicatif), a plain line each minute of sim time elsewhere (a CI log).
+struct TrialProgress {
+    bar: Option<indicatif::ProgressBar>,
+    limit_secs: f64,
+    last_secs: f64,
+}
+
+/// Sim time between two updates: on a terminal, and in a log.
+const BAR_PERIOD_SECS: f64 = 0.5;
+const LOG_PERIOD_SECS: f64 = 60.0;
+
+impl TrialProgress {
+    fn new(limit_secs: f64) -> TrialProgress {
+        let bar = std::io::stderr().is_terminal().then(|| {
+            let bar = indicatif::ProgressBar::new(limit_secs.ceil() as u64);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "[{bar:30}] {pos:>5}/{len} sim-s  {msg}  {elapsed} elapsed, ETA {eta}",
+                )
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("#>."),
+            );
+            bar
+        });
+        TrialProgress {
+            bar,
+            limit_secs,
+            last_secs: f64::NEG_INFINITY,
+        }
+    }
+
+    fn update(&mut self, t: &Trial) {
+        let now = t.time_secs();
+        let period = if self.bar.is_some() {
+            BAR_PERIOD_SECS
+        } else {
+            LOG_PERIOD_SECS
+        };
+        if now - self.last_secs < period {
+            return;
+        }
+        self.last_secs = now;
+        let score = t.score();
+        let placed = score.uav_wall.placed + score.ugv_wall.placed;
+        let expected = score.uav_wall.expected + score.ugv_wall.expected;
+        let so_far = format!(
+            "bricks {placed}/{expected}  points {}/{}",
+            score.points, score.max_points
+        );
+        match &self.bar {
+            Some(bar) => {
+                bar.set_position(now.min(self.limit_secs) as u64);
+                bar.set_message(so_far);
+            }
+            // A closed stderr is no reason to stop the run.
+            None => {
+                let _ = writeln!(
+                    std::io::stderr().lock(),
+                    "{now:6.0}/{:.0} s  {so_far}",
+                    self.limit_secs
+                );
+            }
+        }
+    }
+
+    /// Runs `f` (which prints on stdout) with the bar out of the way.
+    fn suspend(&self, f: impl FnOnce()) {
+        match &self.bar {
+            Some(bar) => bar.suspend(f),
+            None => f(),
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 fn summary(name: &str, r: &TrialReport, wall_secs: f64, rules_limit: f64) {

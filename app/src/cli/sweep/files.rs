@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use mason_planner::mission::write_atomic;
 use mason_sim::TrialReport;
-use mason_sim::sweep::{self, Shard, SweepSummary, TrialKey, TrialOutcome, Variant};
+use mason_sim::sweep::{self, Shard, SweepSummary, TrialKey, TrialOutcome};
 use serde::{Deserialize, Serialize};
 
 use super::{Sweep, markdown};
@@ -21,6 +21,8 @@ pub struct Manifest {
     pub variants: Vec<String>,
     pub time_limit_secs: f64,
     pub faults: Vec<mason_sim::Fault>,
+    /// The rules' separation the summary counts close approaches against.
+    pub min_uav_separation_m: f64,
 }
 
 pub fn manifest(sweep: &Sweep) -> Manifest {
@@ -30,6 +32,7 @@ pub fn manifest(sweep: &Sweep) -> Manifest {
         variants: sweep.variants.iter().map(|v| v.label.clone()).collect(),
         time_limit_secs: sweep.limit_secs,
         faults: sweep.faults.clone(),
+        min_uav_separation_m: sweep.rule_m,
     }
 }
 
@@ -103,7 +106,7 @@ fn holds_only_a_starting_sweep(path: &Path) -> bool {
     entries.flatten().all(|e| {
         let name = e.file_name();
         let name = name.to_string_lossy();
-        name == "trials" || name.starts_with(".sweep.json.")
+        name == "trials" || name.starts_with(".sweep.json.") || name == ".summary.lock"
     })
 }
 
@@ -111,8 +114,8 @@ fn holds_only_a_starting_sweep(path: &Path) -> bool {
 #[derive(Debug)]
 pub struct SweepDir {
     path: PathBuf,
-    /// Every seed the sweep has asked for, in this run and before.
-    seeds: Vec<u64>,
+    /// The sweep's parameters, with every seed it has asked for, in this run and before.
+    manifest: Manifest,
 }
 
 fn write_json(path: &Path, value: &impl Serialize) -> anyhow::Result<()> {
@@ -156,7 +159,7 @@ impl SweepDir {
         write_json(&file, &manifest)?;
         Ok(SweepDir {
             path: path.to_path_buf(),
-            seeds: manifest.seeds,
+            manifest,
         })
     }
 
@@ -219,12 +222,12 @@ impl SweepDir {
     }
 
     /// Each variant's outcomes as they stand in the directory, and the trials missing.
-    pub fn outcomes(&self, variants: &[Variant], seeds: &[u64]) -> (Vec<(String, Vec<TrialOutcome>)>, usize) {
-        let mut missing = 0;
+    pub fn outcomes(&self) -> (Vec<(String, Vec<TrialOutcome>)>, Vec<TrialKey>) {
+        let mut missing = Vec::new();
         let mut out = Vec::new();
-        for (index, v) in variants.iter().enumerate() {
+        for (index, label) in self.manifest.variants.iter().enumerate() {
             let mut outcomes = Vec::new();
-            for &seed in seeds {
+            for &seed in &self.manifest.seeds {
                 let key = TrialKey { variant: index, seed };
                 let result = match self.read_report(key) {
                     Some(report) => Ok(report),
@@ -234,29 +237,78 @@ impl SweepDir {
                     {
                         Some(f) => Err(f.error),
                         None => {
-                            missing += 1;
+                            missing.push(key);
                             continue;
                         }
                     },
                 };
                 outcomes.push(TrialOutcome { seed, result });
             }
-            out.push((v.label.clone(), outcomes));
+            out.push((label.clone(), outcomes));
         }
         (out, missing)
     }
 
     /// Writes `summary.json`, `summary.csv` and `summary.md` from the reports in the directory,
-    /// over every seed the sweep has asked for.
-    pub fn write_summary(&self, variants: &[Variant], rule_m: f64) -> anyhow::Result<SweepSummary> {
-        let seeds = &self.seeds;
-        let (outcomes, missing) = self.outcomes(variants, seeds);
+    /// over every seed the sweep has asked for; the trials with neither a report nor an error.
+    ///
+    /// Slices that share the directory take turns under a lock on `.summary.lock`, so that the
+    /// summary written last has read every report written before the slices ended.
+    pub fn write_summary(&self) -> anyhow::Result<(SweepSummary, Vec<TrialKey>)> {
+        let lock_path = self.path.join(".summary.lock");
+        let lock = std::fs::File::create(&lock_path)
+            .with_context(|| format!("{}: cannot create", lock_path.display()))?;
+        lock.lock()
+            .with_context(|| format!("{}: cannot lock", lock_path.display()))?;
+        let (outcomes, missing) = self.outcomes();
+        let rule_m = self.manifest.min_uav_separation_m;
+        let seeds = &self.manifest.seeds;
         let summary = sweep::summarize(&outcomes, rule_m);
         write_json(&self.path.join("summary.json"), &summary)?;
         let csv = markdown::csv(&summary);
         write_atomic(&self.path.join("summary.csv"), csv.as_bytes()).context("cannot write summary.csv")?;
-        let md = markdown::summary(&summary, seeds, missing, rule_m);
+        let md = markdown::summary(&summary, seeds, missing.len(), rule_m);
         write_atomic(&self.path.join("summary.md"), md.as_bytes()).context("cannot write summary.md")?;
-        Ok(summary)
+        drop(lock);
+        Ok((summary, missing))
+    }
+}
+
+/// The parameters a sweep directory holds, read and checked.
+pub fn read_manifest(dir: &Path) -> anyhow::Result<Manifest> {
+    let file = dir.join("sweep.json");
+    let text = std::fs::read_to_string(&file)
+        .with_context(|| format!("{}: cannot read: not a sweep directory", file.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{}: not a sweep's parameters", file.display()))
+}
+
+impl SweepDir {
+    /// Copies the reports and errors of `from` (a directory of the same sweep) that this one
+    /// lacks, a report taking the place of an error; the count copied.
+    pub fn take_trials_of(&self, from: &Path) -> anyhow::Result<usize> {
+        let mut copied = 0;
+        let trials = from.join("trials");
+        let entries =
+            std::fs::read_dir(&trials).with_context(|| format!("{}: cannot read", trials.display()))?;
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let (is_report, is_failure) = (
+                name.ends_with(".json") && !name.ends_with(".failed.json") && !name.starts_with('.'),
+                name.ends_with(".failed.json") && !name.starts_with('.'),
+            );
+            let target = self.path.join("trials").join(&name);
+            let report_here = self
+                .path
+                .join("trials")
+                .join(name.replace(".failed.json", ".json"));
+            if (is_report && !target.exists()) || (is_failure && !target.exists() && !report_here.exists()) {
+                let text = std::fs::read(entry.path())
+                    .with_context(|| format!("{}: cannot read", entry.path().display()))?;
+                write_atomic(&target, &text)
+                    .with_context(|| format!("{}: cannot write", target.display()))?;
+                copied += 1;
+            }
+        }
+        Ok(copied)
     }
 }

@@ -18,11 +18,38 @@ use mason_sim::sweep::{self, NamedMission, Shard, TrialKey, Variant};
 
 use super::{EXIT_INVALID, MissionSource, PatternSource};
 
+/// `mason sweep ...` runs a sweep; `mason sweep merge` merges the directories of its slices.
+#[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct Command {
+    #[command(subcommand)]
+    pub merge: Option<Merge>,
+    #[command(flatten)]
+    pub run: Args,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum Merge {
+    /// Merge the directories of a sweep's slices (`--shard I/N` runs) into one, with its
+    /// summary; directories of different sweeps are refused, and missing trials listed.
+    Merge(MergeArgs),
+}
+
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// The slices' directories.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// The merged sweep's directory (new, empty, or the same sweep's).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The seeds: a list and inclusive ranges, e.g. 1..64 or 1..16,2020.
-    #[arg(long, value_name = "LIST")]
-    pub seeds: String,
+    #[arg(long, value_name = "LIST", required = true)]
+    pub seeds: Option<String>,
     /// A mission file (repeatable: each is a variant); the embedded mission when left out.
     #[arg(long = "mission", value_name = "FILE")]
     pub missions: Vec<PathBuf>,
@@ -40,8 +67,8 @@ pub struct Args {
     #[arg(long, value_name = "SECS")]
     pub time_limit: Option<f64>,
     /// The sweep's directory: reports, summary and the sweep's parameters.
-    #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: Option<PathBuf>,
     /// Trials run at once (default: every core).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
@@ -65,6 +92,63 @@ struct Sweep {
     rule_m: f64,
 }
 
+pub fn command(command: &Command) -> anyhow::Result<ExitCode> {
+    match &command.merge {
+        Some(Merge::Merge(args)) => merge(args),
+        None => run(&command.run),
+    }
+}
+
+/// Merges the slices' directories into `--out`.
+fn merge(args: &MergeArgs) -> anyhow::Result<ExitCode> {
+    let manifests = args
+        .dirs
+        .iter()
+        .map(|d| files::read_manifest(d))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let (first, rest) = manifests.split_first().context("no directory to merge")?;
+    for (dir, m) in args.dirs.iter().zip(&manifests).skip(1) {
+        if m.id != first.id {
+            anyhow::bail!(
+                "{} holds sweep {}, {} holds sweep {}: not slices of one sweep; nothing was merged",
+                dir.display(),
+                m.id,
+                args.dirs[0].display(),
+                first.id
+            );
+        }
+    }
+    let mut merged = first.clone();
+    for seed in rest.iter().flat_map(|m| &m.seeds) {
+        if !merged.seeds.contains(seed) {
+            merged.seeds.push(*seed);
+        }
+    }
+    let dir = files::SweepDir::open(&args.out, &merged)?;
+    let mut copied = 0;
+    for from in &args.dirs {
+        copied += dir.take_trials_of(from)?;
+    }
+    let (summary, missing) = dir.write_summary()?;
+    eprintln!(
+        "merged {} directories of sweep {}: {copied} trials taken; summary in {}",
+        args.dirs.len(),
+        first.id,
+        dir.path().join("summary.md").display()
+    );
+    if !missing.is_empty() {
+        let names: Vec<String> = missing.iter().take(20).map(|k| k.stem()).collect();
+        eprintln!(
+            "{} trials missing (no report and no error): {}{}",
+            missing.len(),
+            names.join(", "),
+            if missing.len() > names.len() { ", ..." } else { "" }
+        );
+    }
+    print!("{}", markdown::variants_table(&summary));
+    Ok(ExitCode::SUCCESS)
+}
+
 pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let Some(sweep) = resolve(args)? else {
         return Ok(ExitCode::from(EXIT_INVALID));
@@ -75,7 +159,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
     };
     let shard = files::shard_from(args.shard, args.shards)?;
-    let dir = files::SweepDir::open(&args.out, &files::manifest(&sweep))?;
+    let out = args.out.as_deref().context("--out DIR is required")?;
+    let dir = files::SweepDir::open(out, &files::manifest(&sweep))?;
     let all = sweep::trial_list(sweep.variants.len(), &sweep.seeds);
     let mine = shard.map_or_else(|| all.clone(), |s| s.take(&all));
     let todo: Vec<TrialKey> = mine.iter().copied().filter(|k| !dir.has_report(*k)).collect();
@@ -96,7 +181,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let failed = run_and_write(&sweep, &dir, &todo, jobs)?;
     let wall_secs = started.elapsed().as_secs_f64();
-    let summary = dir.write_summary(&sweep.variants, sweep.rule_m)?;
+    let (summary, _) = dir.write_summary()?;
     eprintln!(
         "{} trials run in {wall_secs:.1} s ({failed} failed); summary in {}",
         todo.len(),
@@ -156,7 +241,7 @@ fn run_and_write(
 /// The sweep the arguments describe, or `None` after printing the validation errors of a
 /// variant's mission.
 fn resolve(args: &Args) -> anyhow::Result<Option<Sweep>> {
-    let seeds = sweep::parse_seeds(&args.seeds).map_err(anyhow::Error::msg)?;
+    let seeds = sweep::parse_seeds(args.seeds.as_deref().unwrap_or_default()).map_err(anyhow::Error::msg)?;
     let set_lists = args
         .sets
         .iter()
