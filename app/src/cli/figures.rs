@@ -121,6 +121,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         );
     }
     sweep_section(&mut md, mission, args.sweep_seeds, &faults);
+    trip_load_section(&mut md, mission, args.sweep_seeds)?;
     write_output(args.out.as_deref(), &md)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -175,6 +176,49 @@ fn trial_table(md: &mut String, rows: &[Row]) {
             r.station_view_errors,
         );
     }
+}
+
+/// The trip loads the UGV's table compares.
+const TRIP_LOADS: &str = "planner.ugv_trip_load=2,3,4";
+
+/// The question a sweep is for, on one parameter: which trip load lays most, over the same
+/// seeds.
+fn trip_load_section(md: &mut String, mission: &Mission, seed_count: u64) -> anyhow::Result<()> {
+    let seeds: Vec<u64> = (1..=seed_count).collect();
+    let base = sweep::NamedMission {
+        name: String::new(),
+        mission: mission.clone(),
+    };
+    let variants = sweep::variants(&[base], &[sweep::parse_set_list(TRIP_LOADS)?])?;
+    let trials = sweep::trial_list(variants.len(), &seeds);
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let mut outcomes: Vec<Vec<sweep::TrialOutcome>> = vec![Vec::new(); variants.len()];
+    let limit = mission.rules.time_limit_secs;
+    sweep::run_trials(&variants, &trials, &[], limit, cores, |key, result| {
+        outcomes[key.variant].push(sweep::TrialOutcome {
+            seed: key.seed,
+            result,
+        });
+    });
+    let named: Vec<(String, Vec<sweep::TrialOutcome>)> = variants
+        .iter()
+        .map(|v| v.label.clone())
+        .zip(outcomes.into_iter().map(|mut o| {
+            o.sort_by_key(|t| t.seed);
+            o
+        }))
+        .collect();
+    let summary = sweep::summarize(&named, mission.rules.min_uav_separation_m);
+    let _ = writeln!(
+        md,
+        "\n## The UGV's trip load\n\n`mason sweep --seeds 1..{seed_count} --set {TRIP_LOADS} --out s`: the \
+         bricks the UGV loads on its deck before it drives to the wall.\n"
+    );
+    md.push_str(&super::sweep::markdown::variants_table(&summary));
+    md.push('\n');
+    md.push_str(&super::sweep::markdown::paired_table(&summary));
+    eprintln!("trip loads over {seed_count} seeds: done");
+    Ok(())
 }
 
 /// The multi-seed tables, from the sweep machinery `mason sweep` runs: the default mission with

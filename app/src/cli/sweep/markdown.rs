@@ -75,19 +75,25 @@ pub fn summary(summary: &SweepSummary, seeds: &[u64], missing: usize, rule_m: f6
             md,
             "\n## Against the first variant, seed by seed\n\nThe mean of the per-seed differences in points \
              over the seeds both ran, with its standard error: a difference within about two standard \
-             errors of zero is no difference these seeds can tell.\n\n| variant | against | points difference \
-             | seeds |\n|---|---|---|---|"
+             errors of zero is no difference these seeds can tell.\n"
         );
-        for p in &summary.paired {
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} |",
-                p.variant,
-                p.against,
-                mean_se(p.points),
-                p.points.map_or(0, |m| m.n)
-            );
-        }
+        md.push_str(&paired_table(summary));
+    }
+    md
+}
+
+/// Each later variant against the first: the mean per-seed difference in points.
+pub fn paired_table(summary: &SweepSummary) -> String {
+    let mut md = String::from("| variant | against | points difference | seeds |\n|---|---|---|---|\n");
+    for p in &summary.paired {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            p.variant,
+            p.against,
+            mean_se(p.points),
+            p.points.map_or(0, |m| m.n)
+        );
     }
     md
 }
