@@ -138,6 +138,18 @@ impl PatternSource {
     }
 }
 
+/// A progress bar on stderr of `len` steps drawn by `template` (indicatif's), in the style
+/// `mason run` and `mason sweep` share; indicatif hides it where stderr is not a terminal.
+pub fn progress_bar(len: u64, template: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("#>."),
+    );
+    bar
+}
+
 /// Prints `text` to stdout, or writes it to `out` atomically (a crash never leaves half a file).
 pub fn write_output(out: Option<&Path>, text: &str) -> anyhow::Result<()> {
     match out {

@@ -282,15 +282,10 @@ const LOG_PERIOD_SECS: f64 = 60.0;
 impl TrialProgress {
     fn new(limit_secs: f64) -> TrialProgress {
         let bar = std::io::stderr().is_terminal().then(|| {
-            let bar = indicatif::ProgressBar::new(limit_secs.ceil() as u64);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "[{bar:30}] {pos:>5}/{len} sim-s  {msg}  {elapsed} elapsed, ETA {eta}",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("#>."),
-            );
-            bar
+            super::progress_bar(
+                limit_secs.ceil() as u64,
+                "[{bar:30}] {pos:>5}/{len} sim-s  {msg}  {elapsed} elapsed, ETA {eta}",
+            )
         });
         TrialProgress {
             bar,

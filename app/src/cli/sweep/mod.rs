@@ -198,13 +198,9 @@ fn run_and_write(
     todo: &[TrialKey],
     jobs: usize,
 ) -> anyhow::Result<usize> {
-    let bar = indicatif::ProgressBar::new(todo.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "[{bar:30}] {pos}/{len} trials, {msg}, {elapsed} elapsed, ETA {eta}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("#>."),
+    let bar = super::progress_bar(
+        todo.len() as u64,
+        "[{bar:30}] {pos}/{len} trials, {msg}, {elapsed} elapsed, ETA {eta}",
     );
     let running = jobs.min(todo.len());
     bar.set_message(format!("{running} running, 0 failed"));
