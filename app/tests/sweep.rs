@@ -110,6 +110,36 @@ fn a_sweep_compares_variants_over_the_same_seeds_and_resumes() {
     let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3, "a header and a row per variant: {csv}");
 
+    // Any trial replays with `mason run` from the variant's mission the sweep kept.
+    let replay = scratch.join("replay.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_mason"))
+        .args(["run", "--seed", "2", "--time-limit", "60", "--mission"])
+        .arg(dir.join("variants/v1.toml"))
+        .arg("--faults")
+        .arg(dir.join("variants/faults.toml"))
+        .arg("--report")
+        .arg(&replay)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let outcome = |path: &Path| {
+        let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        let map = v.as_object_mut().unwrap();
+        for key in [
+            "wall_time_secs",
+            "mission",
+            "seed",
+            "perception",
+            "variant",
+            "label",
+        ] {
+            map.remove(key);
+        }
+        v
+    };
+    assert_eq!(outcome(&replay), outcome(&dir.join("trials/v1-seed2.json")));
+    assert!(md.contains("- v1: planner.ugv_trip_load=3"), "{md}");
+
     let before = trial_files(&dir);
     let again = sweep(&dir, &[], &[]);
     assert!(again.status.success(), "{}", stderr(&again));

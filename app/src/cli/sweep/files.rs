@@ -1,13 +1,15 @@
 //! A sweep's directory: `sweep.json` (its id and parameters, so that a directory never mixes
-//! two sweeps), `trials/v0-seed17.json` (one report per trial) or `trials/v0-seed17.failed.json`
-//! (a trial's error), and the summary files. Every file is written atomically.
+//! two sweeps), `variants/v0.toml` (each variant's mission, and `faults.toml`, so that any trial
+//! can be replayed with `mason run`), `trials/v0-seed17.json` (one report per trial) or
+//! `trials/v0-seed17.failed.json` (a trial's error), and the summary files. Every file is
+//! written atomically.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 use mason_planner::mission::write_atomic;
 use mason_sim::TrialReport;
-use mason_sim::sweep::{self, Shard, SweepSummary, TrialKey, TrialOutcome};
+use mason_sim::sweep::{self, Shard, SweepSummary, TrialKey, TrialOutcome, Variant};
 use serde::{Deserialize, Serialize};
 
 use super::{Sweep, markdown};
@@ -106,7 +108,7 @@ fn holds_only_a_starting_sweep(path: &Path) -> bool {
     entries.flatten().all(|e| {
         let name = e.file_name();
         let name = name.to_string_lossy();
-        name == "trials" || name.starts_with(".sweep.json.") || name == ".summary.lock"
+        name == "trials" || name == "variants" || name.starts_with(".sweep.json.") || name == ".summary.lock"
     })
 }
 
@@ -165,6 +167,26 @@ impl SweepDir {
 
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// Writes each variant's mission as `variants/vN.toml`, and the faults as
+    /// `variants/faults.toml`, so that `mason run --mission ... --seed N` replays any trial.
+    pub fn write_variants(&self, variants: &[Variant], faults: &[mason_sim::Fault]) -> anyhow::Result<()> {
+        let dir = self.path.join("variants");
+        std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+        for (i, v) in variants.iter().enumerate() {
+            let text = v.mission.to_toml().context("cannot write a variant's mission")?;
+            let path = dir.join(format!("v{i}.toml"));
+            write_atomic(&path, text.as_bytes())
+                .with_context(|| format!("{}: cannot write", path.display()))?;
+        }
+        #[derive(Serialize)]
+        struct FaultScript<'a> {
+            fault: &'a [mason_sim::Fault],
+        }
+        let text = toml::to_string(&FaultScript { fault: faults }).context("cannot write the faults")?;
+        let path = dir.join("faults.toml");
+        write_atomic(&path, text.as_bytes()).with_context(|| format!("{}: cannot write", path.display()))
     }
 
     fn report_path(&self, key: TrialKey) -> PathBuf {
@@ -267,7 +289,13 @@ impl SweepDir {
         write_json(&self.path.join("summary.json"), &summary)?;
         let csv = markdown::csv(&summary);
         write_atomic(&self.path.join("summary.csv"), csv.as_bytes()).context("cannot write summary.csv")?;
-        let md = markdown::summary(&summary, seeds, missing.len(), rule_m);
+        let md = markdown::summary(
+            &summary,
+            seeds,
+            missing.len(),
+            rule_m,
+            self.manifest.time_limit_secs,
+        );
         write_atomic(&self.path.join("summary.md"), md.as_bytes()).context("cannot write summary.md")?;
         drop(lock);
         Ok((summary, missing))
@@ -286,6 +314,7 @@ impl SweepDir {
     /// Copies the reports and errors of `from` (a directory of the same sweep) that this one
     /// lacks, a report taking the place of an error; the count copied.
     pub fn take_trials_of(&self, from: &Path) -> anyhow::Result<usize> {
+        self.take_variants_of(from)?;
         let mut copied = 0;
         let trials = from.join("trials");
         let entries =
@@ -310,5 +339,27 @@ impl SweepDir {
             }
         }
         Ok(copied)
+    }
+}
+
+impl SweepDir {
+    /// Copies `from`'s `variants/` files this directory lacks (they are the same in every slice
+    /// of one sweep).
+    fn take_variants_of(&self, from: &Path) -> anyhow::Result<()> {
+        let Ok(entries) = std::fs::read_dir(from.join("variants")) else {
+            return Ok(());
+        };
+        let dir = self.path.join("variants");
+        std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+        for entry in entries.flatten() {
+            let target = dir.join(entry.file_name());
+            if !target.exists() && !entry.file_name().to_string_lossy().starts_with('.') {
+                let text = std::fs::read(entry.path())
+                    .with_context(|| format!("{}: cannot read", entry.path().display()))?;
+                write_atomic(&target, &text)
+                    .with_context(|| format!("{}: cannot write", target.display()))?;
+            }
+        }
+        Ok(())
     }
 }

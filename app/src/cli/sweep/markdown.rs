@@ -53,7 +53,13 @@ pub fn variants_table(summary: &SweepSummary) -> String {
 }
 
 /// `summary.md`: what was run, the variants' table and the paired differences.
-pub fn summary(summary: &SweepSummary, seeds: &[u64], missing: usize, rule_m: f64) -> String {
+pub fn summary(
+    summary: &SweepSummary,
+    seeds: &[u64],
+    missing: usize,
+    rule_m: f64,
+    limit_secs: f64,
+) -> String {
     let mut md = String::new();
     let _ = writeln!(
         md,
@@ -70,6 +76,14 @@ pub fn summary(summary: &SweepSummary, seeds: &[u64], missing: usize, rule_m: f6
         }
     );
     md.push_str(&variants_table(summary));
+    let _ = writeln!(
+        md,
+        "\nReplay any trial: `mason run --mission variants/vN.toml --seed S --faults variants/faults.toml \
+         --time-limit {limit_secs}` in this directory, with N the variant's place below (from 0).\n"
+    );
+    for (i, v) in summary.variants.iter().enumerate() {
+        let _ = writeln!(md, "- v{i}: {}", v.variant);
+    }
     if !summary.paired.is_empty() {
         let _ = writeln!(
             md,

@@ -161,6 +161,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let shard = files::shard_from(args.shard, args.shards)?;
     let out = args.out.as_deref().context("--out DIR is required")?;
     let dir = files::SweepDir::open(out, &files::manifest(&sweep))?;
+    dir.write_variants(&sweep.variants, &sweep.faults)?;
     let all = sweep::trial_list(sweep.variants.len(), &sweep.seeds);
     let mine = shard.map_or_else(|| all.clone(), |s| s.take(&all));
     let todo: Vec<TrialKey> = mine.iter().copied().filter(|k| !dir.has_report(*k)).collect();
