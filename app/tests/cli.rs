@@ -638,3 +638,45 @@ fn a_file_the_editor_writes_runs_as_the_editor_would_run_it() {
     assert_eq!(serde_json::Value::Object(cli.clone()), own);
     assert!(report.placed_uav_wall > 0, "the trial laid bricks in 150 s");
 }
+
+#[test]
+fn figures_writes_every_table_from_the_trials_it_runs() {
+    let dir = TempDir::new("figures");
+    let run = mason(
+        &dir,
+        &[
+            "figures",
+            "--seeds",
+            "1,2",
+            "--sweep-seeds",
+            "2",
+            "--set",
+            "rules.time_limit_secs=20",
+            "--commit",
+            "abc1234",
+            "--out",
+            "figures.md",
+        ],
+    );
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    let md = dir.read("figures.md");
+    assert!(md.contains("Commit: abc1234."), "{md}");
+    let rows = |heading: &str| {
+        md.split(heading)
+            .nth(1)
+            .unwrap_or_else(|| panic!("no {heading}: {md}"))
+            .split("\n## ")
+            .next()
+            .unwrap()
+            .lines()
+            .filter(|l| l.starts_with("| ") && !l.starts_with("| seed") && !l.starts_with("| variant"))
+            .count()
+    };
+    assert_eq!(rows("## Trials, oracle perception"), 2);
+    // Two trials and their two fault rows.
+    assert_eq!(rows("## Trials under the fault schedule"), 2 + 2);
+    assert_eq!(rows("## Over seeds 1 to 2"), 2);
+    // Three trip loads and two paired differences.
+    assert_eq!(rows("## The UGV's trip load"), 3 + 2);
+    assert!(md.contains("times as fast"), "{md}");
+}
