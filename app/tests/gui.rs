@@ -142,3 +142,43 @@ fn window_snapshots_in_two_layouts() {
     h.run();
     h.snapshot("app_controller");
 }
+
+#[test]
+fn a_sweep_opens_in_its_tab_and_a_trial_plays_in_the_live_view() {
+    let dir = std::env::temp_dir().join(format!("mason-gui-sweep-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_mason"))
+        .args(["sweep", "--seeds", "1..2", "--set", "planner.ugv_trip_load=2,4"])
+        .args(["--time-limit", "20", "--jobs", "1", "--out"])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let mut h = harness();
+    h.run();
+    // The planning layout gives the tab the window's whole height.
+    h.state_mut().dock = mason::gui::layout::Preset::Planning.dock();
+    let tab = h.state().dock.find_tab(&mason::gui::layout::Tab::Sweep).unwrap();
+    h.state_mut().dock.set_active_tab(tab).unwrap();
+    h.state_mut().sweep.dir_input = dir.display().to_string();
+    h.run();
+    h.get_by_label("Open").click();
+    h.run();
+    let opened = h
+        .state()
+        .sweep
+        .opened
+        .clone()
+        .unwrap_or_else(|| panic!("{:?}", h.state().sweep.message));
+    assert_eq!(opened.summary.variants.len(), 2);
+    assert_eq!(opened.trials.len(), 4, "two variants on two seeds");
+    h.get_by_label("v1: planner.ugv_trip_load=4 trials").click();
+    h.run();
+    h.get_by_label("Play v1 seed 2").click();
+    // A playing trial repaints every frame: step rather than run to a settled UI.
+    h.step();
+    assert_eq!(h.state().live.seed(), 2);
+    assert_eq!(h.state().live.trial.world().mission().planner.ugv_trip_load, 4);
+    assert!(h.state().live.playing);
+    let _ = std::fs::remove_dir_all(&dir);
+}

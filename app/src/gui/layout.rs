@@ -17,6 +17,7 @@ pub enum Tab {
     Events,
     Cameras,
     Editor,
+    Sweep,
 }
 
 impl Tab {
@@ -27,6 +28,7 @@ impl Tab {
             Tab::Events => "Event log",
             Tab::Cameras => "Cameras and controller",
             Tab::Editor => "Mission editor",
+            Tab::Sweep => "Sweep",
         }
     }
 }
@@ -52,9 +54,16 @@ impl Preset {
 
     /// Every panel is in every preset's arrangement.
     pub fn tabs_complete(dock: &DockState<Tab>) -> bool {
-        [Tab::View3d, Tab::Fleet, Tab::Events, Tab::Cameras, Tab::Editor]
-            .iter()
-            .all(|t| dock.iter_all_tabs().any(|(_, x)| x == t))
+        [
+            Tab::View3d,
+            Tab::Fleet,
+            Tab::Events,
+            Tab::Cameras,
+            Tab::Editor,
+            Tab::Sweep,
+        ]
+        .iter()
+        .all(|t| dock.iter_all_tabs().any(|(_, x)| x == t))
     }
 
     pub fn name(self) -> &'static str {
@@ -75,18 +84,18 @@ impl Preset {
             Preset::Operator => {
                 let [view, _] = tree.split_left(root, 0.22, vec![Tab::Fleet, Tab::Editor]);
                 let [view, _] = tree.split_right(view, 0.66, vec![Tab::Cameras]);
-                tree.split_below(view, 0.78, vec![Tab::Events]);
+                tree.split_below(view, 0.78, vec![Tab::Events, Tab::Sweep]);
             }
             Preset::Controller => {
                 let [view, _] = tree.split_right(root, 0.42, vec![Tab::Cameras]);
-                tree.split_below(view, 0.7, vec![Tab::Events, Tab::Fleet, Tab::Editor]);
+                tree.split_below(view, 0.7, vec![Tab::Events, Tab::Fleet, Tab::Editor, Tab::Sweep]);
             }
             Preset::Fleet => {
-                let [view, _] = tree.split_left(root, 0.4, vec![Tab::Fleet, Tab::Editor]);
+                let [view, _] = tree.split_left(root, 0.4, vec![Tab::Fleet, Tab::Editor, Tab::Sweep]);
                 tree.split_below(view, 0.6, vec![Tab::Events, Tab::Cameras]);
             }
             Preset::Planning => {
-                let [view, _] = tree.split_left(root, 0.45, vec![Tab::Editor]);
+                let [view, _] = tree.split_left(root, 0.45, vec![Tab::Editor, Tab::Sweep]);
                 tree.split_below(view, 0.72, vec![Tab::Events, Tab::Fleet, Tab::Cameras]);
             }
         }

@@ -8,6 +8,7 @@ pub mod editor;
 pub mod layout;
 pub mod live;
 mod panels;
+pub mod sweep;
 pub mod view3d;
 
 use std::time::{Duration, Instant};
@@ -61,6 +62,8 @@ pub struct MasonApp {
     pub editor: editor::Editor,
     /// The 3D view shows the edited mission (at time zero) rather than the live trial.
     pub view_edited: bool,
+    /// The Sweep tab: a sweep directory opened, its trials to play.
+    pub sweep: sweep::SweepView,
     /// The edited mission's world, for the 3D view, and the document revision it was built from.
     preview: Option<(u64, mason_sim::World)>,
     /// The window title last sent.
@@ -238,6 +241,7 @@ impl MasonApp {
             layout_file: None,
             editor: editor::Editor::new(edited, path),
             view_edited: false,
+            sweep: sweep::SweepView::default(),
             preview: None,
             title: String::new(),
         })
@@ -417,6 +421,7 @@ impl egui_dock::TabViewer for Tabs<'_> {
             layout::Tab::Events => panels::events(self.app, ui),
             layout::Tab::Cameras => panels::camera(self.app, ui),
             layout::Tab::Editor => editor::show(self.app, ui),
+            layout::Tab::Sweep => sweep::show(self.app, ui),
         }
     }
 
