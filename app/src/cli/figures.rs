@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use mason_planner::Mission;
 use mason_sim::sweep;
-use mason_sim::{Fault, Trial, TrialReport};
+use mason_sim::{Fault, TrialReport};
 
 use super::{EXIT_INVALID, MissionArgs, write_output};
 
@@ -48,12 +48,11 @@ struct Row {
     wall_secs: f64,
 }
 
+/// One trial on one thread, as a sweep runs it, timed.
 fn run_trial(mission: &Mission, seed: u64, faults: &[Fault]) -> anyhow::Result<Row> {
-    let mut mission = mission.clone();
-    mission.seed = seed;
     let started = Instant::now();
-    let mut trial = Trial::new(&mission, faults.to_vec())?;
-    let report = trial.run(mission.rules.time_limit_secs, |_| {})?;
+    let report =
+        sweep::run_one(mission, seed, faults, mission.rules.time_limit_secs).map_err(anyhow::Error::msg)?;
     let wall_secs = started.elapsed().as_secs_f64();
     eprintln!(
         "seed {seed}{}: {} points ({wall_secs:.1} s)",
