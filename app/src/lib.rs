@@ -5,3 +5,4 @@ pub mod gui;
 pub mod record;
 pub mod render;
 pub mod sensors;
+pub mod sweep_dir;

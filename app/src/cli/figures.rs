@@ -189,33 +189,17 @@ fn trip_load_section(md: &mut String, mission: &Mission, seed_count: u64) -> any
         mission: mission.clone(),
     };
     let variants = sweep::variants(&[base], &[sweep::parse_set_list(TRIP_LOADS)?])?;
-    let trials = sweep::trial_list(variants.len(), &seeds);
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
-    let mut outcomes: Vec<Vec<sweep::TrialOutcome>> = vec![Vec::new(); variants.len()];
-    let limit = mission.rules.time_limit_secs;
-    sweep::run_trials(&variants, &trials, &[], limit, cores, |key, result| {
-        outcomes[key.variant].push(sweep::TrialOutcome {
-            seed: key.seed,
-            result,
-        });
-    });
-    let named: Vec<(String, Vec<sweep::TrialOutcome>)> = variants
-        .iter()
-        .map(|v| v.label.clone())
-        .zip(outcomes.into_iter().map(|mut o| {
-            o.sort_by_key(|t| t.seed);
-            o
-        }))
-        .collect();
+    let named = sweep::run_by_variant(&variants, &seeds, &[], mission.rules.time_limit_secs, cores);
     let summary = sweep::summarize(&named, mission.rules.min_uav_separation_m);
     let _ = writeln!(
         md,
         "\n## The UGV's trip load\n\n`mason sweep --seeds 1..{seed_count} --set {TRIP_LOADS} --out s`: the \
          bricks the UGV loads on its deck before it drives to the wall.\n"
     );
-    md.push_str(&super::sweep::markdown::variants_table(&summary));
+    md.push_str(&mason::sweep_dir::markdown::variants_table(&summary));
     md.push('\n');
-    md.push_str(&super::sweep::markdown::paired_table(&summary));
+    md.push_str(&mason::sweep_dir::markdown::paired_table(&summary));
     eprintln!("trip loads over {seed_count} seeds: done");
     Ok(())
 }
@@ -238,29 +222,14 @@ fn sweep_section(md: &mut String, mission: &Mission, seed_count: u64, faults: &[
     ];
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let run = |variant: usize, faults: &[Fault], jobs: usize| {
-        let trials = sweep::trial_list(1, &seeds);
-        let mut outcomes = Vec::new();
         let started = Instant::now();
-        sweep::run_trials(
-            &variants[variant..=variant],
-            &trials,
-            faults,
-            limit,
-            jobs,
-            |key, result| {
-                outcomes.push(sweep::TrialOutcome {
-                    seed: key.seed,
-                    result,
-                });
-            },
-        );
-        outcomes.sort_by_key(|o| o.seed);
+        let mut by_variant = sweep::run_by_variant(&variants[variant..=variant], &seeds, faults, limit, jobs);
+        let wall_secs = started.elapsed().as_secs_f64();
         eprintln!(
-            "{} over {seed_count} seeds, {jobs} at a time: {:.1} s",
-            variants[variant].label,
-            started.elapsed().as_secs_f64()
+            "{} over {seed_count} seeds, {jobs} at a time: {wall_secs:.1} s",
+            variants[variant].label
         );
-        (outcomes, started.elapsed().as_secs_f64())
+        (by_variant.pop().map(|(_, o)| o).unwrap_or_default(), wall_secs)
     };
     let (plain, on_all_secs) = run(0, &[], cores);
     let (faulted, _) = run(1, faults, cores);
@@ -278,7 +247,7 @@ fn sweep_section(md: &mut String, mission: &Mission, seed_count: u64, faults: &[
          `--faults {FAULT_SCHEDULE}`: points are the mean with its standard error; the UAV wall's completion \
          time is over the trials that finished it.\n"
     );
-    md.push_str(&super::sweep::markdown::variants_table(&summary));
+    md.push_str(&mason::sweep_dir::markdown::variants_table(&summary));
     if let Some(p) = summary.paired.first() {
         let _ = writeln!(
             md,

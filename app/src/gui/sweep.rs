@@ -8,20 +8,18 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use egui::{Color32, RichText};
 use mason_planner::Mission;
-use mason_sim::sweep::SweepSummary;
+use mason_sim::sweep::{self, SweepSummary};
 
 use super::MasonApp;
+use crate::sweep_dir::SweepDir;
 
 /// A sweep as the tab shows it.
 #[derive(Debug, Clone)]
 pub struct OpenedSweep {
-    pub dir: PathBuf,
+    pub dir: SweepDir,
     pub summary: SweepSummary,
-    pub seeds: Vec<u64>,
     /// Each trial's points, or its error, by variant and seed; a trial not run is absent.
     pub trials: BTreeMap<(usize, u64), Result<f64, String>>,
-    /// Whether the sweep ran under a fault schedule (the live view does not replay it).
-    pub has_faults: bool,
 }
 
 /// The tab's state: the directory typed, the sweep opened, and what went wrong.
@@ -32,41 +30,26 @@ pub struct SweepView {
     pub message: Option<String>,
 }
 
-fn read_json(path: &Path) -> anyhow::Result<serde_json::Value> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))
-}
-
-/// Reads a sweep directory: its parameters, summary and trials.
+/// Reads a sweep directory through the same reader `mason sweep` writes with: its
+/// parameters, each trial's outcome, and the summary those give.
 pub fn open(dir: &Path) -> anyhow::Result<OpenedSweep> {
-    let manifest = read_json(&dir.join("sweep.json")).context("not a sweep directory (no sweep.json)")?;
-    let text = std::fs::read_to_string(dir.join("summary.json"))
-        .with_context(|| format!("{}/summary.json: cannot read", dir.display()))?;
-    let summary: SweepSummary = serde_json::from_str(&text)
-        .with_context(|| format!("{}/summary.json: not a sweep summary", dir.display()))?;
-    let seeds: Vec<u64> = manifest["seeds"]
-        .as_array()
-        .map(|a| a.iter().filter_map(serde_json::Value::as_u64).collect())
-        .unwrap_or_default();
-    let has_faults = manifest["faults"].as_array().is_some_and(|f| !f.is_empty());
-    let mut trials = BTreeMap::new();
-    for variant in 0..summary.variants.len() {
-        for &seed in &seeds {
-            let stem = dir.join("trials").join(format!("v{variant}-seed{seed}"));
-            if let Ok(report) = read_json(&stem.with_extension("json")) {
-                trials.insert((variant, seed), Ok(report["points"].as_f64().unwrap_or(f64::NAN)));
-            } else if let Ok(failed) = read_json(&stem.with_extension("failed.json")) {
-                let error = failed["error"].as_str().unwrap_or("failed").to_string();
-                trials.insert((variant, seed), Err(error));
-            }
-        }
-    }
+    let swept = SweepDir::existing(dir)?;
+    let (outcomes, _missing) = swept.outcomes();
+    let summary = sweep::summarize(&outcomes, swept.manifest().min_uav_separation_m);
+    let trials = outcomes
+        .iter()
+        .enumerate()
+        .flat_map(|(variant, (_, trials))| {
+            trials.iter().map(move |t| {
+                let points = t.result.as_ref().map(|r| r.points).map_err(Clone::clone);
+                ((variant, t.seed), points)
+            })
+        })
+        .collect();
     Ok(OpenedSweep {
-        dir: dir.to_path_buf(),
+        dir: swept,
         summary,
-        seeds,
         trials,
-        has_faults,
     })
 }
 
@@ -85,8 +68,9 @@ impl MasonApp {
     /// Plays one trial of the opened sweep in the live view: its variant's mission on its seed.
     pub fn play_sweep_trial(&mut self, variant: usize, seed: u64) {
         let Some(opened) = &self.sweep.opened else { return };
-        let path = opened.dir.join("variants").join(format!("v{variant}.toml"));
-        let has_faults = opened.has_faults;
+        let path = opened.dir.variant_mission_path(variant);
+        // The live view takes no fault schedule yet, so a sweep's faults are not replayed.
+        let has_faults = !opened.dir.manifest().faults.is_empty();
         let loaded = std::fs::read_to_string(&path)
             .with_context(|| format!("{}: cannot read", path.display()))
             .and_then(|text| Mission::from_toml(&text, &path.display().to_string()).map_err(Into::into));
@@ -141,7 +125,7 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
         summary_grid(ui, &opened.summary);
         for (variant, v) in opened.summary.variants.iter().enumerate() {
             ui.collapsing(format!("v{variant}: {} trials", v.variant), |ui| {
-                for &seed in &opened.seeds {
+                for &seed in &opened.dir.manifest().seeds {
                     match opened.trials.get(&(variant, seed)) {
                         Some(Ok(points)) => ui.label(format!("seed {seed}: {points:.0} points")),
                         Some(Err(e)) => ui.colored_label(Color32::RED, format!("seed {seed}: failed: {e}")),

@@ -80,3 +80,30 @@ pub fn run_trials(
         }
     });
 }
+
+/// Runs every variant on every seed on `jobs` threads and gathers the outcomes by variant (each
+/// labelled, in seed order): what `summarize` takes, for callers that keep no files.
+pub fn run_by_variant(
+    variants: &[Variant],
+    seeds: &[u64],
+    faults: &[Fault],
+    limit_secs: f64,
+    jobs: usize,
+) -> Vec<(String, Vec<TrialOutcome>)> {
+    let trials = trial_list(variants.len(), seeds);
+    let mut outcomes: Vec<Vec<TrialOutcome>> = vec![Vec::new(); variants.len()];
+    run_trials(variants, &trials, faults, limit_secs, jobs, |key, result| {
+        outcomes[key.variant].push(TrialOutcome {
+            seed: key.seed,
+            result,
+        });
+    });
+    variants
+        .iter()
+        .zip(outcomes)
+        .map(|(v, mut o)| {
+            o.sort_by_key(|t| t.seed);
+            (v.label.clone(), o)
+        })
+        .collect()
+}

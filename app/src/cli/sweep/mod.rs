@@ -5,14 +5,12 @@
 //! trials whose report is there; `--shard I/N` (or a Slurm or Kubernetes array index) runs one
 //! deterministic slice.
 
-mod files;
-pub mod markdown;
-
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context as _;
+use mason::sweep_dir::{self, Manifest, SweepDir, markdown};
 use mason_planner::validate::{Severity, validate};
 use mason_sim::sweep::{self, NamedMission, Shard, TrialKey, Variant};
 
@@ -104,7 +102,7 @@ fn merge(args: &MergeArgs) -> anyhow::Result<ExitCode> {
     let manifests = args
         .dirs
         .iter()
-        .map(|d| files::read_manifest(d))
+        .map(|d| sweep_dir::read_manifest(d))
         .collect::<anyhow::Result<Vec<_>>>()?;
     let (first, rest) = manifests.split_first().context("no directory to merge")?;
     for (dir, m) in args.dirs.iter().zip(&manifests).skip(1) {
@@ -124,7 +122,7 @@ fn merge(args: &MergeArgs) -> anyhow::Result<ExitCode> {
             merged.seeds.push(*seed);
         }
     }
-    let dir = files::SweepDir::open(&args.out, &merged)?;
+    let dir = SweepDir::open(&args.out, &merged)?;
     let mut copied = 0;
     for from in &args.dirs {
         copied += dir.take_trials_of(from)?;
@@ -158,9 +156,9 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
     };
-    let shard = files::shard_from(args.shard, args.shards)?;
+    let shard = shard_from(args.shard, args.shards)?;
     let out = args.out.as_deref().context("--out DIR is required")?;
-    let dir = files::SweepDir::open(out, &files::manifest(&sweep))?;
+    let dir = SweepDir::open(out, &manifest(&sweep))?;
     dir.write_variants(&sweep.variants, &sweep.faults)?;
     let all = sweep::trial_list(sweep.variants.len(), &sweep.seeds);
     let mine = shard.map_or_else(|| all.clone(), |s| s.take(&all));
@@ -193,12 +191,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
 }
 
 /// Runs the trials, writing each report (or its failure) as it comes; the count that failed.
-fn run_and_write(
-    sweep: &Sweep,
-    dir: &files::SweepDir,
-    todo: &[TrialKey],
-    jobs: usize,
-) -> anyhow::Result<usize> {
+fn run_and_write(sweep: &Sweep, dir: &SweepDir, todo: &[TrialKey], jobs: usize) -> anyhow::Result<usize> {
     let bar = super::progress_bar(
         todo.len() as u64,
         "[{bar:30}] {pos}/{len} trials, {msg}, {elapsed} elapsed, ETA {eta}",
@@ -327,4 +320,57 @@ fn sweep_id(variants: &[Variant], faults: &[mason_sim::Fault], limit_secs: f64) 
     }
     text.push_str(&serde_json::to_string(&(faults, limit_secs))?);
     Ok(sweep::stable_id(&text))
+}
+
+/// What `sweep.json` records of a sweep.
+fn manifest(sweep: &Sweep) -> Manifest {
+    Manifest {
+        id: sweep.id.clone(),
+        seeds: sweep.seeds.clone(),
+        variants: sweep.variants.iter().map(|v| v.label.clone()).collect(),
+        time_limit_secs: sweep.limit_secs,
+        faults: sweep.faults.clone(),
+        min_uav_separation_m: sweep.rule_m,
+    }
+}
+
+/// The slice this process runs: `--shard I/N`, else a Slurm array task's, else a Kubernetes
+/// indexed job's (with `--shards N`), else the whole list.
+fn shard_from(flag: Option<Shard>, shards: Option<usize>) -> anyhow::Result<Option<Shard>> {
+    if flag.is_some() {
+        return Ok(flag);
+    }
+    let var = |name: &str| -> anyhow::Result<Option<usize>> {
+        match std::env::var(name) {
+            Ok(v) => v
+                .trim()
+                .parse()
+                .map(Some)
+                .with_context(|| format!("{name}={v:?}: expected a whole number")),
+            Err(_) => Ok(None),
+        }
+    };
+    if let (Some(id), Some(count)) = (var("SLURM_ARRAY_TASK_ID")?, var("SLURM_ARRAY_TASK_COUNT")?) {
+        let min = var("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+        let index = id.checked_sub(min).map(|i| i + 1);
+        return index
+            .and_then(|i| Shard::new(i, count))
+            .map(Some)
+            .with_context(|| {
+                format!("SLURM_ARRAY_TASK_ID={id} is outside the array's {count} tasks from {min}")
+            });
+    }
+    if let Some(index) = var("JOB_COMPLETION_INDEX")? {
+        let count =
+            shards.context("JOB_COMPLETION_INDEX is set: give the Job's completions as --shards N")?;
+        return Shard::new(index + 1, count)
+            .map(Some)
+            .with_context(|| format!("JOB_COMPLETION_INDEX={index} is outside --shards {count}"));
+    }
+    match shards {
+        Some(_) => {
+            anyhow::bail!("--shards is for a Kubernetes indexed job (JOB_COMPLETION_INDEX); use --shard I/N")
+        }
+        None => Ok(None),
+    }
 }

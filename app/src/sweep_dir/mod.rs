@@ -9,10 +9,10 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use mason_planner::mission::write_atomic;
 use mason_sim::TrialReport;
-use mason_sim::sweep::{self, Shard, SweepSummary, TrialKey, TrialOutcome, Variant};
+use mason_sim::sweep::{self, SweepSummary, TrialKey, TrialOutcome, Variant};
 use serde::{Deserialize, Serialize};
 
-use super::{Sweep, markdown};
+pub mod markdown;
 
 /// What `sweep.json` holds: the sweep's id and parameters, and every seed any run of it has
 /// asked for.
@@ -25,17 +25,6 @@ pub struct Manifest {
     pub faults: Vec<mason_sim::Fault>,
     /// The rules' separation the summary counts close approaches against.
     pub min_uav_separation_m: f64,
-}
-
-pub fn manifest(sweep: &Sweep) -> Manifest {
-    Manifest {
-        id: sweep.id.clone(),
-        seeds: sweep.seeds.clone(),
-        variants: sweep.variants.iter().map(|v| v.label.clone()).collect(),
-        time_limit_secs: sweep.limit_secs,
-        faults: sweep.faults.clone(),
-        min_uav_separation_m: sweep.rule_m,
-    }
 }
 
 /// One trial's report as a sweep keeps it: which variant and seed, and the trial's report.
@@ -57,47 +46,6 @@ struct FailedFile {
     error: String,
 }
 
-/// The slice this process runs: `--shard I/N`, else a Slurm array task's, else a Kubernetes
-/// indexed job's (with `--shards N`), else the whole list.
-pub fn shard_from(flag: Option<Shard>, shards: Option<usize>) -> anyhow::Result<Option<Shard>> {
-    if flag.is_some() {
-        return Ok(flag);
-    }
-    let var = |name: &str| -> anyhow::Result<Option<usize>> {
-        match std::env::var(name) {
-            Ok(v) => v
-                .trim()
-                .parse()
-                .map(Some)
-                .with_context(|| format!("{name}={v:?}: expected a whole number")),
-            Err(_) => Ok(None),
-        }
-    };
-    if let (Some(id), Some(count)) = (var("SLURM_ARRAY_TASK_ID")?, var("SLURM_ARRAY_TASK_COUNT")?) {
-        let min = var("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
-        let index = id.checked_sub(min).map(|i| i + 1);
-        return index
-            .and_then(|i| Shard::new(i, count))
-            .map(Some)
-            .with_context(|| {
-                format!("SLURM_ARRAY_TASK_ID={id} is outside the array's {count} tasks from {min}")
-            });
-    }
-    if let Some(index) = var("JOB_COMPLETION_INDEX")? {
-        let count =
-            shards.context("JOB_COMPLETION_INDEX is set: give the Job's completions as --shards N")?;
-        return Shard::new(index + 1, count)
-            .map(Some)
-            .with_context(|| format!("JOB_COMPLETION_INDEX={index} is outside --shards {count}"));
-    }
-    match shards {
-        Some(_) => {
-            anyhow::bail!("--shards is for a Kubernetes indexed job (JOB_COMPLETION_INDEX); use --shard I/N")
-        }
-        None => Ok(None),
-    }
-}
-
 /// Whether a directory without `sweep.json` is empty, or holds only what another slice of a
 /// sweep starting at the same moment writes first (`trials/`, the manifest's temporary file),
 /// so that array tasks started together do not refuse each other's directory.
@@ -113,7 +61,7 @@ fn holds_only_a_starting_sweep(path: &Path) -> bool {
 }
 
 /// An open sweep directory.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct SweepDir {
     path: PathBuf,
     /// The sweep's parameters, with every seed it has asked for, in this run and before.
@@ -165,8 +113,26 @@ impl SweepDir {
         })
     }
 
+    /// Opens a sweep directory to read it, changing nothing.
+    pub fn existing(path: &Path) -> anyhow::Result<SweepDir> {
+        Ok(SweepDir {
+            path: path.to_path_buf(),
+            manifest: read_manifest(path)?,
+        })
+    }
+
     pub fn path(&self) -> &Path {
         &self.path
+    }
+
+    /// The sweep's parameters, with every seed it has asked for.
+    pub fn manifest(&self) -> &Manifest {
+        &self.manifest
+    }
+
+    /// Where the sweep keeps variant `index`'s mission.
+    pub fn variant_mission_path(&self, index: usize) -> PathBuf {
+        self.path.join("variants").join(format!("v{index}.toml"))
     }
 
     /// Writes each variant's mission as `variants/vN.toml`, and the faults as
@@ -176,7 +142,7 @@ impl SweepDir {
         std::fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
         for (i, v) in variants.iter().enumerate() {
             let text = v.mission.to_toml().context("cannot write a variant's mission")?;
-            let path = dir.join(format!("v{i}.toml"));
+            let path = self.variant_mission_path(i);
             write_atomic(&path, text.as_bytes())
                 .with_context(|| format!("{}: cannot write", path.display()))?;
         }
