@@ -47,10 +47,6 @@ impl ProbeSet {
         self.probes.push(Box::new(probe));
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.probes.is_empty()
-    }
-
     pub fn observe(&mut self, trial: &Trial, out: &mut Vec<String>) {
         for p in &mut self.probes {
             p.observe(trial, out);
