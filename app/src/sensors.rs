@@ -32,6 +32,15 @@ use mason_sim::{BlobDetection, CameraId, EdgeDetection, Frame, Perception, SimEr
 
 use crate::render::{DrawList, RenderError, Renderer, ViewCamera};
 
+/// Which sensors the vehicles see through: the oracle's (the truth through the camera model,
+/// with noise and dropouts) or cameras rendered on the GPU and the vision that reads them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PerceptionKind {
+    Oracle,
+    Rendered,
+}
+
 /// Time spent, for the benchmarks and the run summary.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct SensorStats {

@@ -650,6 +650,8 @@ fn figures_writes_every_table_from_the_trials_it_runs() {
             "1,2",
             "--sweep-seeds",
             "2",
+            "--speed-seeds",
+            "2",
             "--set",
             "rules.time_limit_secs=20",
             "--commit",
@@ -679,4 +681,5 @@ fn figures_writes_every_table_from_the_trials_it_runs() {
     // Three trip loads and two paired differences.
     assert_eq!(rows("## The UGV's trip load"), 3 + 2);
     assert!(md.contains("times as fast"), "{md}");
+    assert!(md.contains("sweep's overhead over its trials"), "{md}");
 }

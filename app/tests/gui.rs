@@ -151,6 +151,11 @@ fn a_sweep_opens_in_its_tab_and_a_trial_plays_in_the_live_view() {
         .args(["sweep", "--seeds", "1..2", "--set", "planner.ugv_trip_load=2,4"])
         .args(["--time-limit", "20", "--jobs", "1", "--out"])
         .arg(&dir)
+        .arg("--faults")
+        .arg(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../assets/faults/issue.toml"
+        ))
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
@@ -172,6 +177,12 @@ fn a_sweep_opens_in_its_tab_and_a_trial_plays_in_the_live_view() {
         .unwrap_or_else(|| panic!("{:?}", h.state().sweep.message));
     assert_eq!(opened.summary.variants.len(), 2);
     assert_eq!(opened.trials.len(), 4, "two variants on two seeds");
+    // The summary, and each trial's points and wall times plotted by variant; the directory's
+    // name (the process id's) is left out of the picture.
+    h.state_mut().sweep.dir_input = "sweep".to_string();
+    h.state_mut().show_timing = false;
+    h.run();
+    h.snapshot("app_sweep");
     h.get_by_label("v1: planner.ugv_trip_load=4 trials").click();
     h.run();
     h.get_by_label("Play v1 seed 2").click();
@@ -180,5 +191,12 @@ fn a_sweep_opens_in_its_tab_and_a_trial_plays_in_the_live_view() {
     assert_eq!(h.state().live.seed(), 2);
     assert_eq!(h.state().live.trial.world().mission().planner.ugv_trip_load, 4);
     assert!(h.state().live.playing);
+    let scheduled = opened.dir.manifest().faults.clone();
+    assert!(!scheduled.is_empty());
+    assert_eq!(
+        h.state().live.faults,
+        scheduled,
+        "the trial plays under the sweep's faults"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -109,6 +109,21 @@ fn a_sweep_compares_variants_over_the_same_seeds_and_resumes() {
     );
     let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
     assert_eq!(csv.lines().count(), 3, "a header and a row per variant: {csv}");
+    for plot in ["points.png", "completion.png"] {
+        assert!(
+            md.contains(&format!("]({plot})")),
+            "summary.md links {plot}: {md}"
+        );
+        let image = image::open(dir.join(plot)).unwrap_or_else(|e| panic!("{plot}: {e}"));
+        assert_eq!(image.width(), 960);
+        assert!(image.height() > 200, "{plot}: a row per variant");
+        let pixels = image.to_rgb8();
+        let drawn = pixels.pixels().filter(|p| p.0 != [255, 255, 255]).count();
+        assert!(
+            drawn > 5_000,
+            "{plot} has axes, text and dots drawn ({drawn} pixels)"
+        );
+    }
 
     // Any trial replays with `mason run` from the variant's mission the sweep kept.
     let replay = scratch.join("replay.json");
@@ -122,22 +137,7 @@ fn a_sweep_compares_variants_over_the_same_seeds_and_resumes() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", stderr(&out));
-    let outcome = |path: &Path| {
-        let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-        let map = v.as_object_mut().unwrap();
-        for key in [
-            "wall_time_secs",
-            "mission",
-            "seed",
-            "perception",
-            "variant",
-            "label",
-        ] {
-            map.remove(key);
-        }
-        v
-    };
-    assert_eq!(outcome(&replay), outcome(&dir.join("trials/v1-seed2.json")));
+    assert_eq!(outcome_of(&replay), outcome_of(&dir.join("trials/v1-seed2.json")));
     assert!(md.contains("- v1: planner.ugv_trip_load=3"), "{md}");
 
     let before = trial_files(&dir);
@@ -207,6 +207,13 @@ fn slices_run_as_slurm_and_kubernetes_set_them_and_give_the_unsliced_summary() {
     let out = merge(&[&first, &second], &merged);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(summary(&merged), summary(&whole));
+    for plot in ["points.png", "completion.png"] {
+        assert_eq!(
+            std::fs::read(merged.join(plot)).unwrap(),
+            std::fs::read(whole.join(plot)).unwrap(),
+            "the merged {plot} is the unsliced one"
+        );
+    }
 
     let partial = scratch.join("partial");
     let out = merge(&[&first], &partial);
@@ -287,4 +294,69 @@ fn bad_sweep_input_is_refused_before_anything_runs_or_is_overwritten() {
         "holds another sweep",
     );
     assert_eq!(std::fs::read_to_string(dir.join("sweep.json")).unwrap(), held);
+}
+
+/// A report with what only a single run or a sweep writes taken out: the trial's outcome.
+fn outcome_of(path: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let map = v.as_object_mut().unwrap();
+    for key in [
+        "wall_time_secs",
+        "mission",
+        "seed",
+        "perception",
+        "camera_frames",
+        "variant",
+        "label",
+    ] {
+        map.remove(key);
+    }
+    v
+}
+
+#[test]
+fn a_rendered_sweep_runs_each_trial_as_mason_run_renders_it() {
+    let scratch = Scratch::new("rendered");
+    let dir = scratch.join("s");
+    // Two minutes of sim time: the UAVs' first picks and places are seen through the cameras.
+    let limit = ["--time-limit", "120"];
+    let out = Command::new(env!("CARGO_BIN_EXE_mason"))
+        .args(["sweep", "--seeds", "1", "--perception", "rendered", "--out"])
+        .arg(&dir)
+        .args(limit)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", stderr(&out));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(manifest["perception"], "rendered");
+
+    let run = |perception: &str| {
+        let report = scratch.join(&format!("{perception}.json"));
+        let out = Command::new(env!("CARGO_BIN_EXE_mason"))
+            .args(["run", "--seed", "1", "--perception", perception, "--report"])
+            .arg(&report)
+            .args(limit)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", stderr(&out));
+        outcome_of(&report)
+    };
+    let swept = outcome_of(&dir.join("trials/v0-seed1.json"));
+    assert_eq!(swept, run("rendered"));
+    assert_ne!(
+        swept,
+        run("oracle"),
+        "the sweep's trial saw through the cameras, not the oracle"
+    );
+
+    // The same parameters with the oracle are another sweep: the directory refuses them.
+    let out = Command::new(env!("CARGO_BIN_EXE_mason"))
+        .args(["sweep", "--seeds", "1", "--out"])
+        .arg(&dir)
+        .args(limit)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(stderr(&out).contains("holds another sweep"), "{}", stderr(&out));
 }

@@ -33,6 +33,9 @@ pub struct Args {
     /// The multi-seed tables' seeds: 1 to this many.
     #[arg(long, value_name = "N", default_value_t = 16)]
     pub sweep_seeds: u64,
+    /// The sweep-speed measurement's seeds: 1 to this many, run on one thread and on every core.
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub speed_seeds: u64,
     /// The commit the figures are of, printed in the header (tools/figures passes it).
     #[arg(long, value_name = "REV")]
     pub commit: Option<String>,
@@ -51,8 +54,14 @@ struct Row {
 /// One trial on one thread, as a sweep runs it, timed.
 fn run_trial(mission: &Mission, seed: u64, faults: &[Fault]) -> anyhow::Result<Row> {
     let started = Instant::now();
-    let report =
-        sweep::run_one(mission, seed, faults, mission.rules.time_limit_secs).map_err(anyhow::Error::msg)?;
+    let report = sweep::run_one(
+        mission,
+        seed,
+        faults,
+        mission.rules.time_limit_secs,
+        &sweep::oracle_trial,
+    )
+    .map_err(anyhow::Error::msg)?;
     let wall_secs = started.elapsed().as_secs_f64();
     eprintln!(
         "seed {seed}{}: {} points ({wall_secs:.1} s)",
@@ -70,8 +79,10 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     let Some(source) = super::load_valid(&args.input)? else {
         return Ok(ExitCode::from(EXIT_INVALID));
     };
-    if args.seeds.is_empty() || args.sweep_seeds < 2 {
-        anyhow::bail!("--seeds needs a seed and --sweep-seeds at least 2 (a standard error needs two)");
+    if args.seeds.is_empty() || args.sweep_seeds < 2 || args.speed_seeds < 1 {
+        anyhow::bail!(
+            "--seeds needs a seed, --sweep-seeds at least 2 (a standard error needs two) and --speed-seeds at least 1"
+        );
     }
     let faults = super::parse_faults(FAULT_SCHEDULE_TOML, FAULT_SCHEDULE)?;
     let mission = &source.mission;
@@ -121,6 +132,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
     }
     sweep_section(&mut md, mission, args.sweep_seeds, &faults);
     trip_load_section(&mut md, mission, args.sweep_seeds)?;
+    speed_section(&mut md, mission, args.speed_seeds);
     write_output(args.out.as_deref(), &md)?;
     Ok(ExitCode::SUCCESS)
 }
@@ -205,8 +217,7 @@ fn trip_load_section(md: &mut String, mission: &Mission, seed_count: u64) -> any
 }
 
 /// The multi-seed tables, from the sweep machinery `mason sweep` runs: the default mission with
-/// and without the fault schedule over the same seeds (paired), and the sweep's wall time on one
-/// thread and on every core over the same trials.
+/// and without the fault schedule over the same seeds (paired).
 fn sweep_section(md: &mut String, mission: &Mission, seed_count: u64, faults: &[Fault]) {
     let seeds: Vec<u64> = (1..=seed_count).collect();
     let limit = mission.rules.time_limit_secs;
@@ -231,9 +242,8 @@ fn sweep_section(md: &mut String, mission: &Mission, seed_count: u64, faults: &[
         );
         (by_variant.pop().map(|(_, o)| o).unwrap_or_default(), wall_secs)
     };
-    let (plain, on_all_secs) = run(0, &[], cores);
+    let (plain, _) = run(0, &[], cores);
     let (faulted, _) = run(1, faults, cores);
-    let (_, on_one_secs) = run(0, &[], 1);
     let summary = sweep::summarize(
         &[
             (variants[0].label.clone(), plain),
@@ -256,10 +266,41 @@ fn sweep_section(md: &mut String, mission: &Mission, seed_count: u64, faults: &[
             p.points.map_or(0, |m| m.n)
         );
     }
+}
+
+/// The sweep's wall time on one thread and on every core over the same trials (the default
+/// mission, no faults), and what the sweep costs over the sum of its trials' own wall times.
+fn speed_section(md: &mut String, mission: &Mission, seed_count: u64) {
+    let seeds: Vec<u64> = (1..=seed_count).collect();
+    let variants = [sweep::Variant {
+        label: "no faults".into(),
+        mission: mission.clone(),
+    }];
+    let limit = mission.rules.time_limit_secs;
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let timed = |jobs: usize| {
+        let started = Instant::now();
+        let outcomes = sweep::run_by_variant(&variants, &seeds, &[], limit, jobs);
+        let wall_secs = started.elapsed().as_secs_f64();
+        let trials_secs: f64 = outcomes
+            .iter()
+            .flat_map(|(_, o)| o)
+            .filter_map(|t| t.wall_secs)
+            .sum();
+        eprintln!("sweep speed over {seed_count} seeds, {jobs} at a time: {wall_secs:.1} s");
+        (wall_secs, trials_secs)
+    };
+    let (on_one_secs, trials_on_one_secs) = timed(1);
+    let (on_all_secs, _) = timed(cores);
     let _ = writeln!(
         md,
-        "\n## A sweep's speed\n\nThe {seed_count} trials without faults as one sweep: {on_one_secs:.1} s on one \
-         thread, {on_all_secs:.1} s on {cores} (`--jobs 1` against `--jobs {cores}`, this run): {:.2} times as fast.",
+        "\n## A sweep's speed\n\n`mason sweep --seeds 1..{seed_count} --jobs 1 --out s` against `--jobs {cores}` \
+         (this run, the default mission without faults):\n\n\
+         | jobs | wall time | trials' own wall time, summed | sweep's overhead over its trials |\n|---|---|---|---|\n\
+         | 1 | {on_one_secs:.1} s | {trials_on_one_secs:.1} s | {:.2} % |\n\
+         | {cores} | {on_all_secs:.1} s | | |\n\n\
+         {cores} jobs run the sweep {:.2} times as fast as one.",
+        (on_one_secs / trials_on_one_secs - 1.0) * 100.0,
         on_one_secs / on_all_secs
     );
 }

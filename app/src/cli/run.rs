@@ -14,7 +14,8 @@ use serde::Serialize;
 use super::{EXIT_INVALID, TrialArgs, write_output};
 use mason::record::Recorder;
 use mason::sensors::{
-    LINE_OFF_M, PICK_OFF_PX, PLACE_OFF_M, RenderedPerception, SensorStats, SharedPerception, TruthCheck,
+    LINE_OFF_M, PICK_OFF_PX, PLACE_OFF_M, PerceptionKind, RenderedPerception, SensorStats, SharedPerception,
+    TruthCheck,
 };
 
 #[derive(Debug, clap::Args)]
@@ -102,13 +103,6 @@ fn print_lines(lines: &mut Vec<String>) {
     for line in lines.drain(..) {
         let _ = writeln!(out, "{line}");
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PerceptionKind {
-    Oracle,
-    Rendered,
 }
 
 /// Camera frames rendered and the time they took (rendered perception only).

@@ -98,6 +98,9 @@ impl History {
 /// A trial the window plays.
 pub struct Live {
     pub mission: Mission,
+    /// The fault schedule the trial runs under (a sweep's, when one of its trials is played);
+    /// a restart keeps it.
+    pub faults: Vec<Fault>,
     pub trial: Trial,
     pub playing: bool,
     /// Index into [`SPEEDS`].
@@ -122,8 +125,14 @@ impl std::fmt::Debug for Live {
 
 impl Live {
     pub fn new(mission: &Mission) -> anyhow::Result<Live> {
+        Live::with_faults(mission, Vec::new())
+    }
+
+    /// The trial of `mission` under a fault schedule.
+    pub fn with_faults(mission: &Mission, faults: Vec<Fault>) -> anyhow::Result<Live> {
         Ok(Live {
-            trial: Trial::new(mission, Vec::new())?,
+            trial: Trial::new(mission, faults.clone())?,
+            faults,
             mission: mission.clone(),
             playing: false,
             speed: 3,
@@ -141,7 +150,7 @@ impl Live {
         *self = Live {
             playing: self.playing,
             speed: self.speed,
-            ..Live::new(&mission)?
+            ..Live::with_faults(&mission, self.faults.clone())?
         };
         Ok(())
     }

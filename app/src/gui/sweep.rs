@@ -13,13 +13,21 @@ use mason_sim::sweep::{self, SweepSummary};
 use super::MasonApp;
 use crate::sweep_dir::SweepDir;
 
+/// What the tab shows of one trial.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweptTrial {
+    pub points: f64,
+    pub uav_wall_done_secs: Option<f64>,
+    pub ugv_wall_done_secs: Option<f64>,
+}
+
 /// A sweep as the tab shows it.
 #[derive(Debug, Clone)]
 pub struct OpenedSweep {
     pub dir: SweepDir,
     pub summary: SweepSummary,
-    /// Each trial's points, or its error, by variant and seed; a trial not run is absent.
-    pub trials: BTreeMap<(usize, u64), Result<f64, String>>,
+    /// Each trial's outcome, or its error, by variant and seed; a trial not run is absent.
+    pub trials: BTreeMap<(usize, u64), Result<SweptTrial, String>>,
 }
 
 /// The tab's state: the directory typed, the sweep opened, and what went wrong.
@@ -41,8 +49,12 @@ pub fn open(dir: &Path) -> anyhow::Result<OpenedSweep> {
         .enumerate()
         .flat_map(|(variant, (_, trials))| {
             trials.iter().map(move |t| {
-                let points = t.result.as_ref().map(|r| r.points).map_err(Clone::clone);
-                ((variant, t.seed), points)
+                let trial = t.result.as_ref().map_err(Clone::clone).map(|r| SweptTrial {
+                    points: r.points,
+                    uav_wall_done_secs: r.uav_wall_done_secs,
+                    ugv_wall_done_secs: r.ugv_wall_done_secs,
+                });
+                ((variant, t.seed), trial)
             })
         })
         .collect();
@@ -69,8 +81,8 @@ impl MasonApp {
     pub fn play_sweep_trial(&mut self, variant: usize, seed: u64) {
         let Some(opened) = &self.sweep.opened else { return };
         let path = opened.dir.variant_mission_path(variant);
-        // The live view takes no fault schedule yet, so a sweep's faults are not replayed.
-        let has_faults = !opened.dir.manifest().faults.is_empty();
+        let faults = opened.dir.manifest().faults.clone();
+        let fault_count = faults.len();
         let loaded = std::fs::read_to_string(&path)
             .with_context(|| format!("{}: cannot read", path.display()))
             .and_then(|text| Mission::from_toml(&text, &path.display().to_string()).map_err(Into::into));
@@ -82,7 +94,7 @@ impl MasonApp {
             }
         };
         mission.seed = seed;
-        match super::live::Live::new(&mission) {
+        match super::live::Live::with_faults(&mission, faults) {
             Ok(live) => {
                 let speed = self.live.speed;
                 self.live = live;
@@ -92,10 +104,10 @@ impl MasonApp {
                 self.inspected = None;
                 self.sweep.message = Some(format!(
                     "playing v{variant} on seed {seed}{}",
-                    if has_faults {
-                        " (without the sweep's fault schedule: inject faults from the fleet panel)"
+                    if fault_count > 0 {
+                        format!(" under the sweep's {fault_count} scheduled faults")
                     } else {
-                        ""
+                        String::new()
                     }
                 ));
             }
@@ -123,11 +135,39 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
     let mut play = None;
     egui::ScrollArea::vertical().show(ui, |ui| {
         summary_grid(ui, &opened.summary);
+        ui.label(RichText::new("Click a trial to play it.").small());
+        let points = Series {
+            name: "points",
+            value: |t| Some(t.points),
+        };
+        if let Some(clicked) = trial_plot(ui, &opened, "points", &[points]) {
+            play = Some(clicked);
+        }
+        let walls = [
+            Series {
+                name: "UAV wall done (s)",
+                value: |t| t.uav_wall_done_secs,
+            },
+            Series {
+                name: "UGV wall done (s)",
+                value: |t| t.ugv_wall_done_secs,
+            },
+        ];
+        let any_done = opened
+            .trials
+            .values()
+            .flatten()
+            .any(|t| walls.iter().any(|w| (w.value)(t).is_some()));
+        if !any_done {
+            ui.label("No trial finished a wall inside the time limit.");
+        } else if let Some(clicked) = trial_plot(ui, &opened, "sim time (s)", &walls) {
+            play = Some(clicked);
+        }
         for (variant, v) in opened.summary.variants.iter().enumerate() {
             ui.collapsing(format!("v{variant}: {} trials", v.variant), |ui| {
                 for &seed in &opened.dir.manifest().seeds {
                     match opened.trials.get(&(variant, seed)) {
-                        Some(Ok(points)) => ui.label(format!("seed {seed}: {points:.0} points")),
+                        Some(Ok(t)) => ui.label(format!("seed {seed}: {:.0} points", t.points)),
                         Some(Err(e)) => ui.colored_label(Color32::RED, format!("seed {seed}: failed: {e}")),
                         None => ui.label(format!("seed {seed}: not run")),
                     };
@@ -141,6 +181,65 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
     if let Some((variant, seed)) = play {
         app.play_sweep_trial(variant, seed);
     }
+}
+
+/// One series of a trial plot: its name, and the value it plots of a trial (none: not plotted).
+struct Series {
+    name: &'static str,
+    value: fn(&SweptTrial) -> Option<f64>,
+}
+
+/// Where a trial's marker sits in its variant's row: a spread from the seed, the same seed at
+/// the same height in every row.
+fn row_offset(seed: u64) -> f64 {
+    (seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11) as f64 / (1u64 << 53) as f64 * 0.5 - 0.25
+}
+
+/// One row per variant (the first on top), a marker per trial at each value `series` gives it;
+/// the variant and seed of a trial clicked.
+fn trial_plot(ui: &mut egui::Ui, opened: &OpenedSweep, id: &str, series: &[Series]) -> Option<(usize, u64)> {
+    let rows = opened.summary.variants.len();
+    let labels: Vec<String> = (0..rows).map(|i| format!("v{i}")).collect();
+    let row_y = move |variant: usize| (rows - 1 - variant) as f64;
+    let mut markers: Vec<((usize, u64), egui_plot::PlotPoint)> = Vec::new();
+    let response = egui_plot::Plot::new(format!("sweep {id}"))
+        .height(60.0 + 28.0 * rows as f32)
+        .legend(egui_plot::Legend::default())
+        .allow_scroll(false)
+        .x_axis_label(id)
+        .y_axis_formatter(move |mark, _| {
+            let row = mark.value.round();
+            if (mark.value - row).abs() < 1e-6 && row >= 0.0 && (row as usize) < rows {
+                labels[rows - 1 - row as usize].clone()
+            } else {
+                String::new()
+            }
+        })
+        .show(ui, |p| {
+            for Series { name, value } in series {
+                let at: Vec<[f64; 2]> = opened
+                    .trials
+                    .iter()
+                    .filter_map(|(&(variant, seed), t)| {
+                        let x = value(t.as_ref().ok()?)?;
+                        let y = row_y(variant) + row_offset(seed);
+                        markers.push(((variant, seed), egui_plot::PlotPoint::new(x, y)));
+                        Some([x, y])
+                    })
+                    .collect();
+                p.points(egui_plot::Points::new(*name, at).radius(3.5).filled(true));
+            }
+        });
+    if !response.response.clicked() {
+        return None;
+    }
+    let pointer = response.response.interact_pointer_pos()?;
+    markers
+        .iter()
+        .map(|(key, at)| (key, response.transform.position_from_point(at).distance(pointer)))
+        .filter(|(_, px)| *px < 12.0)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(key, _)| *key)
 }
 
 fn summary_grid(ui: &mut egui::Ui, summary: &SweepSummary) {

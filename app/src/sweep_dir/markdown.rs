@@ -9,8 +9,12 @@ fn mean_se(m: Option<MeanSe>) -> String {
     m.map_or("-".to_string(), |m| m.to_string())
 }
 
-fn secs(t: Option<f64>) -> String {
-    t.map_or("-".to_string(), |t| format!("{t:.0}"))
+/// A completion time's median with its 10 % and 90 % quantiles.
+fn quantiles(q: [Option<f64>; 3]) -> String {
+    match q {
+        [Some(q10), Some(q50), Some(q90)] => format!("{q50:.0} ({q10:.0}-{q90:.0})"),
+        _ => "-".to_string(),
+    }
 }
 
 fn percent(share: f64) -> String {
@@ -23,14 +27,14 @@ pub fn variants_table(summary: &SweepSummary) -> String {
     let _ = writeln!(
         md,
         "| variant | trials (failed) | points | UAV wall done | UGV wall done | both | UAV wall done at \
-         (s, 10/50/90 %) | UGV bricks | closest UAVs | trials under the rule | bricks dropped | faults handled |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|"
+         (s) | UGV wall done at (s) | both done at (s) | UGV bricks | closest UAVs | trials under the rule | \
+         bricks dropped | faults handled |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for v in &summary.variants {
-        let [q10, q50, q90] = v.uav_wall_done_secs;
         let _ = writeln!(
             md,
-            "| {} | {} ({}) | {} | {} | {} | {} | {} / {} / {} | {} | {} | {} | {} | {}/{} |",
+            "| {} | {} ({}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} |",
             v.variant,
             v.trials,
             v.failed,
@@ -38,9 +42,9 @@ pub fn variants_table(summary: &SweepSummary) -> String {
             percent(v.uav_wall_done),
             percent(v.ugv_wall_done),
             percent(v.both_done),
-            secs(q10),
-            secs(q50),
-            secs(q90),
+            quantiles(v.uav_wall_done_secs),
+            quantiles(v.ugv_wall_done_secs),
+            quantiles(v.both_done_secs),
             mean_se(v.ugv_bricks),
             v.closest_uavs_m.map_or("-".to_string(), |d| format!("{d:.2} m")),
             v.trials_under_rule,
@@ -78,12 +82,18 @@ pub fn summary(
     md.push_str(&variants_table(summary));
     let _ = writeln!(
         md,
-        "\nReplay any trial: `mason run --mission variants/vN.toml --seed S --faults variants/faults.toml \
+        "\nDone-at times are the median (10 % to 90 % quantiles) over the trials that did it.\n\nReplay any trial: `mason run --mission variants/vN.toml --seed S --faults variants/faults.toml \
          --time-limit {limit_secs}` in this directory, with N the variant's place below (from 0).\n"
     );
     for (i, v) in summary.variants.iter().enumerate() {
         let _ = writeln!(md, "- v{i}: {}", v.variant);
     }
+    let _ = writeln!(
+        md,
+        "\n![Points per trial, by variant]({})\n\n![When each wall was done, by variant]({})",
+        super::plots::POINTS_PNG,
+        super::plots::COMPLETION_PNG
+    );
     if !summary.paired.is_empty() {
         let _ = writeln!(
             md,
@@ -125,7 +135,7 @@ fn opt(v: Option<f64>) -> String {
 }
 
 fn csv_row(v: &VariantSummary) -> String {
-    let [q10, q50, q90] = v.uav_wall_done_secs;
+    let times = [v.uav_wall_done_secs, v.ugv_wall_done_secs, v.both_done_secs].map(|q| q.map(opt).join(","));
     [
         csv_field(&v.variant),
         v.trials.to_string(),
@@ -135,9 +145,7 @@ fn csv_row(v: &VariantSummary) -> String {
         v.uav_wall_done.to_string(),
         v.ugv_wall_done.to_string(),
         v.both_done.to_string(),
-        opt(q10),
-        opt(q50),
-        opt(q90),
+        times.join(","),
         opt(v.ugv_bricks.map(|m| m.mean)),
         opt(v.closest_uavs_m),
         v.trials_under_rule.to_string(),
@@ -152,7 +160,9 @@ fn csv_row(v: &VariantSummary) -> String {
 pub fn csv(summary: &SweepSummary) -> String {
     let mut out = String::from(
         "variant,trials,failed,points_mean,points_se,uav_wall_done,ugv_wall_done,both_done,\
-         uav_wall_done_secs_p10,uav_wall_done_secs_p50,uav_wall_done_secs_p90,ugv_bricks_mean,\
+         uav_wall_done_secs_p10,uav_wall_done_secs_p50,uav_wall_done_secs_p90,ugv_wall_done_secs_p10,\
+         ugv_wall_done_secs_p50,ugv_wall_done_secs_p90,both_done_secs_p10,both_done_secs_p50,\
+         both_done_secs_p90,ugv_bricks_mean,\
          closest_uavs_m,trials_under_rule,dropped_bricks_mean,faults_fired,faults_handled\n",
     );
     for v in &summary.variants {

@@ -9,10 +9,13 @@ use std::path::{Path, PathBuf};
 use anyhow::Context as _;
 use mason_planner::mission::write_atomic;
 use mason_sim::TrialReport;
+
+use crate::sensors::PerceptionKind;
 use mason_sim::sweep::{self, SweepSummary, TrialKey, TrialOutcome, Variant};
 use serde::{Deserialize, Serialize};
 
 pub mod markdown;
+pub mod plots;
 
 /// What `sweep.json` holds: the sweep's id and parameters, and every seed any run of it has
 /// asked for.
@@ -25,6 +28,13 @@ pub struct Manifest {
     pub faults: Vec<mason_sim::Fault>,
     /// The rules' separation the summary counts close approaches against.
     pub min_uav_separation_m: f64,
+    /// The vehicles' sensors in every trial.
+    #[serde(default = "oracle")]
+    pub perception: PerceptionKind,
+}
+
+fn oracle() -> PerceptionKind {
+    PerceptionKind::Oracle
 }
 
 /// One trial's report as a sweep keeps it: which variant and seed, and the trial's report.
@@ -33,6 +43,9 @@ struct TrialFile {
     variant: usize,
     label: String,
     seed: u64,
+    /// The wall time the trial took (as `mason run --report` gives it).
+    #[serde(default)]
+    wall_time_secs: Option<f64>,
     #[serde(flatten)]
     report: TrialReport,
 }
@@ -43,6 +56,8 @@ struct FailedFile {
     variant: usize,
     label: String,
     seed: u64,
+    #[serde(default)]
+    wall_time_secs: Option<f64>,
     error: String,
 }
 
@@ -165,10 +180,10 @@ impl SweepDir {
             .join(format!("{}.failed.json", key.stem()))
     }
 
-    fn read_report(&self, key: TrialKey) -> Option<TrialReport> {
+    fn read_report(&self, key: TrialKey) -> Option<TrialFile> {
         let text = std::fs::read_to_string(self.report_path(key)).ok()?;
         let file: TrialFile = serde_json::from_str(&text).ok()?;
-        (file.variant == key.variant && file.seed == key.seed).then_some(file.report)
+        (file.variant == key.variant && file.seed == key.seed).then_some(file)
     }
 
     /// Whether the trial's report is there and reads as one (a damaged one is run again).
@@ -176,12 +191,13 @@ impl SweepDir {
         self.read_report(key).is_some()
     }
 
-    /// Writes a trial's report, or its error.
+    /// Writes a trial's report, or its error, with the wall time it took.
     pub fn write_trial(
         &self,
         key: TrialKey,
         label: &str,
         result: &Result<TrialReport, String>,
+        wall_secs: f64,
     ) -> anyhow::Result<()> {
         match result {
             Ok(report) => {
@@ -191,6 +207,7 @@ impl SweepDir {
                         variant: key.variant,
                         label: label.to_string(),
                         seed: key.seed,
+                        wall_time_secs: Some(wall_secs),
                         report: report.clone(),
                     },
                 )?;
@@ -203,6 +220,7 @@ impl SweepDir {
                     variant: key.variant,
                     label: label.to_string(),
                     seed: key.seed,
+                    wall_time_secs: Some(wall_secs),
                     error: error.clone(),
                 },
             ),
@@ -217,20 +235,24 @@ impl SweepDir {
             let mut outcomes = Vec::new();
             for &seed in &self.manifest.seeds {
                 let key = TrialKey { variant: index, seed };
-                let result = match self.read_report(key) {
-                    Some(report) => Ok(report),
+                let (result, wall_secs) = match self.read_report(key) {
+                    Some(file) => (Ok(file.report), file.wall_time_secs),
                     None => match std::fs::read_to_string(self.failed_path(key))
                         .ok()
                         .and_then(|t| serde_json::from_str::<FailedFile>(&t).ok())
                     {
-                        Some(f) => Err(f.error),
+                        Some(f) => (Err(f.error), f.wall_time_secs),
                         None => {
                             missing.push(key);
                             continue;
                         }
                     },
                 };
-                outcomes.push(TrialOutcome { seed, result });
+                outcomes.push(TrialOutcome {
+                    seed,
+                    result,
+                    wall_secs,
+                });
             }
             out.push((label.clone(), outcomes));
         }
@@ -255,13 +277,9 @@ impl SweepDir {
         write_json(&self.path.join("summary.json"), &summary)?;
         let csv = markdown::csv(&summary);
         write_atomic(&self.path.join("summary.csv"), csv.as_bytes()).context("cannot write summary.csv")?;
-        let md = markdown::summary(
-            &summary,
-            seeds,
-            missing.len(),
-            rule_m,
-            self.manifest.time_limit_secs,
-        );
+        let limit_secs = self.manifest.time_limit_secs;
+        plots::write(&self.path, &outcomes, limit_secs)?;
+        let md = markdown::summary(&summary, seeds, missing.len(), rule_m, limit_secs);
         write_atomic(&self.path.join("summary.md"), md.as_bytes()).context("cannot write summary.md")?;
         drop(lock);
         Ok((summary, missing))

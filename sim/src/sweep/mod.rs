@@ -20,6 +20,15 @@ use mason_planner::Mission;
 
 use crate::{Fault, Trial, TrialReport};
 
+/// How a sweep makes each trial from its mission (seed set) and faults, on the thread that runs
+/// it: the oracle's sensors ([`oracle_trial`]), or others such as the app's rendered cameras.
+pub type MakeTrial = dyn Fn(&Mission, &[Fault]) -> Result<Trial, String> + Sync;
+
+/// A trial with the oracle's sensors.
+pub fn oracle_trial(mission: &Mission, faults: &[Fault]) -> Result<Trial, String> {
+    Trial::new(mission, faults.to_vec()).map_err(|e| e.to_string())
+}
+
 /// One trial of a sweep: the variant's mission on the seed, under the faults, to the limit. A
 /// trial that fails, or panics, gives its error as text; it never stops the others.
 pub fn run_one(
@@ -27,11 +36,12 @@ pub fn run_one(
     seed: u64,
     faults: &[Fault],
     limit_secs: f64,
+    make: &MakeTrial,
 ) -> Result<TrialReport, String> {
     let mut mission = mission.clone();
     mission.seed = seed;
     let run = || -> Result<TrialReport, String> {
-        let mut trial = Trial::new(&mission, faults.to_vec()).map_err(|e| e.to_string())?;
+        let mut trial = make(&mission, faults)?;
         trial.run(limit_secs, |_| {}).map_err(|e| e.to_string())
     };
     match std::panic::catch_unwind(std::panic::AssertUnwindSafe(run)) {
@@ -48,16 +58,17 @@ pub fn run_one(
 }
 
 /// Runs `trials` on `jobs` threads (at least one), the variants' missions under `faults` to
-/// `limit_secs`, and hands each result to `done` on the calling thread as it comes, so that
-/// the caller can write it and show progress. Results arrive in the order trials finish; each
-/// is the same whatever the number of jobs.
+/// `limit_secs`, each trial made by `make`, and hands each result to `done` on the calling thread as it comes, so that
+/// the caller can write it and show progress, with the wall time the trial took. Results arrive
+/// in the order trials finish; each is the same whatever the number of jobs.
 pub fn run_trials(
     variants: &[Variant],
     trials: &[TrialKey],
     faults: &[Fault],
     limit_secs: f64,
     jobs: usize,
-    mut done: impl FnMut(TrialKey, Result<TrialReport, String>),
+    make: &MakeTrial,
+    mut done: impl FnMut(TrialKey, Result<TrialReport, String>, f64),
 ) {
     let next = AtomicUsize::new(0);
     let (tx, rx) = std::sync::mpsc::channel();
@@ -67,21 +78,23 @@ pub fn run_trials(
             let next = &next;
             scope.spawn(move || {
                 while let Some(key) = trials.get(next.fetch_add(1, Ordering::Relaxed)) {
-                    let result = run_one(&variants[key.variant].mission, key.seed, faults, limit_secs);
-                    if tx.send((*key, result)).is_err() {
+                    let started = std::time::Instant::now();
+                    let result = run_one(&variants[key.variant].mission, key.seed, faults, limit_secs, make);
+                    let wall_secs = started.elapsed().as_secs_f64();
+                    if tx.send((*key, result, wall_secs)).is_err() {
                         return;
                     }
                 }
             });
         }
         drop(tx);
-        for (key, result) in rx {
-            done(key, result);
+        for (key, result, wall_secs) in rx {
+            done(key, result, wall_secs);
         }
     });
 }
 
-/// Runs every variant on every seed on `jobs` threads and gathers the outcomes by variant (each
+/// Runs every variant on every seed on `jobs` threads, with the oracle's sensors, and gathers the outcomes by variant (each
 /// labelled, in seed order): what `summarize` takes, for callers that keep no files.
 pub fn run_by_variant(
     variants: &[Variant],
@@ -92,12 +105,21 @@ pub fn run_by_variant(
 ) -> Vec<(String, Vec<TrialOutcome>)> {
     let trials = trial_list(variants.len(), seeds);
     let mut outcomes: Vec<Vec<TrialOutcome>> = vec![Vec::new(); variants.len()];
-    run_trials(variants, &trials, faults, limit_secs, jobs, |key, result| {
-        outcomes[key.variant].push(TrialOutcome {
-            seed: key.seed,
-            result,
-        });
-    });
+    run_trials(
+        variants,
+        &trials,
+        faults,
+        limit_secs,
+        jobs,
+        &oracle_trial,
+        |key, result, wall_secs| {
+            outcomes[key.variant].push(TrialOutcome {
+                seed: key.seed,
+                result,
+                wall_secs: Some(wall_secs),
+            });
+        },
+    );
     variants
         .iter()
         .zip(outcomes)

@@ -58,6 +58,8 @@ pub fn quantile(values: &[f64], q: f64) -> Option<f64> {
 pub struct TrialOutcome {
     pub seed: u64,
     pub result: Result<TrialReport, String>,
+    /// The wall time the trial took, where it was measured.
+    pub wall_secs: Option<f64>,
 }
 
 /// What one variant did over its seeds.
@@ -71,8 +73,11 @@ pub struct VariantSummary {
     pub uav_wall_done: f64,
     pub ugv_wall_done: f64,
     pub both_done: f64,
-    /// When the UAV wall was done, over the trials that did it: 10 %, 50 % and 90 % quantiles.
+    /// When the UAV wall, the UGV wall and both were done, over the trials that did it: the
+    /// 10 %, 50 % and 90 % quantiles.
     pub uav_wall_done_secs: [Option<f64>; 3],
+    pub ugv_wall_done_secs: [Option<f64>; 3],
+    pub both_done_secs: [Option<f64>; 3],
     pub ugv_bricks: Option<MeanSe>,
     /// The closest two flying UAVs came, over all its trials, and in how many trials they came
     /// closer than the rules' separation.
@@ -119,7 +124,10 @@ pub fn summarize_variant(variant: &str, outcomes: &[TrialOutcome], rule_m: f64) 
     let uav_done = |r: &TrialReport| r.placed_uav_wall == r.expected_uav_wall;
     let ugv_done = |r: &TrialReport| r.placed_ugv_wall == r.expected_ugv_wall;
     let values = |f: &dyn Fn(&TrialReport) -> f64| ok.iter().map(|(_, r)| f(r)).collect::<Vec<_>>();
-    let done_secs: Vec<f64> = ok.iter().filter_map(|(_, r)| r.uav_wall_done_secs).collect();
+    let quantiles = |done: &dyn Fn(&TrialReport) -> Option<f64>| {
+        let secs: Vec<f64> = ok.iter().filter_map(|(_, r)| done(r)).collect();
+        [0.1, 0.5, 0.9].map(|q| quantile(&secs, q))
+    };
     VariantSummary {
         variant: variant.to_string(),
         trials: outcomes.len(),
@@ -128,7 +136,9 @@ pub fn summarize_variant(variant: &str, outcomes: &[TrialOutcome], rule_m: f64) 
         uav_wall_done: share(&uav_done),
         ugv_wall_done: share(&ugv_done),
         both_done: share(&|r| uav_done(r) && ugv_done(r)),
-        uav_wall_done_secs: [0.1, 0.5, 0.9].map(|q| quantile(&done_secs, q)),
+        uav_wall_done_secs: quantiles(&|r| r.uav_wall_done_secs),
+        ugv_wall_done_secs: quantiles(&|r| r.ugv_wall_done_secs),
+        both_done_secs: quantiles(&|r| Some(r.uav_wall_done_secs?.max(r.ugv_wall_done_secs?))),
         ugv_bricks: MeanSe::of(&values(&|r| r.placed_ugv_wall as f64)),
         closest_uavs_m: ok
             .iter()

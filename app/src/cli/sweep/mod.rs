@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::Context as _;
+use mason::sensors::PerceptionKind;
 use mason::sweep_dir::{self, Manifest, SweepDir, markdown};
 use mason_planner::validate::{Severity, validate};
 use mason_sim::sweep::{self, NamedMission, Shard, TrialKey, Variant};
@@ -61,6 +62,10 @@ pub struct Args {
     /// several lists give their cross product, e.g. `--set planner.ugv_trip_load=2,3,4`.
     #[arg(long = "set", value_name = "KEY=V1,V2,...")]
     pub sets: Vec<String>,
+    /// The vehicles' sensors: the oracle's, or cameras rendered on the GPU (software Vulkan
+    /// where there is none) and the vision that reads them; rendered trials are far slower.
+    #[arg(long, value_enum, default_value = "oracle")]
+    pub perception: PerceptionKind,
     /// Stop each trial after this much sim time (default: the mission's time limit).
     #[arg(long, value_name = "SECS")]
     pub time_limit: Option<f64>,
@@ -88,6 +93,7 @@ struct Sweep {
     faults: Vec<mason_sim::Fault>,
     limit_secs: f64,
     rule_m: f64,
+    perception: PerceptionKind,
 }
 
 pub fn command(command: &Command) -> anyhow::Result<ExitCode> {
@@ -200,18 +206,23 @@ fn run_and_write(sweep: &Sweep, dir: &SweepDir, todo: &[TrialKey], jobs: usize) 
     bar.set_message(format!("{running} running, 0 failed"));
     let mut failed = 0;
     let mut write_error = None;
+    let make: &sweep::MakeTrial = match sweep.perception {
+        PerceptionKind::Oracle => &sweep::oracle_trial,
+        PerceptionKind::Rendered => &rendered_trial,
+    };
     sweep::run_trials(
         &sweep.variants,
         todo,
         &sweep.faults,
         sweep.limit_secs,
         jobs,
-        |key, result| {
+        make,
+        |key, result, wall_secs| {
             if result.is_err() {
                 failed += 1;
             }
             let label = &sweep.variants[key.variant].label;
-            if let Err(e) = dir.write_trial(key, label, &result)
+            if let Err(e) = dir.write_trial(key, label, &result, wall_secs)
                 && write_error.is_none()
             {
                 write_error = Some(e);
@@ -260,7 +271,7 @@ fn resolve(args: &Args) -> anyhow::Result<Option<Sweep>> {
         anyhow::bail!("--time-limit {limit_secs}: expected a positive number of seconds");
     }
     let rule_m = variants[0].mission.rules.min_uav_separation_m;
-    let id = sweep_id(&variants, &faults, limit_secs)?;
+    let id = sweep_id(&variants, &faults, limit_secs, args.perception)?;
     Ok(Some(Sweep {
         id,
         seeds,
@@ -268,6 +279,7 @@ fn resolve(args: &Args) -> anyhow::Result<Option<Sweep>> {
         faults,
         limit_secs,
         rule_m,
+        perception: args.perception,
     }))
 }
 
@@ -308,11 +320,20 @@ fn named_missions(args: &Args) -> anyhow::Result<Vec<NamedMission>> {
     Ok(out)
 }
 
-/// The sweep's id: a stable hash of every variant's mission, the faults and the limit, so that
-/// a directory never mixes two sweeps and shards of one sweep agree. The seeds are not part of
-/// it: a later run may add seeds to a sweep.
-fn sweep_id(variants: &[Variant], faults: &[mason_sim::Fault], limit_secs: f64) -> anyhow::Result<String> {
-    let mut text = String::new();
+/// The sweep's id: a stable hash of every variant's mission, the faults, the limit and the
+/// sensors, so that a directory never mixes two sweeps and shards of one sweep agree. The seeds
+/// are not part of it: a later run may add seeds to a sweep.
+fn sweep_id(
+    variants: &[Variant],
+    faults: &[mason_sim::Fault],
+    limit_secs: f64,
+    perception: PerceptionKind,
+) -> anyhow::Result<String> {
+    // Oracle sweeps hash as they did before sweeps could render, so their directories resume.
+    let mut text = match perception {
+        PerceptionKind::Oracle => String::new(),
+        PerceptionKind::Rendered => "perception=rendered\n".to_string(),
+    };
     for v in variants {
         text.push_str(&v.label);
         text.push('\n');
@@ -331,7 +352,19 @@ fn manifest(sweep: &Sweep) -> Manifest {
         time_limit_secs: sweep.limit_secs,
         faults: sweep.faults.clone(),
         min_uav_separation_m: sweep.rule_m,
+        perception: sweep.perception,
     }
+}
+
+/// A trial whose vehicles see through rendered cameras, with a renderer of its own.
+fn rendered_trial(
+    mission: &mason_planner::Mission,
+    faults: &[mason_sim::Fault],
+) -> Result<mason_sim::Trial, String> {
+    let sensors =
+        mason::sensors::RenderedPerception::headless().map_err(|e| format!("rendered perception: {e}"))?;
+    let world = mason_sim::World::new(mission).map_err(|e| e.to_string())?;
+    mason_sim::Trial::with_perception(world, Box::new(sensors), faults.to_vec()).map_err(|e| e.to_string())
 }
 
 /// The slice this process runs: `--shard I/N`, else a Slurm array task's, else a Kubernetes
