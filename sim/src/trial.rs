@@ -45,11 +45,16 @@ pub struct FaultRecord {
     pub handled: Vec<String>,
 }
 
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct AgentCounts {
     pub picks_started: u32,
     pub places_started: u32,
     pub placed: u32,
+    /// Sim seconds in each activity: the stages of its tasks by name, "idle" (no task), "give
+    /// way" (the airspace's yield), "held" (a hold, or the lost-link failsafe) and "down"
+    /// (after a crash).
+    #[serde(default)]
+    pub secs_by_activity: BTreeMap<String, f64>,
 }
 
 /// The moment two flying UAVs came closest.
@@ -464,6 +469,11 @@ impl Trial {
                     picks_started: o.picks,
                     places_started: o.places,
                     placed,
+                    secs_by_activity: o
+                        .secs_by_activity
+                        .iter()
+                        .map(|(k, v)| ((*k).to_string(), *v))
+                        .collect(),
                 },
             );
         }

@@ -244,6 +244,24 @@ fn whole_trial(seed: u64, faults: Vec<Fault>) -> (Trial, mason_sim::TrialReport,
     (trial, report, closest_low)
 }
 
+/// Each vehicle's time breakdown covers the whole trial, and the UGV's shows where its seconds go:
+/// driving and the arm's moves.
+fn assert_time_accounted(report: &mason_sim::TrialReport) {
+    for (agent, counts) in &report.per_agent {
+        let total: f64 = counts.secs_by_activity.values().sum();
+        assert!(
+            (total - report.sim_time_secs).abs() < 0.1,
+            "{agent}: {total} s accounted of {} s: {:?}",
+            report.sim_time_secs,
+            counts.secs_by_activity
+        );
+    }
+    let ugv = &report.per_agent[&AgentId::new("ugv1")].secs_by_activity;
+    for stage in ["drive", "arm move", "look at the wall", "look at the pile"] {
+        assert!(ugv.get(stage).is_some_and(|s| *s > 10.0), "{stage}: {ugv:?}");
+    }
+}
+
 /// Keeping apart is not bought by standing still: the UAVs lay their whole wall, every brick in
 /// its slot in the pattern's colour, with all its points, inside the 30 minutes, and the
 /// station counts it as it stands.
@@ -286,12 +304,12 @@ fn assert_whole_uav_wall(seed: u64, trial: &Trial, report: &mason_sim::TrialRepo
 
 /// On `seed` the UAVs lay their whole wall in the 30 minutes, and no two flying UAVs come closer
 /// than the rule: low at the piles and walls, where each works in the column of air the station
-/// reserved for it, nor anywhere else. (Over seeds 1 to 63 and 2020 none loses it now; see the
-/// README for the sweep and the seeds that lost it before.)
+/// reserved for it, nor anywhere else (`docs/figures.md` has the closest approach over a sweep).
 fn whole_wall_and_the_rule(seed: u64) {
     let rule = Mission::embedded_default().unwrap().rules.min_uav_separation_m;
     let (trial, report, closest_low) = whole_trial(seed, Vec::new());
     assert_whole_uav_wall(seed, &trial, &report);
+    assert_time_accounted(&report);
     assert!(
         closest_low >= rule,
         "seed {seed}: two UAVs low at a pile or wall came {closest_low:.2} m apart: {:?}",

@@ -373,6 +373,15 @@ fn summary(name: &str, r: &TrialReport, wall_secs: f64, rules_limit: f64) {
         ),
         None => println!("no two UAVs were in the air together"),
     }
+    for (agent, counts) in &r.per_agent {
+        let mut spent: Vec<(&String, &f64)> = counts.secs_by_activity.iter().collect();
+        spent.sort_by(|a, b| b.1.total_cmp(a.1));
+        let spent: Vec<String> = spent
+            .iter()
+            .map(|(what, secs)| format!("{what} {secs:.0} s"))
+            .collect();
+        println!("{agent}'s time: {}", spent.join(", "));
+    }
     for f in &r.faults {
         match f.fired_at_secs {
             Some(t) => println!(

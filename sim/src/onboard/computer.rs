@@ -3,6 +3,8 @@
 //! list of named phases: reboot, the link's periodic messages, the lost-link failsafe, the
 //! task's stage, its report.
 
+use std::collections::BTreeMap;
+
 use glam::DVec2;
 use mason_planner::colour::Colour;
 use mason_planner::messages::{ReportedStatus, TaskId, TaskKind, Telemetry, ToStation};
@@ -27,6 +29,8 @@ pub struct Onboard {
     /// The task in hand.
     pub task: Option<TaskInHand>,
     pub frozen: bool,
+    /// Frozen by the airspace's give-way (a `Yield`), not by a hold.
+    pub(super) giving_way: bool,
     pub down_until: Option<f64>,
     pub picks: u32,
     pub places: u32,
@@ -45,6 +49,10 @@ pub struct Onboard {
     pub(super) link_timeout: f64,
     /// Holding for the failsafe now.
     pub(super) link_hold: bool,
+    /// Sim seconds spent in each activity: a task's stages by name, and "idle" (no task),
+    /// "give way" (the airspace's yield), "held" (the station's or operator's hold, or the
+    /// lost-link failsafe), "down" (after a crash).
+    pub secs_by_activity: BTreeMap<&'static str, f64>,
 }
 
 impl Onboard {
@@ -60,6 +68,7 @@ impl Onboard {
             machine,
             task: None,
             frozen: false,
+            giving_way: false,
             down_until: None,
             picks: 0,
             places: 0,
@@ -73,6 +82,7 @@ impl Onboard {
             last_heard: 0.0,
             link_timeout,
             link_hold: false,
+            secs_by_activity: BTreeMap::new(),
         }
     }
 
@@ -97,6 +107,7 @@ impl Onboard {
     pub fn reset(&mut self, world: &mut World, home_m: DVec2) -> Result<(), SimError> {
         self.task = None;
         self.frozen = false;
+        self.giving_way = false;
         match &mut self.machine {
             Machine::Uav(m) => m.reset(world, &self.agent, home_m)?,
             Machine::Ugv(m) => m.reset(world, &self.agent, home_m)?,
@@ -115,8 +126,34 @@ impl Onboard {
         }
     }
 
-    /// One control step.
+    /// What the vehicle is doing, for the report's time breakdown.
+    fn activity(&self) -> &'static str {
+        if self.down_until.is_some() {
+            return "down";
+        }
+        if self.frozen && self.giving_way && !self.link_hold {
+            return "give way";
+        }
+        if self.frozen || self.link_hold {
+            return "held";
+        }
+        if self.task.is_none() {
+            return "idle";
+        }
+        let stage = match &self.machine {
+            Machine::Uav(m) => m.stage_name(),
+            Machine::Ugv(m) => m.stage_name(),
+        };
+        stage.unwrap_or("between stages")
+    }
+
+    /// One control step, counted in the time breakdown under what the vehicle was doing.
     pub fn step(&mut self, ctx: &mut Ctx<'_>) -> Result<(), SimError> {
+        *self.secs_by_activity.entry(self.activity()).or_insert(0.0) += ctx.dt;
+        self.step_inner(ctx)
+    }
+
+    fn step_inner(&mut self, ctx: &mut Ctx<'_>) -> Result<(), SimError> {
         if self.still_down(ctx)? {
             return Ok(());
         }

@@ -71,7 +71,10 @@ impl Onboard {
                 }
             }
             ToVehicle::Command(command) => match command {
-                Command::Hold { .. } => self.frozen = true,
+                Command::Hold { .. } => {
+                    self.frozen = true;
+                    self.giving_way = false;
+                }
                 Command::Yield { hold_at_m, .. } => {
                     if let Machine::Uav(m) = &mut self.machine {
                         match hold_at_m {
@@ -82,12 +85,14 @@ impl Onboard {
                         }
                     }
                     self.frozen = true;
+                    self.giving_way = true;
                 }
                 Command::Resume => {
                     if let Machine::Uav(m) = &mut self.machine {
                         m.resume(world, &self.agent)?;
                     }
                     self.frozen = false;
+                    self.giving_way = false;
                 }
                 Command::Cancel { task } => {
                     if self.task.as_ref().is_some_and(|t| t.id == task) {

@@ -88,6 +88,22 @@ enum Stage {
     Land { elapsed: f64 },
 }
 
+impl Stage {
+    /// The stage's name in the report's time breakdown.
+    fn name(&self) -> &'static str {
+        match self {
+            Stage::Fly { .. } => "fly",
+            Stage::Settle { .. } => "settle",
+            Stage::AlignPick { .. } => "align over the plate",
+            Stage::TouchDown { .. } => "touch down",
+            Stage::Check { .. } => "look after the place",
+            Stage::Observe { .. } => "look at the reference",
+            Stage::Release { .. } => "release",
+            Stage::Land { .. } => "land",
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub struct UavMachine {
     pub model: UavModel,
@@ -125,6 +141,11 @@ impl UavMachine {
             reported: Vec::new(),
             look: None,
         }
+    }
+
+    /// The name of the stage under way, for the report's time breakdown.
+    pub fn stage_name(&self) -> Option<&'static str> {
+        self.stages.front().map(Stage::name)
     }
 
     fn camera_period(&self, name: &str) -> f64 {

@@ -137,6 +137,23 @@ enum Stage {
 }
 
 impl Stage {
+    /// The stage's name in the report's time breakdown.
+    fn name(&self) -> &'static str {
+        match self {
+            Stage::Drive { .. } => "drive",
+            Stage::Reverse { .. } => "reverse",
+            Stage::Approach { .. } => "approach",
+            Stage::Arm { .. } => "arm move",
+            Stage::LookPick { .. } => "look at the pile",
+            Stage::LookPlace { .. } => "look at the wall",
+            Stage::Magnet { .. } => "magnet",
+            Stage::WaitHold { .. } => "wait for the hold",
+            Stage::CheckStowed { .. } | Stage::Unstowed { .. } | Stage::ChooseDeckPlate { .. } => "deck",
+            Stage::Home { .. } => "arm home",
+            Stage::CheckPlace { .. } => "look after the place",
+        }
+    }
+
     /// A gripper-face move to `up_m` above `to`, not started.
     fn arm(to: Target, up_m: f64) -> Stage {
         Stage::Arm {
@@ -236,6 +253,11 @@ impl UgvMachine {
             .chain(self.unstowed.as_ref().map(|b| &b.colour))
             .copied()
             .collect()
+    }
+
+    /// The name of the stage under way, for the report's time breakdown.
+    pub fn stage_name(&self) -> Option<&'static str> {
+        self.stages.front().map(Stage::name)
     }
 
     /// The stage under way and how many follow it, in words: for traces.
