@@ -678,8 +678,9 @@ fn figures_writes_every_table_from_the_trials_it_runs() {
     // Two trials and their two fault rows.
     assert_eq!(rows("## Trials under the fault schedule"), 2 + 2);
     assert_eq!(rows("## Over seeds 1 to 2"), 2);
-    // Three trip loads and two paired differences.
-    assert_eq!(rows("## The UGV's trip load"), 3 + 2);
+    // Three trip loads, their time table, and two paired differences.
+    assert_eq!(rows("## The UGV's trip load"), 3 + 3 + 2);
+    assert_eq!(rows("## UAVs on the UGV wall"), 2 + 2 + 1);
     assert!(md.contains("times as fast"), "{md}");
     assert!(md.contains("sweep's overhead over its trials"), "{md}");
 }

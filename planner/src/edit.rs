@@ -6,7 +6,8 @@ use std::collections::BTreeMap;
 
 use crate::colour::{Colour, WallKind};
 use crate::mission::{
-    AgentId, BrickTypes, Corridors, Mission, UavPile, UavWall, UgvPile, UgvWall, Vehicle, VehicleModel, Zone,
+    AgentId, BrickTypes, Corridors, Mission, Rules, UavPile, UavWall, UgvPile, UgvWall, Vehicle,
+    VehicleModel, Zone,
 };
 use crate::pattern::{Pattern, PatternLine};
 use crate::validate::{self, Diagnostic};
@@ -85,6 +86,7 @@ pub enum Edit {
     Bricks(BrickTypes),
     Name(String),
     Seed(u64),
+    Rules(Rules),
 }
 
 /// An edit that does not fit the mission it is applied to.
@@ -126,6 +128,7 @@ impl Edit {
             Edit::Bricks(_) => "edit the brick types".into(),
             Edit::Name(_) => "rename the mission".into(),
             Edit::Seed(_) => "change the seed".into(),
+            Edit::Rules(_) => "change the rules".into(),
         }
     }
 
@@ -143,6 +146,7 @@ impl Edit {
             Edit::Bricks(_) => "bricks",
             Edit::Name(_) => "name",
             Edit::Seed(_) => "seed",
+            Edit::Rules(_) => "rules",
             _ => return None,
         })
     }
@@ -234,6 +238,7 @@ impl Edit {
             Edit::Bricks(b) => m.bricks = b.clone(),
             Edit::Name(n) => m.name = n.clone(),
             Edit::Seed(s) => m.seed = *s,
+            Edit::Rules(r) => m.rules = r.clone(),
         }
         Ok(())
     }

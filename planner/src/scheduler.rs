@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 use serde::Serialize;
 
 use crate::colour::{Colour, WallKind};
@@ -51,17 +51,26 @@ pub struct Context<'a> {
     pub demand: &'a Demand,
     /// Where the other agents are.
     pub others: &'a [(AgentId, DVec3)],
-    /// Where the other agents' live picks and places take them, and how far apart targets must
-    /// be: two agents never work within that distance of each other.
-    pub others_targets: &'a [DVec3],
-    pub target_clearance_m: f64,
+    /// Where the agent may not pick or place now: round the other agents' work.
+    pub keep_out: &'a [KeepOut],
+    /// Runs the agent may not lay in now (a UAV helping on the UGV wall keeps out of those the
+    /// UGV claims).
+    pub closed_runs: &'a [(WallKind, u32)],
+}
+
+/// A disc on the ground the agent asking may not work in: round another agent's target, or
+/// round a UGV's arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KeepOut {
+    pub centre_m: DVec2,
+    pub radius_m: f64,
 }
 
 impl Context<'_> {
     fn clear_of_others(&self, p: DVec3) -> bool {
-        self.others_targets
+        self.keep_out
             .iter()
-            .all(|t| t.truncate().distance(p.truncate()) >= self.target_clearance_m)
+            .all(|k| k.centre_m.distance(p.truncate()) >= k.radius_m)
     }
 }
 
@@ -134,6 +143,7 @@ pub fn drop_candidates(ctx: &Context<'_>, agent: &AgentView<'_>) -> Vec<SlotId> 
                 .is_none_or(|owner| owner == agent.id)
         })
         .filter(|s| ctx.dashboard.precedence_met(s.id))
+        .filter(|s| !ctx.closed_runs.contains(&(s.wall, s.run)))
         .filter(|s| ctx.clear_of_others(s.pose.p_m))
         .map(|s| s.id)
         .collect()

@@ -50,6 +50,11 @@ pub struct AgentCounts {
     pub picks_started: u32,
     pub places_started: u32,
     pub placed: u32,
+    /// Of those, laid on the wall its kind does not build (a UAV helping on the UGV wall).
+    #[serde(default)]
+    pub placed_on_other_wall: u32,
+    #[serde(default)]
+    pub is_uav: bool,
     /// Sim seconds in each activity: the stages of its tasks by name, "idle" (no task), "give
     /// way" (the airspace's yield), "held" (a hold, or the lost-link failsafe) and "down"
     /// (after a crash).
@@ -454,21 +459,28 @@ impl Trial {
         };
         let mut per_agent = BTreeMap::new();
         for o in &self.onboard {
-            let placed = self
+            let is_uav = matches!(o.machine, crate::onboard::Machine::Uav(_));
+            let own_wall = if is_uav { WallKind::Uav } else { WallKind::Ugv };
+            let laid: Vec<WallKind> = self
                 .station
                 .events()
                 .iter()
-                .filter(|e| {
-                    e.agent.as_ref() == Some(&o.agent)
-                        && matches!(e.kind, mason_planner::station::EventKind::Placed { .. })
+                .filter(|e| e.agent.as_ref() == Some(&o.agent))
+                .filter_map(|e| match e.kind {
+                    mason_planner::station::EventKind::Placed { slot, .. } => Some(d.slot(slot).wall),
+                    _ => None,
                 })
-                .count() as u32;
+                .collect();
+            let placed = laid.len() as u32;
+            let placed_on_other_wall = laid.iter().filter(|w| **w != own_wall).count() as u32;
             per_agent.insert(
                 o.agent.clone(),
                 AgentCounts {
                     picks_started: o.picks,
                     places_started: o.places,
                     placed,
+                    placed_on_other_wall,
+                    is_uav,
                     secs_by_activity: o
                         .secs_by_activity
                         .iter()

@@ -523,3 +523,76 @@ fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goe
         "{report:#?}"
     );
 }
+
+/// With the rule that lets UAVs lay on the UGV wall, they help there once their own wall has
+/// nothing open, and never come low into the space the UGV's arm may sweep while it moves (its
+/// mount, its reach and the longest brick round the chassis).
+#[test]
+fn uavs_allowed_on_the_ugv_wall_help_there_and_keep_out_of_the_arms_space() {
+    use mason_sim::Vehicle;
+    let mut mission = Mission::embedded_default().unwrap();
+    mission.rules.uavs_may_lay_ugv_wall = true;
+    let ugv = mission.presets.values().find_map(|m| match m {
+        mason_planner::mission::VehicleModel::Ugv(u) => Some(u.clone()),
+        mason_planner::mission::VehicleModel::Uav(_) => None,
+    });
+    let ugv = ugv.unwrap();
+    let longest_m = Colour::ALL
+        .iter()
+        .map(|c| mission.bricks.get(*c).length_m)
+        .fold(0.0, f64::max);
+    let arm_space_m = ugv.arm.mount_xyz_m.truncate().length() + ugv.arm.reach_m + longest_m;
+    // Low enough to meet a brick the arm holds at its highest.
+    let low_m = ugv.arm.mount_xyz_m.z + ugv.arm.reach_m + 0.5;
+    let mut trial = Trial::new(&mission, Vec::new()).unwrap();
+    let mut closest_low_m = f64::INFINITY;
+    let mut closest_at = (0.0, glam::DVec3::ZERO, glam::DVec3::ZERO);
+    let report = trial
+        .run(mission.rules.time_limit_secs, |t| {
+            let w = t.world();
+            let ugv1 = AgentId::new("ugv1");
+            // While the arm works: not while it drives with the arm folded (nor at the
+            // take-off, where the UAVs rise beside the UGV).
+            if !w.arm_moving(&ugv1).unwrap() {
+                return;
+            }
+            let ugv_at = w.vehicle_frame(&ugv1).unwrap().p_m;
+            for v in w.vehicles() {
+                if let Vehicle::Uav(u) = v {
+                    let p = u.frame(w.bodies()).p_m;
+                    if p.z > 0.3 && p.z < low_m {
+                        let d = p.truncate().distance(ugv_at.truncate());
+                        if d < closest_low_m {
+                            closest_low_m = d;
+                            closest_at = (w.time_secs(), p, ugv_at);
+                        }
+                    }
+                }
+            }
+        })
+        .unwrap();
+    let by_uavs: u32 = trial
+        .station()
+        .events()
+        .iter()
+        .filter(|e| e.agent.as_ref().is_some_and(|a| a.to_string().starts_with("uav")))
+        .filter_map(|e| match e.kind {
+            EventKind::Placed { slot, .. } => Some(slot),
+            _ => None,
+        })
+        .filter(|slot| trial.station().dashboard().slot(*slot).wall == mason_planner::WallKind::Ugv)
+        .count() as u32;
+    assert!(by_uavs >= 3, "UAVs laid {by_uavs} UGV-wall bricks: {report:#?}");
+    assert_eq!(
+        report.placed_uav_wall, report.expected_uav_wall,
+        "their own wall first"
+    );
+    assert!(
+        closest_low_m >= arm_space_m,
+        "a UAV came {closest_low_m:.2} m from the UGV low (its arm's space {arm_space_m:.2} m): at {:.1} s, UAV at \
+         {:.2?}, UGV at {:.2?}",
+        closest_at.0,
+        closest_at.1,
+        closest_at.2
+    );
+}

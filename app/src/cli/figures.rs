@@ -131,7 +131,28 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         );
     }
     sweep_section(&mut md, mission, args.sweep_seeds, &faults);
-    trip_load_section(&mut md, mission, args.sweep_seeds)?;
+    parameter_section(
+        &mut md,
+        mission,
+        args.sweep_seeds,
+        (
+            "The UGV's trip load",
+            TRIP_LOADS,
+            "the bricks the UGV loads on its deck before it drives to the wall.",
+        ),
+    )?;
+    parameter_section(
+        &mut md,
+        mission,
+        args.sweep_seeds,
+        (
+            "UAVs on the UGV wall",
+            HELPING,
+            "whether UAVs, their own wall laid, lay UGV-pile bricks on the UGV wall (not in the challenge's \
+             rules, so not the default), keeping out of the runs the UGV brought bricks for and of the space its \
+             arm sweeps.",
+        ),
+    )?;
     speed_section(&mut md, mission, args.speed_seeds);
     write_output(args.out.as_deref(), &md)?;
     Ok(ExitCode::SUCCESS)
@@ -191,28 +212,36 @@ fn trial_table(md: &mut String, rows: &[Row]) {
 
 /// The trip loads the UGV's table compares.
 const TRIP_LOADS: &str = "planner.ugv_trip_load=2,3,4";
+/// UAVs on the UGV wall, not allowed (the challenge) and allowed.
+const HELPING: &str = "rules.uavs_may_lay_ugv_wall=false,true";
 
-/// The question a sweep is for, on one parameter: which trip load lays most, over the same
-/// seeds.
-fn trip_load_section(md: &mut String, mission: &Mission, seed_count: u64) -> anyhow::Result<()> {
+/// A question a sweep is for, on one parameter: which value of `set` (`KEY=V1,V2,...`) does
+/// best, over the same seeds, under `heading` with `about` saying what the parameter is.
+fn parameter_section(
+    md: &mut String,
+    mission: &Mission,
+    seed_count: u64,
+    (heading, set, about): (&str, &str, &str),
+) -> anyhow::Result<()> {
     let seeds: Vec<u64> = (1..=seed_count).collect();
     let base = sweep::NamedMission {
         name: String::new(),
         mission: mission.clone(),
     };
-    let variants = sweep::variants(&[base], &[sweep::parse_set_list(TRIP_LOADS)?])?;
+    let variants = sweep::variants(&[base], &[sweep::parse_set_list(set)?])?;
     let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
     let named = sweep::run_by_variant(&variants, &seeds, &[], mission.rules.time_limit_secs, cores);
     let summary = sweep::summarize(&named, mission.rules.min_uav_separation_m);
     let _ = writeln!(
         md,
-        "\n## The UGV's trip load\n\n`mason sweep --seeds 1..{seed_count} --set {TRIP_LOADS} --out s`: the \
-         bricks the UGV loads on its deck before it drives to the wall.\n"
+        "\n## {heading}\n\n`mason sweep --seeds 1..{seed_count} --set {set} --out s`: {about}\n"
     );
     md.push_str(&mason::sweep_dir::markdown::variants_table(&summary));
     md.push('\n');
+    md.push_str(&mason::sweep_dir::markdown::time_table(&summary));
+    md.push('\n');
     md.push_str(&mason::sweep_dir::markdown::paired_table(&summary));
-    eprintln!("trip loads over {seed_count} seeds: done");
+    eprintln!("{heading} over {seed_count} seeds: done");
     Ok(())
 }
 

@@ -56,6 +56,24 @@ pub fn variants_table(summary: &SweepSummary) -> String {
     md
 }
 
+/// One line per variant: where the vehicles' time went, and the bricks UAVs laid for the UGV.
+pub fn time_table(summary: &SweepSummary) -> String {
+    let mut md = String::from(
+        "| variant | UAV waiting (s per UAV) | UGV waiting (s) | bricks laid on the other kind's wall |\n|---|---|---|---|\n",
+    );
+    for v in &summary.variants {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            v.variant,
+            mean_se(v.uav_waiting_secs),
+            mean_se(v.ugv_waiting_secs),
+            mean_se(v.laid_by_helpers)
+        );
+    }
+    md
+}
+
 /// `summary.md`: what was run, the variants' table and the paired differences.
 pub fn summary(
     summary: &SweepSummary,
@@ -80,6 +98,11 @@ pub fn summary(
         }
     );
     md.push_str(&variants_table(summary));
+    let _ = writeln!(
+        md,
+        "\nWaiting is time with no task, giving way to another UAV, or held, per vehicle:\n"
+    );
+    md.push_str(&time_table(summary));
     let _ = writeln!(
         md,
         "\nDone-at times are the median (10 % to 90 % quantiles) over the trials that did it.\n\nReplay any trial: `mason run --mission variants/vN.toml --seed S --faults variants/faults.toml \
@@ -152,6 +175,9 @@ fn csv_row(v: &VariantSummary) -> String {
         opt(v.dropped_bricks.map(|m| m.mean)),
         v.faults_fired.to_string(),
         v.faults_handled.to_string(),
+        opt(v.uav_waiting_secs.map(|m| m.mean)),
+        opt(v.ugv_waiting_secs.map(|m| m.mean)),
+        opt(v.laid_by_helpers.map(|m| m.mean)),
     ]
     .join(",")
 }
@@ -163,7 +189,8 @@ pub fn csv(summary: &SweepSummary) -> String {
          uav_wall_done_secs_p10,uav_wall_done_secs_p50,uav_wall_done_secs_p90,ugv_wall_done_secs_p10,\
          ugv_wall_done_secs_p50,ugv_wall_done_secs_p90,both_done_secs_p10,both_done_secs_p50,\
          both_done_secs_p90,ugv_bricks_mean,\
-         closest_uavs_m,trials_under_rule,dropped_bricks_mean,faults_fired,faults_handled\n",
+         closest_uavs_m,trials_under_rule,dropped_bricks_mean,faults_fired,faults_handled,\
+         uav_waiting_secs_mean,ugv_waiting_secs_mean,laid_by_helpers_mean\n",
     );
     for v in &summary.variants {
         out.push_str(&csv_row(v));

@@ -66,6 +66,9 @@ pub struct Rules {
     pub min_gap_m: f64,
     /// Minimum 3D distance between UAVs the supervisor keeps.
     pub min_uav_separation_m: f64,
+    /// Whether UAVs may lay bricks on the UGV wall, taken from the UGV pile, once nothing is
+    /// left for them on their own (the challenge: no, each wall is its vehicles').
+    pub uavs_may_lay_ugv_wall: bool,
 }
 
 impl Default for Rules {
@@ -81,6 +84,7 @@ impl Default for Rules {
             min_lift_margin: 1.3,
             min_gap_m: 0.02,
             min_uav_separation_m: 2.0,
+            uavs_may_lay_ugv_wall: false,
         }
     }
 }

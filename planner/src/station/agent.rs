@@ -41,6 +41,10 @@ pub enum Mode {
 #[derive(Debug, Clone)]
 pub struct AgentRecord {
     pub id: AgentId,
+    /// The wall its kind builds.
+    pub builds: WallKind,
+    /// The wall it works on now: the one it builds, or the UGV wall for a UAV helping there
+    /// (see `collaboration.rs`).
     pub wall: WallKind,
     pub capacity: usize,
     pub cruise_speed_mps: f64,

@@ -104,11 +104,14 @@ impl GroundStation {
         if matches!(record.mode, Mode::Held { .. }) {
             return Self::no_task(agent, "held after a collision");
         }
-        let wall = record.wall;
         // A vehicle that asks while it has a live task has lost it (a reboot): take it back.
         if let Some(task) = self.tasks.live(agent).map(|t| t.id) {
             self.cancel_task(now, task, "the agent asked for new work");
         }
+        self.choose_wall(agent);
+        let Some(wall) = self.agents.get(agent).map(|r| r.wall) else {
+            return Self::no_task(agent, "not on the roster");
+        };
         if !self.site_known(wall) {
             return self.explore_or_wait(now, agent);
         }
@@ -181,7 +184,8 @@ impl GroundStation {
     /// What the strategy offers `agent_id` now: its pick and its drop, with what the agent is
     /// and carries. `None` for an agent not on the roster.
     fn options(&self, agent_id: &AgentId) -> Option<Options> {
-        let demand = self.demand();
+        let closed = self.closed_runs(agent_id, &self.demand());
+        let demand = self.demand_open_to(&self.demand(), &closed.for_picks);
         let others = self.others(agent_id);
         let record = self.agents.get(agent_id)?;
         let carrying: Vec<Colour> = record
@@ -197,23 +201,15 @@ impl GroundStation {
             capacity: record.capacity,
             can_carry: &record.can_carry,
         };
-        let others_targets: Vec<DVec3> = self
-            .tasks
-            .live_tasks()
-            .filter(|t| &t.agent != agent_id)
-            .filter_map(|t| match &t.kind {
-                TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } => Some(pose.p_m),
-                _ => None,
-            })
-            .collect();
+        let keep_out = self.keep_out(agent_id);
         let ctx = Context {
             dashboard: &self.dashboard,
             scores: &self.scores,
             params: &self.mission.planner,
             demand: &demand,
             others: &others,
-            others_targets: &others_targets,
-            target_clearance_m: self.mission.planner.separation.min_horizontal_m,
+            keep_out: &keep_out,
+            closed_runs: &closed.for_drops,
         };
         let pick = self
             .strategy

@@ -11,6 +11,7 @@
 mod agent;
 mod airspace;
 mod assign;
+mod collaboration;
 mod events;
 mod faults;
 mod progress;
@@ -72,6 +73,9 @@ pub struct GroundStation {
     escapes: BTreeMap<AgentId, DVec3>,
     /// The air over UAV work points, reserved.
     columns: Vec<Column>,
+    /// How far round a UGV its arm, holding the longest brick, may sweep: no UAV works in that
+    /// space, nor a UGV beside a UAV's work.
+    arm_space: collaboration::ArmSpace,
 }
 
 impl GroundStation {
@@ -110,6 +114,7 @@ impl GroundStation {
                 id.clone(),
                 AgentRecord {
                     id: id.clone(),
+                    builds: model.wall(),
                     wall: model.wall(),
                     capacity,
                     cruise_speed_mps: model.cruise_speed_mps(),
@@ -168,6 +173,7 @@ impl GroundStation {
             manual_mode: false,
             finished: false,
             min_separation_m: f64::INFINITY,
+            arm_space: collaboration::ArmSpace::of(mission),
             escapes: BTreeMap::new(),
             columns: Vec::new(),
         })

@@ -86,6 +86,29 @@ pub struct VariantSummary {
     pub dropped_bricks: Option<MeanSe>,
     pub faults_fired: usize,
     pub faults_handled: usize,
+    /// Seconds each UAV, and the UGV, spent waiting (no task, giving way, or held): per trial,
+    /// the mean over its vehicles of that kind.
+    #[serde(default)]
+    pub uav_waiting_secs: Option<MeanSe>,
+    #[serde(default)]
+    pub ugv_waiting_secs: Option<MeanSe>,
+    /// Bricks laid on a wall by vehicles of the other kind (UAVs helping on the UGV wall).
+    #[serde(default)]
+    pub laid_by_helpers: Option<MeanSe>,
+}
+
+/// The activities of a vehicle's time breakdown that are waiting rather than work.
+pub const WAITING: [&str; 3] = ["idle", "give way", "held"];
+
+/// A trial's waiting seconds per vehicle of one kind, averaged over those vehicles.
+fn waiting_secs(r: &TrialReport, uavs: bool) -> Option<f64> {
+    let per_vehicle: Vec<f64> = r
+        .per_agent
+        .values()
+        .filter(|a| a.is_uav == uavs)
+        .map(|a| WAITING.iter().filter_map(|w| a.secs_by_activity.get(*w)).sum())
+        .collect();
+    (!per_vehicle.is_empty()).then(|| per_vehicle.iter().sum::<f64>() / per_vehicle.len() as f64)
 }
 
 /// A variant against the first, over the seeds both ran: the mean of the per-seed differences
@@ -154,6 +177,19 @@ pub fn summarize_variant(variant: &str, outcomes: &[TrialOutcome], rule_m: f64) 
             .iter()
             .map(|(_, r)| r.faults.iter().filter(|f| !f.handled.is_empty()).count())
             .sum(),
+        uav_waiting_secs: MeanSe::of(
+            &ok.iter()
+                .filter_map(|(_, r)| waiting_secs(r, true))
+                .collect::<Vec<_>>(),
+        ),
+        ugv_waiting_secs: MeanSe::of(
+            &ok.iter()
+                .filter_map(|(_, r)| waiting_secs(r, false))
+                .collect::<Vec<_>>(),
+        ),
+        laid_by_helpers: MeanSe::of(&values(&|r| {
+            f64::from(r.per_agent.values().map(|a| a.placed_on_other_wall).sum::<u32>())
+        })),
     }
 }
 

@@ -714,6 +714,18 @@ pub fn general(ed: &mut Editor, ui: &mut egui::Ui) {
             });
         },
     );
+    section(
+        ed,
+        ui,
+        |m| &m.rules,
+        Edit::Rules,
+        |ui, rules| {
+            ui.checkbox(
+                &mut rules.uavs_may_lay_ugv_wall,
+                "UAVs may lay the UGV wall once theirs is laid (not in the challenge)",
+            );
+        },
+    );
     let other = ed
         .doc
         .diagnostics()

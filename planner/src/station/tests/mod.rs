@@ -12,6 +12,7 @@ use crate::tasks::TaskState;
 
 mod assignment;
 mod books;
+mod collaboration;
 mod columns;
 mod links;
 mod progress;
