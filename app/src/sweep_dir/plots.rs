@@ -10,6 +10,7 @@ use anyhow::anyhow;
 use mason_sim::TrialReport;
 use mason_sim::sweep::{MeanSe, TrialOutcome};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// The plots' file names in the sweep directory, as `summary.md` links them.
@@ -85,6 +86,34 @@ fn padded_range(values: impl Iterator<Item = f64>, floor: f64, ceiling: f64) -> 
     (lo - pad).max(floor)..(hi + pad).min(ceiling).max(lo + pad)
 }
 
+/// A chart of one row per variant (the y axis, unlabelled: each row names its variant in its
+/// text) over `x`, with its mesh drawn.
+fn rows_chart<'a, 'b>(
+    area: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    caption: &str,
+    x: std::ops::Range<f64>,
+    rows: usize,
+    x_desc: &str,
+) -> anyhow::Result<ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>> {
+    let rows = rows.max(1) as f64;
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FONT, 22))
+        .margin(16)
+        .x_label_area_size(40)
+        .build_cartesian_2d(x, -0.5..rows - 0.5)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .disable_y_mesh()
+        .y_labels(0)
+        .x_desc(x_desc)
+        .x_label_formatter(&|v| format!("{v:.0}"))
+        .label_style((FONT, 15))
+        .draw()
+        .map_err(plot_error)?;
+    Ok(chart)
+}
+
 /// `points.png`: one row per variant, a dot per trial, the mean as a bar and its standard
 /// error as a band.
 fn points(path: &Path, variants: &[(String, Vec<TrialOutcome>)]) -> anyhow::Result<()> {
@@ -99,22 +128,13 @@ fn points(path: &Path, variants: &[(String, Vec<TrialOutcome>)]) -> anyhow::Resu
         .map(|(_, r)| r.max_points)
         .fold(0.0, f64::max);
     let x = padded_range(all, 0.0, max_points.max(1.0) + 5.0);
-    let rows = variants.len().max(1) as f64;
-    let mut chart = ChartBuilder::on(&area)
-        .caption("Points per trial (mean and its standard error)", (FONT, 22))
-        .margin(16)
-        .x_label_area_size(40)
-        .build_cartesian_2d(x.clone(), -0.5..rows - 0.5)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .disable_y_mesh()
-        .y_labels(0)
-        .x_desc("points")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .label_style((FONT, 15))
-        .draw()
-        .map_err(plot_error)?;
+    let mut chart = rows_chart(
+        &area,
+        "Points per trial (mean and its standard error)",
+        x.clone(),
+        variants.len(),
+        "points",
+    )?;
     for (row, (label, outcomes)) in variants.iter().enumerate() {
         let y = row_y(row, variants.len());
         let ok = reports(outcomes);
@@ -164,22 +184,13 @@ struct Wall {
 /// how many trials did not finish each wall inside the limit.
 fn completion(path: &Path, variants: &[(String, Vec<TrialOutcome>)], limit_secs: f64) -> anyhow::Result<()> {
     let area = canvas(path, variants.len());
-    let rows = variants.len().max(1) as f64;
-    let mut chart = ChartBuilder::on(&area)
-        .caption("When each wall was done", (FONT, 22))
-        .margin(16)
-        .x_label_area_size(40)
-        .build_cartesian_2d(0.0..limit_secs.max(1.0), -0.5..rows - 0.5)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .disable_y_mesh()
-        .y_labels(0)
-        .x_desc("sim time (s)")
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .label_style((FONT, 15))
-        .draw()
-        .map_err(plot_error)?;
+    let mut chart = rows_chart(
+        &area,
+        "When each wall was done",
+        0.0..limit_secs.max(1.0),
+        variants.len(),
+        "sim time (s)",
+    )?;
     for (row, (label, outcomes)) in variants.iter().enumerate() {
         let y = row_y(row, variants.len());
         let ok = reports(outcomes);
