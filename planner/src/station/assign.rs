@@ -184,8 +184,9 @@ impl GroundStation {
     /// What the strategy offers `agent_id` now: its pick and its drop, with what the agent is
     /// and carries. `None` for an agent not on the roster.
     fn options(&self, agent_id: &AgentId) -> Option<Options> {
-        let closed = self.closed_runs(agent_id, &self.demand());
-        let demand = self.demand_open_to(&self.demand(), &closed.for_picks);
+        let wanted = self.demand();
+        let closed = self.closed_runs(agent_id, &wanted);
+        let demand = self.demand_open_to(&wanted, &closed.for_picks);
         let others = self.others(agent_id);
         let record = self.agents.get(agent_id)?;
         let carrying: Vec<Colour> = record
