@@ -10,6 +10,8 @@ use crate::layout::{Layout, Slot};
 use crate::mission::{Mission, VehicleModel};
 use crate::reach;
 
+mod ranges;
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
@@ -82,6 +84,9 @@ pub fn validate(mission: &Mission) -> Vec<Diagnostic> {
     let mut f = Findings(Vec::new());
     check_shapes(mission, &mut f);
     check_simulation(mission, &mut f);
+    ranges::check_rules(mission, &mut f);
+    ranges::check_presets(mission, &mut f);
+    ranges::check_pile_rows(mission, &mut f);
     // Geometry below divides by these; stop before it would mislead.
     if has_errors(&f.0) {
         return f.0;

@@ -279,3 +279,58 @@ fn simulation_settings_are_checked() {
     }
     assert!(validate(&Mission::default()).is_empty());
 }
+
+/// What a new user tried with one-line edits of the default mission, each accepted before and
+/// each then run as if it made sense, or panicking: now refused, naming the field.
+#[test]
+fn values_out_of_their_range_are_refused_naming_the_field() {
+    let refused = |edit: &dyn Fn(&mut Mission), field: &str, says: &str| {
+        let mut m = Mission::default();
+        edit(&mut m);
+        let d = validate(&m);
+        assert!(
+            d.iter()
+                .any(|d| d.severity == Severity::Error && d.field == field && d.message.contains(says)),
+            "{field}: {d:#?}"
+        );
+    };
+    let ugv = |m: &mut Mission| match m.presets.get_mut("husky-ur5") {
+        Some(VehicleModel::Ugv(u)) => u.limits.max_speed_mps = -1.0,
+        _ => panic!("the default UGV preset"),
+    };
+    refused(
+        &ugv,
+        "presets.husky-ur5.limits.max_speed_mps",
+        "expected a limit above 0",
+    );
+    refused(
+        &|m| m.rules.time_limit_secs = -60.0,
+        "rules.time_limit_secs",
+        "expected a trial length",
+    );
+    refused(
+        &|m| m.rules.time_limit_secs = f64::NAN,
+        "rules.time_limit_secs",
+        "expected a trial length",
+    );
+    let uav_preset = Mission::default()
+        .presets
+        .iter()
+        .find_map(|(name, p)| matches!(p, VehicleModel::Uav(_)).then(|| name.clone()))
+        .unwrap();
+    let hfov = |m: &mut Mission| {
+        if let Some(VehicleModel::Uav(u)) = m.presets.get_mut(&uav_preset) {
+            u.cameras[0].hfov_deg = 200.0;
+        }
+    };
+    refused(
+        &hfov,
+        &format!("presets.{uav_preset}.cameras[0].hfov_deg"),
+        "between 0 and 180",
+    );
+    refused(
+        &|m| m.uav_pile.rows[0].count = 1000,
+        "uav_pile.rows[0].count",
+        "the base is 8.00 m long",
+    );
+}

@@ -1,0 +1,167 @@
+//! The ranges of the mission's rules, vehicle limits and cameras, and whether each UAV-pile row
+//! fits its base: values the trial divides by, clamps between or lays bricks with, refused with
+//! the field and what was expected rather than run as if they made sense.
+
+use super::{Findings, Severity};
+use crate::mission::{Camera, Mission, VehicleModel};
+
+/// The longest trial the rules may ask for: a day.
+const LONGEST_TRIAL_SECS: f64 = 24.0 * 3600.0;
+
+/// `value` must be finite and above zero.
+fn positive(f: &mut Findings, field: String, value: f64, what: &str) {
+    if !(value.is_finite() && value > 0.0) {
+        f.push(
+            "not-positive",
+            Severity::Error,
+            field,
+            format!("is {value}, expected {what} above 0"),
+        );
+    }
+}
+
+/// `value` must lie in the open range `lo` to `hi`.
+fn between(f: &mut Findings, field: String, value: f64, (lo, hi): (f64, f64), what: &str) {
+    if !(value.is_finite() && value > lo && value < hi) {
+        f.push(
+            "out-of-range",
+            Severity::Error,
+            field,
+            format!("is {value}, expected {what} between {lo} and {hi}"),
+        );
+    }
+}
+
+/// The rules' times, speeds, margins and distances.
+pub(super) fn check_rules(m: &Mission, f: &mut Findings) {
+    let r = &m.rules;
+    if !(r.time_limit_secs.is_finite() && r.time_limit_secs > 0.0 && r.time_limit_secs <= LONGEST_TRIAL_SECS)
+    {
+        f.push(
+            "out-of-range",
+            Severity::Error,
+            "rules.time_limit_secs",
+            format!(
+                "is {}, expected a trial length above 0 s and at most {LONGEST_TRIAL_SECS} s (the challenge: 1800)",
+                r.time_limit_secs
+            ),
+        );
+    }
+    positive(
+        f,
+        "rules.uav_speed_limit_mps".into(),
+        r.uav_speed_limit_mps,
+        "a speed",
+    );
+    positive(
+        f,
+        "rules.ugv_speed_limit_mps".into(),
+        r.ugv_speed_limit_mps,
+        "a speed",
+    );
+    positive(
+        f,
+        "rules.min_lift_margin".into(),
+        r.min_lift_margin,
+        "a thrust-to-weight margin",
+    );
+    positive(
+        f,
+        "rules.min_uav_separation_m".into(),
+        r.min_uav_separation_m,
+        "a distance",
+    );
+    if !(r.min_gap_m.is_finite() && r.min_gap_m >= 0.0) {
+        f.push(
+            "not-positive",
+            Severity::Error,
+            "rules.min_gap_m",
+            format!("is {}, expected a gap of 0 m or more", r.min_gap_m),
+        );
+    }
+}
+
+/// Each preset's motion limits (the controllers clamp between their negatives and themselves)
+/// and cameras (a real pinhole: a field of view under 180 degrees, an image, a frame rate).
+pub(super) fn check_presets(m: &Mission, f: &mut Findings) {
+    for (name, model) in &m.presets {
+        let limit = |field: &str| format!("presets.{name}.limits.{field}");
+        match model {
+            VehicleModel::Uav(u) => {
+                let l = &u.limits;
+                for (field, value) in [
+                    ("max_horizontal_speed_mps", l.max_horizontal_speed_mps),
+                    ("max_up_mps", l.max_up_mps),
+                    ("max_down_mps", l.max_down_mps),
+                    ("max_roll_pitch_rate_deg_s", l.max_roll_pitch_rate_deg_s),
+                    ("max_yaw_rate_deg_s", l.max_yaw_rate_deg_s),
+                ] {
+                    positive(f, limit(field), value, "a limit");
+                }
+                between(
+                    f,
+                    limit("max_tilt_deg"),
+                    l.max_tilt_deg,
+                    (0.0, 90.0),
+                    "a tilt in degrees",
+                );
+            }
+            VehicleModel::Ugv(u) => {
+                let l = &u.limits;
+                for (field, value) in [
+                    ("max_speed_mps", l.max_speed_mps),
+                    ("max_accel_mps2", l.max_accel_mps2),
+                    ("max_yaw_rate_rad_s", l.max_yaw_rate_rad_s),
+                    ("max_yaw_accel_rad_s2", l.max_yaw_accel_rad_s2),
+                ] {
+                    positive(f, limit(field), value, "a limit");
+                }
+            }
+        }
+        for (i, camera) in model.cameras().iter().enumerate() {
+            check_camera(f, &format!("presets.{name}.cameras[{i}]"), camera);
+        }
+    }
+}
+
+fn check_camera(f: &mut Findings, at: &str, c: &Camera) {
+    between(
+        f,
+        format!("{at}.hfov_deg"),
+        c.hfov_deg,
+        (0.0, 180.0),
+        "a field of view in degrees",
+    );
+    positive(f, format!("{at}.rate_hz"), c.rate_hz, "a frame rate");
+    for (field, px) in [("width_px", c.width_px), ("height_px", c.height_px)] {
+        if px == 0 {
+            f.push(
+                "not-positive",
+                Severity::Error,
+                format!("{at}.{field}"),
+                "is 0, expected an image of at least 1 pixel".into(),
+            );
+        }
+    }
+}
+
+/// Each UAV-pile row's bricks, end to end with the rules' gap between and at each end, fit the
+/// pile's base.
+pub(super) fn check_pile_rows(m: &Mission, f: &mut Findings) {
+    let p = &m.uav_pile;
+    for (i, row) in p.rows.iter().enumerate() {
+        let n = f64::from(row.count);
+        let need_m = n * m.bricks.get(row.colour).length_m + (n + 1.0) * m.rules.min_gap_m;
+        if row.count > 0 && need_m > p.base_length_m + 1e-9 {
+            f.push(
+                "pile-row-too-long",
+                Severity::Error,
+                format!("uav_pile.rows[{i}].count"),
+                format!(
+                    "{} {} bricks need {need_m:.2} m with their gaps, the base is {:.2} m long",
+                    row.count, row.colour, p.base_length_m
+                ),
+            );
+        }
+    }
+}
