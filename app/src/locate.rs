@@ -17,8 +17,16 @@ pub enum Location {
         line: usize,
         column: usize,
     },
-    /// A field of the mission file, by its path (`uav_pile.rows`).
+    /// A field of the mission file, by its path (`uav_pile.rows`), where the file does not
+    /// write it (a default, or a mission not read from a file).
     Field { file: String, field: String },
+    /// A field of the mission file and the 1-based line and column of its value.
+    FieldAt {
+        file: String,
+        field: String,
+        line: usize,
+        column: usize,
+    },
     /// A whole file, when nothing narrower applies (a line missing from a pattern file).
     File { file: String },
 }
@@ -28,6 +36,12 @@ impl std::fmt::Display for Location {
         match self {
             Location::Line { file, line, column } => write!(f, "{file}:{line}:{column}"),
             Location::Field { file, field } => write!(f, "{file}: field {field}"),
+            Location::FieldAt {
+                file,
+                field,
+                line,
+                column,
+            } => write!(f, "{file}:{line}:{column}: field {field}"),
             Location::File { file } => f.write_str(file),
         }
     }
@@ -42,6 +56,8 @@ pub struct Locator {
     /// 1-based (line, column) of each pattern line, by index into `mission.pattern.lines`, in
     /// the file the pattern came from.
     pattern_positions: Vec<(usize, usize)>,
+    /// The mission file's text, to find the line of any other field in.
+    mission_text: String,
 }
 
 impl Locator {
@@ -55,15 +71,22 @@ impl Locator {
             mission_name: mission_name.to_string(),
             pattern_file: None,
             pattern_positions,
+            mission_text: mission_text.to_string(),
         }
     }
 
-    /// For a mission whose pattern was replaced by a pattern file (`--pattern`).
-    pub fn for_pattern_file(mission_name: &str, pattern_name: &str, pattern_text: &str) -> Locator {
+    /// For a mission (`mission_text`) whose pattern was replaced by a pattern file (`--pattern`).
+    pub fn for_pattern_file(
+        mission_name: &str,
+        mission_text: &str,
+        pattern_name: &str,
+        pattern_text: &str,
+    ) -> Locator {
         Locator {
             mission_name: mission_name.to_string(),
             pattern_file: Some(pattern_name.to_string()),
             pattern_positions: non_blank_lines(pattern_text).map(|line| (line, 1)).collect(),
+            mission_text: mission_text.to_string(),
         }
     }
 
@@ -87,12 +110,68 @@ impl Locator {
             (None, Some(file)) if is_pattern_field(&diagnostic.field) => {
                 Location::File { file: file.clone() }
             }
-            (None, _) => Location::Field {
-                file: self.mission_name.clone(),
-                field: diagnostic.field.clone(),
+            (None, _) => match field_span(&self.mission_text, &diagnostic.field) {
+                Some(span) => {
+                    let (line, column) = line_column(&self.mission_text, span.start);
+                    Location::FieldAt {
+                        file: self.mission_name.clone(),
+                        field: diagnostic.field.clone(),
+                        line,
+                        column,
+                    }
+                }
+                None => Location::Field {
+                    file: self.mission_name.clone(),
+                    field: diagnostic.field.clone(),
+                },
             },
         }
     }
+}
+
+/// One step of a field's path: a table's key, or an array's index.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum Step<'a> {
+    Key(&'a str),
+    Index(usize),
+}
+
+/// The steps of a diagnostic's field path (`presets.iris.cameras[0].hfov_deg`); none for a
+/// path that is not one.
+fn steps(field: &str) -> Option<Vec<Step<'_>>> {
+    let mut out = Vec::new();
+    for part in field.split('.') {
+        let (key, mut rest) = part.split_once('[').map_or((part, ""), |(k, r)| (k, r));
+        if key.is_empty() {
+            return None;
+        }
+        out.push(Step::Key(key));
+        while !rest.is_empty() {
+            let (index, after) = rest.split_once(']')?;
+            out.push(Step::Index(index.parse().ok()?));
+            rest = after.strip_prefix('[').unwrap_or(after);
+        }
+    }
+    Some(out)
+}
+
+/// The byte span of the value a field path names in a TOML text, where the text writes it.
+fn field_span(text: &str, field: &str) -> Option<Range<usize>> {
+    use toml::de::{DeTable, DeValue};
+    let document = DeTable::parse(text).ok()?;
+    let span = document.span();
+    let mut value = toml::Spanned::new(span, DeValue::Table(document.into_inner()));
+    for step in steps(field)? {
+        value = match (value.into_inner(), step) {
+            (DeValue::Table(table), Step::Key(key)) => table
+                .into_iter()
+                .find(|(k, _)| k.get_ref() == key)
+                .map(|(_, v)| v)?,
+            (DeValue::Array(array), Step::Index(i)) => array.into_iter().nth(i)?,
+            _ => return None,
+        };
+    }
+    Some(value.span())
 }
 
 fn is_pattern_field(field: &str) -> bool {
@@ -173,7 +252,7 @@ mod tests {
     #[test]
     fn pattern_file_lines_skip_blank_lines() {
         let text = "\nChannel 1, Layer 1: RED\n   \nChannel 2, Layer 1: RED\r\nChannel 3, Layer 1: RED\n";
-        let locator = Locator::for_pattern_file("m.toml", "pattern.txt", text);
+        let locator = Locator::for_pattern_file("m.toml", "", "pattern.txt", text);
         assert_eq!(
             locator.locate(&diagnostic("pattern[0]", Some(0))),
             line("pattern.txt", 2, 1)
@@ -241,7 +320,7 @@ mod tests {
 
     #[test]
     fn other_fields_name_the_mission_file() {
-        let locator = Locator::for_pattern_file("m.toml", "pattern.txt", "Channel 1, Layer 1: RED\n");
+        let locator = Locator::for_pattern_file("m.toml", "", "pattern.txt", "Channel 1, Layer 1: RED\n");
         let location = locator.locate(&diagnostic("uav_pile.rows", None));
         assert_eq!(location.to_string(), "m.toml: field uav_pile.rows");
         let locator = Locator::for_mission("m.toml", "format_version = 1\n");
@@ -252,8 +331,35 @@ mod tests {
     }
 
     #[test]
+    fn a_field_the_file_writes_is_located_at_its_value() {
+        let text = "[rules]\ntime_limit_secs = -5.0\n\n[[uav_pile.rows]]\ncolour = \"red\"\ncount = 1000\n\n\
+                    [presets.iris]\ncameras = [{ hfov_deg = 80.0 }, { hfov_deg = 200.0 }]\n";
+        let locator = Locator::for_mission("m.toml", text);
+        let at = |field: &str| locator.locate(&diagnostic(field, None)).to_string();
+        assert_eq!(
+            at("rules.time_limit_secs"),
+            "m.toml:2:19: field rules.time_limit_secs"
+        );
+        assert_eq!(
+            at("uav_pile.rows[0].count"),
+            "m.toml:6:9: field uav_pile.rows[0].count"
+        );
+        assert_eq!(
+            at("presets.iris.cameras[1].hfov_deg"),
+            "m.toml:9:46: field presets.iris.cameras[1].hfov_deg"
+        );
+        // Not written in the file (a default), or not a path: the field's name alone.
+        assert_eq!(at("rules.min_gap_m"), "m.toml: field rules.min_gap_m");
+        assert_eq!(
+            at("uav_pile.rows[7].count"),
+            "m.toml: field uav_pile.rows[7].count"
+        );
+        assert_eq!(at("rules..x"), "m.toml: field rules..x");
+    }
+
+    #[test]
     fn whole_pattern_findings_name_the_pattern_file_it_came_from() {
-        let locator = Locator::for_pattern_file("m.toml", "pattern.txt", "Channel 1, Layer 1: RED\n");
+        let locator = Locator::for_pattern_file("m.toml", "", "pattern.txt", "Channel 1, Layer 1: RED\n");
         assert_eq!(
             locator.locate(&diagnostic("pattern", None)).to_string(),
             "pattern.txt"

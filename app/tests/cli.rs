@@ -181,10 +181,16 @@ fn the_embedded_mission_is_named_in_locations() {
     let dir = TempDir::new("embedded-name");
     dir.write("pattern.txt", &pattern_with_orange_in_channel_1());
     let run = mason(&dir, &["validate", "--pattern", "pattern.txt"]);
-    // One orange too many for the pile, which is a field of the (embedded) mission.
+    // One orange too many for the pile, which is a field of the (embedded) mission, located at
+    // the first of its rows in the embedded text.
+    let line = 1 + mason_planner::mission::DEFAULT_MISSION_TOML
+        .lines()
+        .position(|l| l == "[[uav_pile.rows]]")
+        .unwrap();
     assert!(
-        run.stdout
-            .contains("<embedded mbzirc2020.toml>: field uav_pile.rows: error [pile-short]"),
+        run.stdout.contains(&format!(
+            "<embedded mbzirc2020.toml>:{line}:1: field uav_pile.rows: error [pile-short]"
+        )),
         "{}",
         run.stdout
     );
@@ -204,9 +210,12 @@ fn a_short_pile_names_its_field() {
     mission.save(&dir.path().join("mission.toml")).unwrap();
     let run = mason(&dir, &["validate", "--mission", "mission.toml"]);
     assert_eq!(run.code, Some(1), "{}{}", run.stdout, run.stderr);
+    let text = std::fs::read_to_string(dir.path().join("mission.toml")).unwrap();
+    let line = 1 + text.lines().position(|l| l == "[[uav_pile.rows]]").unwrap();
     assert!(
-        run.stdout
-            .contains("mission.toml: field uav_pile.rows: error [pile-short] the UAV pile has 22 red bricks"),
+        run.stdout.contains(&format!(
+            "mission.toml:{line}:1: field uav_pile.rows: error [pile-short] the UAV pile has 22 red bricks"
+        )),
         "{}",
         run.stdout
     );

@@ -88,7 +88,12 @@ impl MissionArgs {
             Some(path) => {
                 let pattern = PatternSource::load(path)?;
                 source.mission.pattern = pattern.pattern;
-                crate::locate::Locator::for_pattern_file(&source.name, &pattern.name, &pattern.text)
+                crate::locate::Locator::for_pattern_file(
+                    &source.name,
+                    &source.text,
+                    &pattern.name,
+                    &pattern.text,
+                )
             }
             None => crate::locate::Locator::for_mission(&source.name, &source.text),
         };

@@ -86,7 +86,7 @@ fn check(args: &CheckArgs) -> anyhow::Result<ExitCode> {
             if other_errors == 1 { "" } else { "s" }
         );
     }
-    let locator = Locator::for_pattern_file(&source.name, &pattern.name, &pattern.text);
+    let locator = Locator::for_pattern_file(&source.name, &source.text, &pattern.name, &pattern.text);
     let mut out = String::new();
     for diagnostic in &diagnostics {
         let _ = writeln!(out, "{}", text_line(&locator, diagnostic));

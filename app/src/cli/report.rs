@@ -93,7 +93,8 @@ mod tests {
 
     #[test]
     fn json_keeps_every_field_and_adds_the_location() {
-        let locator = Locator::for_pattern_file("m.toml", "pattern.txt", "\nChannel 1, Layer 1: ORANGE\n");
+        let locator =
+            Locator::for_pattern_file("m.toml", "", "pattern.txt", "\nChannel 1, Layer 1: ORANGE\n");
         let diagnostic = Diagnostic {
             code: "layer-colours",
             severity: Severity::Error,
