@@ -189,12 +189,6 @@ struct Series {
     value: fn(&SweptTrial) -> Option<f64>,
 }
 
-/// Where a trial's marker sits in its variant's row: a spread from the seed, the same seed at
-/// the same height in every row.
-fn row_offset(seed: u64) -> f64 {
-    (seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11) as f64 / (1u64 << 53) as f64 * 0.5 - 0.25
-}
-
 /// One row per variant (the first on top), a marker per trial at each value `series` gives it;
 /// the variant and seed of a trial clicked.
 fn trial_plot(ui: &mut egui::Ui, opened: &OpenedSweep, id: &str, series: &[Series]) -> Option<(usize, u64)> {
@@ -222,7 +216,7 @@ fn trial_plot(ui: &mut egui::Ui, opened: &OpenedSweep, id: &str, series: &[Serie
                     .iter()
                     .filter_map(|(&(variant, seed), t)| {
                         let x = value(t.as_ref().ok()?)?;
-                        let y = row_y(variant) + row_offset(seed);
+                        let y = row_y(variant) + crate::sweep_dir::plots::offset_in_row(seed);
                         markers.push(((variant, seed), egui_plot::PlotPoint::new(x, y)));
                         Some([x, y])
                     })

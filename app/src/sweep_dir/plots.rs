@@ -43,9 +43,10 @@ fn reports(outcomes: &[TrialOutcome]) -> Vec<(u64, &TrialReport)> {
         .collect()
 }
 
-/// Where a trial's dot sits inside its variant's row, from its seed: the same seed lands at the
-/// same height in every variant, so that a reader can follow one seed from row to row.
-fn offset_in_row(seed: u64) -> f64 {
+/// Where a trial's dot sits inside its variant's row (within a quarter row of its centre), from
+/// its seed: the same seed lands at the same height in every variant, so that a reader can
+/// follow one seed from row to row. The Sweep tab places its markers the same way.
+pub fn offset_in_row(seed: u64) -> f64 {
     let spread = (seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11) as f64 / (1u64 << 53) as f64;
     (spread - 0.5) * 0.5
 }

@@ -14,6 +14,14 @@ use super::link::{QUERY_RESEND_SECS, STATUS_REPEATS, Unconfirmed};
 use super::{Armed, ControlSample, Ctx, Machine, StageResult};
 use crate::world::{SimError, World};
 
+/// The activities of the time breakdown that are not a task's stage: no task, the airspace's
+/// give-way, a hold (the station's, the operator's, or the lost-link failsafe), and down after
+/// a crash.
+pub const IDLE: &str = "idle";
+pub const GIVING_WAY: &str = "give way";
+pub const HELD: &str = "held";
+pub const DOWN: &str = "down";
+
 /// The task a vehicle has in hand: the station's id for it and what it asks.
 #[derive(Debug, Clone)]
 pub struct TaskInHand {
@@ -49,9 +57,8 @@ pub struct Onboard {
     pub(super) link_timeout: f64,
     /// Holding for the failsafe now.
     pub(super) link_hold: bool,
-    /// Sim seconds spent in each activity: a task's stages by name, and "idle" (no task),
-    /// "give way" (the airspace's yield), "held" (the station's or operator's hold, or the
-    /// lost-link failsafe), "down" (after a crash).
+    /// Sim seconds spent in each activity: a task's stages by name, [`IDLE`], [`GIVING_WAY`],
+    /// [`HELD`] and [`DOWN`].
     pub secs_by_activity: BTreeMap<&'static str, f64>,
 }
 
@@ -129,16 +136,16 @@ impl Onboard {
     /// What the vehicle is doing, for the report's time breakdown.
     fn activity(&self) -> &'static str {
         if self.down_until.is_some() {
-            return "down";
+            return DOWN;
         }
         if self.frozen && self.giving_way && !self.link_hold {
-            return "give way";
+            return GIVING_WAY;
         }
         if self.frozen || self.link_hold {
-            return "held";
+            return HELD;
         }
         if self.task.is_none() {
-            return "idle";
+            return IDLE;
         }
         let stage = match &self.machine {
             Machine::Uav(m) => m.stage_name(),

@@ -18,7 +18,7 @@ use serde::Serialize;
 use crate::perception::Perception;
 use crate::world::World;
 
-pub use computer::{Onboard, TaskInHand};
+pub use computer::{DOWN, GIVING_WAY, HELD, IDLE, Onboard, TaskInHand};
 pub use link::{QUERY_RESEND_SECS, STATUS_REPEATS};
 pub use look::{
     FALLEN_DEPTH_TOLERANCE, HEIGHT_SIGMAS, LetGo, at_height, fallen_at, look_at_place, plate_offset,

@@ -98,7 +98,11 @@ pub struct VariantSummary {
 }
 
 /// The activities of a vehicle's time breakdown that are waiting rather than work.
-pub const WAITING: [&str; 3] = ["idle", "give way", "held"];
+const WAITING: [&str; 3] = [
+    crate::onboard::IDLE,
+    crate::onboard::GIVING_WAY,
+    crate::onboard::HELD,
+];
 
 /// A trial's waiting seconds per vehicle of one kind, averaged over those vehicles.
 fn waiting_secs(r: &TrialReport, uavs: bool) -> Option<f64> {
