@@ -153,6 +153,18 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
              arm sweeps.",
         ),
     )?;
+    parameter_section(
+        &mut md,
+        mission,
+        args.sweep_seeds,
+        (
+            "UGV arm pace",
+            ARM_PACE,
+            "how much faster than the length bound (the joint speed at which a held brick's farthest point could \
+             reach 1 m/s, whichever joint turns) the UGV's arm may cruise with a brick, each leg kept within the \
+             1 m/s tool speed limit (`docs/design/ugv-deck.md`).",
+        ),
+    )?;
     speed_section(&mut md, mission, args.speed_seeds);
     write_output(args.out.as_deref(), &md)?;
     Ok(ExitCode::SUCCESS)
@@ -214,6 +226,9 @@ fn trial_table(md: &mut String, rows: &[Row]) {
 const TRIP_LOADS: &str = "planner.ugv_trip_load=2,3,4";
 /// UAVs on the UGV wall, not allowed (the challenge) and allowed.
 const HELPING: &str = "rules.uavs_may_lay_ugv_wall=false,true";
+/// The UGV arm's cruise with a brick held: at the length bound (1), the default (2), and
+/// faster (3).
+const ARM_PACE: &str = "presets.husky-ur5.arm.loaded_cruise_factor=1,2,3";
 
 /// A question a sweep is for, on one parameter: which value of `set` (`KEY=V1,V2,...`) does
 /// best, over the same seeds, under `heading` with `about` saying what the parameter is.

@@ -279,6 +279,17 @@ pub struct ArmModel {
     pub mount_yaw_deg: f64,
     /// Gripper face beyond the flange, along the flange's z.
     pub tool_length_m: f64,
+    /// How much faster than its length bound (the joint speed at which a held brick's farthest
+    /// point could reach the tool speed limit, whichever joint turns) the arm may cruise with a
+    /// brick held, where the tool speed limit itself allows: 1 keeps to the length bound.
+    #[serde(default = "default_loaded_cruise_factor")]
+    pub loaded_cruise_factor: f64,
+}
+
+/// The length bound alone, the arm's pace before the tool speed limit: 2 lays more UGV bricks
+/// (`docs/figures.md`, "UGV arm pace") but is not the default yet (`docs/design/ugv-deck.md`).
+pub fn default_loaded_cruise_factor() -> f64 {
+    1.0
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -489,6 +500,7 @@ pub fn husky_ur5() -> UgvModel {
             mount_xyz_m: DVec3::new(0.38, 0.0, 0.39),
             mount_yaw_deg: 0.0,
             tool_length_m: 0.05,
+            loaded_cruise_factor: default_loaded_cruise_factor(),
         },
         deck_capacity: 4,
         front_pd: FrontPdGains {

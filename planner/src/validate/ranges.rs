@@ -8,6 +8,10 @@ use crate::mission::{Camera, Mission, VehicleModel};
 /// The longest trial the rules may ask for: a day.
 const LONGEST_TRIAL_SECS: f64 = 24.0 * 3600.0;
 
+/// The most a held brick's cruise may exceed its length bound: beyond it the tool speed limit
+/// alone bounds the moves, and the magnet's hold is not modelled for them.
+const MOST_LOADED_CRUISE_FACTOR: f64 = 4.0;
+
 /// `value` must be finite and above zero.
 fn positive(f: &mut Findings, field: String, value: f64, what: &str) {
     if !(value.is_finite() && value > 0.0) {
@@ -115,6 +119,17 @@ pub(super) fn check_presets(m: &Mission, f: &mut Findings) {
                     ("max_yaw_accel_rad_s2", l.max_yaw_accel_rad_s2),
                 ] {
                     positive(f, limit(field), value, "a limit");
+                }
+                let factor = u.arm.loaded_cruise_factor;
+                if !(factor.is_finite() && (1.0..=MOST_LOADED_CRUISE_FACTOR).contains(&factor)) {
+                    f.push(
+                        "out-of-range",
+                        Severity::Error,
+                        format!("presets.{name}.arm.loaded_cruise_factor"),
+                        format!(
+                            "is {factor}, expected a factor of the arm's loaded joint speed from 1 to {MOST_LOADED_CRUISE_FACTOR}"
+                        ),
+                    );
                 }
             }
         }

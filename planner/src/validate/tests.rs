@@ -303,6 +303,17 @@ fn values_out_of_their_range_are_refused_naming_the_field() {
         "presets.husky-ur5.limits.max_speed_mps",
         "expected a limit above 0",
     );
+    for factor in [0.5, 10.0, f64::NAN] {
+        let cruise = |m: &mut Mission| match m.presets.get_mut("husky-ur5") {
+            Some(VehicleModel::Ugv(u)) => u.arm.loaded_cruise_factor = factor,
+            _ => panic!("the default UGV preset"),
+        };
+        refused(
+            &cruise,
+            "presets.husky-ur5.arm.loaded_cruise_factor",
+            "expected a factor of the arm's loaded joint speed from 1 to 4",
+        );
+    }
     refused(
         &|m| m.rules.time_limit_secs = -60.0,
         "rules.time_limit_secs",

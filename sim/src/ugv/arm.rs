@@ -8,6 +8,14 @@ use mason_planner::geometry::wrap_angle;
 use mason_planner::kinematics::{self, DhRow};
 use mason_planner::mission::ArmModel;
 
+use super::path_move::largest_travel;
+pub use super::path_move::{ARM_BLEND_SECS, ARM_RAMP_SECS, PathMove};
+
+/// Fastest any point of a held brick may move from the arm's rotation.
+pub const ARM_TIP_SPEED_MPS: f64 = 1.0;
+/// Largest joint turn between the points at which a leg's tip speed is measured.
+pub const TIP_SPEED_CHECK_STEP_RAD: f64 = 0.02;
+
 /// Joint angles of a folded arm: upper arm up, forearm forward and down, flange down.
 pub const HOME_RAD: [f64; 6] = [
     0.0,
@@ -59,144 +67,6 @@ pub fn swing_points(from: &[f64; 6], to: &[f64; 6]) -> Vec<[f64; 6]> {
         .collect()
 }
 
-/// Time a path move takes to reach its joint speed from rest, and to stop from it: the
-/// joints accelerate at the speed over this.
-pub const ARM_RAMP_SECS: f64 = 0.25;
-/// How long a change of direction at a point of a path move may take: the joints may turn a
-/// corner no faster than the acceleration changes their speed in this time.
-pub const ARM_BLEND_SECS: f64 = 0.1;
-
-/// A move through joint-space points in turn, as a controller that blends its waypoints moves:
-/// every joint starts and stops together, the joints go straight (in joint space) from point
-/// to point, the speed ramps up and down at a bounded acceleration, runs on at the joint speed
-/// through points where the path goes on nearly straight (the steps of a Cartesian line), slows
-/// where it bends, and stops where it turns back by more than a right angle.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PathMove {
-    /// The points, the first where the move started.
-    points: Vec<[f64; 6]>,
-    /// Each leg's length, the largest single-joint travel from one point to the next: at a
-    /// path speed of 1 rad/s no joint turns faster than 1 rad/s.
-    lengths: Vec<f64>,
-    /// The fastest the move may pass each point (zero at the last).
-    pass_rad_s: Vec<f64>,
-    /// The joint speed the move keeps to.
-    pub max_speed_rad_s: f64,
-    accel_rad_s2: f64,
-    leg: usize,
-    along: f64,
-    speed: f64,
-}
-
-impl PathMove {
-    pub fn new(from: [f64; 6], points: impl IntoIterator<Item = [f64; 6]>, max_speed_rad_s: f64) -> Self {
-        let mut all = vec![from];
-        for q in points {
-            // A point where the path already is adds no leg.
-            if largest_travel(all.last().unwrap_or(&from), &q) > 1e-12 {
-                all.push(q);
-            }
-        }
-        let lengths: Vec<f64> = all.windows(2).map(|w| largest_travel(&w[0], &w[1])).collect();
-        let accel = max_speed_rad_s / ARM_RAMP_SECS;
-        let direction = |i: usize| -> [f64; 6] {
-            let d: [f64; 6] = std::array::from_fn(|j| all[i + 1][j] - all[i][j]);
-            let n = d.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-12);
-            d.map(|x| x / n)
-        };
-        let mut pass = vec![0.0; all.len()];
-        for (i, p) in pass
-            .iter_mut()
-            .enumerate()
-            .take(all.len().saturating_sub(1))
-            .skip(1)
-        {
-            let (a, b) = (direction(i - 1), direction(i));
-            let cos: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
-            *p = if cos <= 0.0 {
-                0.0
-            } else {
-                // The change of the joints' velocity, per unit speed, is |b - a|.
-                let change = (2.0 - 2.0 * cos).max(0.0).sqrt();
-                (accel * ARM_BLEND_SECS / change.max(1e-12)).min(max_speed_rad_s)
-            };
-        }
-        Self {
-            points: all,
-            lengths,
-            pass_rad_s: pass,
-            max_speed_rad_s,
-            accel_rad_s2: accel,
-            leg: 0,
-            along: 0.0,
-            speed: 0.0,
-        }
-    }
-
-    pub fn done(&self) -> bool {
-        self.leg >= self.lengths.len()
-    }
-
-    /// Where the move ends.
-    pub fn end(&self) -> [f64; 6] {
-        self.points.last().copied().unwrap_or([0.0; 6])
-    }
-
-    /// The joints now.
-    pub fn at(&self) -> [f64; 6] {
-        if self.done() {
-            return self.end();
-        }
-        let (a, b) = (&self.points[self.leg], &self.points[self.leg + 1]);
-        let t = self.along / self.lengths[self.leg];
-        std::array::from_fn(|j| a[j] + (b[j] - a[j]) * t)
-    }
-
-    /// Advances the move by `dt`.
-    pub fn step(&mut self, dt: f64) {
-        if self.done() {
-            return;
-        }
-        // The fastest it may go now and still slow to each point ahead in time for it.
-        let mut allowed = self.max_speed_rad_s;
-        let mut ahead = self.lengths[self.leg] - self.along;
-        for k in self.leg + 1..self.points.len() {
-            let pass = self.pass_rad_s[k];
-            allowed = allowed.min((pass * pass + 2.0 * self.accel_rad_s2 * ahead).sqrt());
-            if (2.0 * self.accel_rad_s2 * ahead).sqrt() >= self.max_speed_rad_s || k >= self.lengths.len() {
-                break;
-            }
-            ahead += self.lengths[k];
-        }
-        self.speed = (self.speed + self.accel_rad_s2 * dt).min(allowed);
-        // A step that would reach a point where the move stops ends there (the move then
-        // sets off again from rest, or is done).
-        let mut travel = self.speed * dt;
-        while travel > 0.0 && !self.done() {
-            let left = self.lengths[self.leg] - self.along;
-            if travel < left {
-                self.along += travel;
-                break;
-            }
-            travel -= left;
-            self.leg += 1;
-            self.along = 0.0;
-            if self.pass_rad_s[self.leg] == 0.0 {
-                self.speed = 0.0;
-                break;
-            }
-        }
-        if self.done() {
-            self.speed = 0.0;
-        }
-    }
-}
-
-/// The largest single-joint difference between two sets of joints.
-fn largest_travel(a: &[f64; 6], b: &[f64; 6]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (y - x).abs()).fold(0.0, f64::max)
-}
-
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arm {
     pub dh: [DhRow; 6],
@@ -208,8 +78,18 @@ pub struct Arm {
     pub max_speed_rad_s: f64,
     pub tool_length_m: f64,
     /// Joint speed used for moves, at most `max_speed_rad_s`: lower while a long brick is held,
-    /// so its far end does not whip round (and tear off the magnet).
+    /// so its far end does not whip round (and tear off the magnet). The joints accelerate at
+    /// this over [`ARM_RAMP_SECS`]; they cruise faster where the held brick's points still keep
+    /// within [`ARM_TIP_SPEED_MPS`] ([`Arm::start_move`]).
     pub speed_rad_s: f64,
+    /// How much faster than `speed_rad_s` it may cruise with a brick held, where the tool
+    /// speed limit allows (the mission's `arm.loaded_cruise_factor`). Unbounded, a blue brick
+    /// held by its centre tore off the magnet as the wrist swung it to the deck (the fixed
+    /// joint that holds it lags a turn that fast); `docs/design/ugv-deck.md` has the measure.
+    pub loaded_cruise_factor: f64,
+    /// Points of what the magnet holds (a held brick's corners) in the gripper face's frame;
+    /// empty when it holds nothing.
+    pub load_m: Vec<DVec3>,
 }
 
 impl Arm {
@@ -228,6 +108,8 @@ impl Arm {
             max_speed_rad_s: model.joint_speed_deg_s.to_radians(),
             speed_rad_s: model.joint_speed_deg_s.to_radians(),
             tool_length_m: model.tool_length_m,
+            loaded_cruise_factor: model.loaded_cruise_factor,
+            load_m: Vec::new(),
         })
     }
 
@@ -282,7 +164,13 @@ impl Arm {
 
     /// Starts a joint-space move to `q_rad`.
     pub fn move_joints(&mut self, q_rad: [f64; 6]) {
-        self.motion = Some(PathMove::new(self.q_rad, [q_rad], self.speed_rad_s));
+        // Held and cruising faster than the length bound, in the steps its tip speed is checked
+        // in; otherwise one leg.
+        if !self.cruises_loaded() {
+            self.start_move([q_rad]);
+        } else {
+            self.start_move(swing_points(&self.q_rad, &q_rad));
+        }
     }
 
     /// Moves the gripper face along the straight line to `face_m`, pointing down, turning
@@ -309,7 +197,7 @@ impl Arm {
         wrist_free: bool,
     ) -> Result<(), ArmError> {
         let path = self.plan_face_down_path(points, step_m, wrist_free)?;
-        self.motion = Some(PathMove::new(self.q_rad, path, self.speed_rad_s));
+        self.start_move(path);
         Ok(())
     }
 
@@ -404,6 +292,61 @@ impl Arm {
         Ok(path)
     }
 
+    /// Starts a move through `points` as a UR5 controller runs it under a tool speed limit:
+    /// empty, at the joint speed; holding a brick, each leg as fast as keeps every point of the
+    /// brick within [`ARM_TIP_SPEED_MPS`], up to [`Arm::loaded_cruise_factor`] times the
+    /// length bound and the joint speed, with the joints accelerating
+    /// no harder than at [`Arm::speed_rad_s`]. A bound from the brick's length alone (the
+    /// joint speed at which its farthest point could reach the limit, whichever joint turns)
+    /// slowed every loaded move alike, where most of them swing the brick at a fraction of it.
+    pub fn start_move(&mut self, points: impl IntoIterator<Item = [f64; 6]>) {
+        if !self.cruises_loaded() {
+            self.motion = Some(PathMove::new(self.q_rad, points, self.speed_rad_s));
+            return;
+        }
+        let accel = self.speed_rad_s / ARM_RAMP_SECS;
+        let cruise = self
+            .max_speed_rad_s
+            .min(self.loaded_cruise_factor * self.speed_rad_s);
+        let motion = PathMove::capped(self.q_rad, points, cruise, accel, |a, b| self.leg_cap_rad_s(a, b));
+        self.motion = Some(motion);
+    }
+
+    /// Whether a move now cruises past the length bound: a brick held, and a loaded cruise
+    /// factor above 1 (at 1 the moves are the length bound's alone).
+    fn cruises_loaded(&self) -> bool {
+        !self.load_m.is_empty() && self.loaded_cruise_factor > 1.0
+    }
+
+    /// The fastest a straight joint move from `a` to `b` may run (in largest-joint rad/s) with
+    /// no point of the load faster than [`ARM_TIP_SPEED_MPS`]; unbounded with no load.
+    pub fn leg_cap_rad_s(&self, a: &[f64; 6], b: &[f64; 6]) -> f64 {
+        let travel = largest_travel(a, b);
+        if self.load_m.is_empty() || travel < 1e-12 {
+            return f64::INFINITY;
+        }
+        let n = ((travel / TIP_SPEED_CHECK_STEP_RAD).ceil() as usize).max(1);
+        let at = |k: usize| -> Vec<DVec3> {
+            let t = k as f64 / n as f64;
+            let q: [f64; 6] = std::array::from_fn(|j| a[j] + (b[j] - a[j]) * t);
+            let tool = self.tool_at(&q);
+            self.load_m.iter().map(|p| tool.transform_point3(*p)).collect()
+        };
+        let mut before = at(0);
+        let mut fastest_m_per_rad: f64 = 0.0;
+        for k in 1..=n {
+            let now = at(k);
+            let moved = before
+                .iter()
+                .zip(&now)
+                .map(|(p, q)| p.distance(*q))
+                .fold(0.0, f64::max);
+            fastest_m_per_rad = fastest_m_per_rad.max(moved / (travel / n as f64));
+            before = now;
+        }
+        ARM_TIP_SPEED_MPS / fastest_m_per_rad.max(1e-9)
+    }
+
     pub fn moving(&self) -> bool {
         self.motion.as_ref().is_some_and(|m| !m.done())
     }
@@ -496,6 +439,77 @@ mod tests {
     }
 
     #[test]
+    fn a_held_brick_keeps_within_the_tip_speed_and_moves_faster_than_its_length_bound() {
+        let mut a = arm();
+        a.q_rad = a.solve_face_down(DVec3::new(0.5, -0.3, -0.1), 0.0).unwrap();
+        // A blue brick (1.2 m) held by its centre plate, its top 2 cm under the face.
+        let half = DVec3::new(0.6, 0.1, 0.05);
+        a.load_m = (0..8)
+            .map(|k| {
+                let s = |bit: u32| if k & (1 << bit) == 0 { -1.0 } else { 1.0 };
+                DVec3::new(s(0) * half.x, s(1) * half.y, -0.02 - half.z + s(2) * half.z)
+            })
+            .collect();
+        let lever = half.x.hypot(half.y);
+        a.speed_rad_s = ARM_TIP_SPEED_MPS / (lever + 0.85);
+        a.loaded_cruise_factor = 2.0;
+        let corners = |a: &Arm| -> Vec<DVec3> {
+            let tool = a.tool();
+            a.load_m.iter().map(|p| tool.transform_point3(*p)).collect()
+        };
+        // Across the front, turning the brick a quarter turn: base, shoulder and wrist all move.
+        let to = a.solve_face_down(DVec3::new(0.45, 0.35, 0.1), 1.2).unwrap();
+        let from = a.q_rad;
+        a.move_joints(to);
+        let dt = 0.002;
+        let (mut secs, mut fastest_mps, mut fastest_joint) = (0.0, 0.0_f64, 0.0_f64);
+        let mut before = corners(&a);
+        while a.moving() {
+            a.step(dt);
+            secs += dt;
+            let now = corners(&a);
+            let moved = before
+                .iter()
+                .zip(&now)
+                .map(|(p, q)| p.distance(*q))
+                .fold(0.0, f64::max);
+            fastest_mps = fastest_mps.max(moved / dt);
+            fastest_joint = a.q_rate_rad_s.iter().fold(fastest_joint, |m, r| m.max(r.abs()));
+            before = now;
+        }
+        assert_eq!(a.q_rad, to);
+        assert!(
+            fastest_mps <= ARM_TIP_SPEED_MPS * 1.02,
+            "a corner moved at {fastest_mps:.3} m/s"
+        );
+        assert!(fastest_joint <= a.loaded_cruise_factor * a.speed_rad_s * 1.001);
+        // The same move at the length bound throughout.
+        let mut bound = PathMove::new(from, swing_points(&from, &to), a.speed_rad_s);
+        let mut bound_secs = 0.0;
+        while !bound.done() {
+            bound.step(dt);
+            bound_secs += dt;
+        }
+        assert!(
+            secs < 0.9 * bound_secs,
+            "{secs:.2} s under the tool speed limit, {bound_secs:.2} s at the length bound"
+        );
+        // A factor of 1 keeps to the length bound.
+        a.q_rad = from;
+        a.loaded_cruise_factor = 1.0;
+        a.move_joints(to);
+        let mut at_one_secs = 0.0;
+        while a.moving() {
+            a.step(dt);
+            at_one_secs += dt;
+        }
+        assert!(
+            (at_one_secs - bound_secs).abs() < 2.0 * dt,
+            "{at_one_secs:.3} s at a factor of 1, {bound_secs:.3} s at the length bound"
+        );
+    }
+
+    #[test]
     fn tool_down_solution_reproduces_the_target() {
         let mut a = arm();
         for (target, yaw) in [
@@ -530,67 +544,6 @@ mod tests {
         }
         assert!(worst < 0.005, "strays {worst} m off the line");
         assert!((a.tool().w_axis.truncate() - end).length() < 1e-9);
-    }
-
-    /// Steps `m` to its end; returns the time it took and its fastest joint speed.
-    fn run_to_end(m: &mut PathMove, dt: f64) -> (f64, f64) {
-        let (mut t, mut peak, mut q) = (0.0, 0.0_f64, m.at());
-        while !m.done() {
-            m.step(dt);
-            t += dt;
-            let now = m.at();
-            peak = peak.max(largest_travel(&q, &now) / dt);
-            q = now;
-        }
-        (t, peak)
-    }
-
-    #[test]
-    fn a_path_move_runs_through_a_line_of_steps_and_stops_where_it_turns_back() {
-        let v = 1.0;
-        // Forty collinear steps of 0.05 rad: one ramp up, the joint speed, one ramp down.
-        let line: Vec<[f64; 6]> = (1..=40)
-            .map(|k| [0.05 * f64::from(k), 0.0, 0.0, 0.0, 0.0, 0.0])
-            .collect();
-        let mut m = PathMove::new([0.0; 6], line.clone(), v);
-        let (t, peak) = run_to_end(&mut m, 0.005);
-        let ideal = 2.0 / v + ARM_RAMP_SECS;
-        assert!(
-            (t - ideal).abs() < 0.05,
-            "{t:.3} s for 2 rad at {v} rad/s, {ideal:.3} s ideal"
-        );
-        assert!(peak <= v * 1.001, "{peak} rad/s over {v}");
-        assert_eq!(m.at(), line[39]);
-        // Stopping and starting at every step (as separate moves) would take half as long again.
-        let mut apart = 0.0;
-        let mut from = [0.0; 6];
-        for q in &line {
-            let (t, _) = run_to_end(&mut PathMove::new(from, [*q], v), 0.005);
-            apart += t;
-            from = *q;
-        }
-        assert!(apart > 1.5 * t, "apart {apart:.2} s, through {t:.2} s");
-        // Out and back: the move stops at the far point before it turns.
-        let out_back = [[1.0, 0.0, 0.0, 0.0, 0.0, 0.0], [0.0; 6]];
-        let mut m = PathMove::new([0.0; 6], out_back, v);
-        let mut slowest_at_far: f64 = f64::INFINITY;
-        let mut q = m.at();
-        while !m.done() {
-            m.step(0.005);
-            let now = m.at();
-            if (now[0] - 1.0).abs() < 0.02 {
-                slowest_at_far = slowest_at_far.min(largest_travel(&q, &now) / 0.005);
-            }
-            q = now;
-        }
-        assert!(
-            slowest_at_far < 0.2,
-            "passes the turning point at {slowest_at_far:.2} rad/s"
-        );
-        // A bend: slower through the corner than on the straight, but it does not stop.
-        let bend = [[1.0, 0.0, 0.0, 0.0, 0.0, 0.0], [2.0, 0.6, 0.0, 0.0, 0.0, 0.0]];
-        let m = PathMove::new([0.0; 6], bend, v);
-        assert!(m.pass_rad_s[1] > 0.0 && m.pass_rad_s[1] < v, "{:?}", m.pass_rad_s);
     }
 
     #[test]

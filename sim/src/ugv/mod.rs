@@ -3,6 +3,7 @@
 //! kinematics, a magnet at the flange, and a deck whose fixtures clamp bricks for the trip.
 
 pub mod arm;
+mod path_move;
 
 use glam::{DMat4, DQuat, DVec3, Vec3};
 use mason_planner::mission::{AgentId, UgvLimits, UgvModel};

@@ -164,7 +164,7 @@ impl World {
                     soft,
                 ) {
                     Ok(Some(joints)) => {
-                        u.arm.motion = Some(PathMove::new(u.arm.q_rad, joints, u.arm.speed_rad_s));
+                        u.arm.start_move(joints);
                         return Ok(());
                     }
                     Ok(None) => {}
@@ -218,17 +218,30 @@ impl World {
         }))
     }
 
-    /// While the magnet holds a brick, the joints slow so that no point of the brick moves
-    /// faster than [`ARM_TIP_SPEED_MPS`] from joint rotation.
+    /// While the magnet holds a brick, the arm knows the brick's corners (for its tool speed
+    /// limit, [`crate::ugv::Arm::start_move`]) and its joints accelerate as gently as they
+    /// would at the joint speed that keeps the brick's farthest point within
+    /// [`ARM_TIP_SPEED_MPS`] whichever joint turns.
     fn limit_arm_speed(&mut self, agent: &AgentId) -> Result<(), SimError> {
-        let lever = match self.ugv(agent)?.magnet.held {
+        let (lever, load) = match self.ugv(agent)?.magnet.held {
             Some(held) => {
                 let half = self.bricks[held.brick.0 as usize].size_m / 2.0;
-                held.local.p_m.truncate().length() + half.x.hypot(half.y)
+                let corners = (0..8)
+                    .map(|k| {
+                        let sign = |bit: u32| if k & (1 << bit) == 0 { -1.0 } else { 1.0 };
+                        held.local.transform_point(DVec3::new(
+                            sign(0) * half.x,
+                            sign(1) * half.y,
+                            sign(2) * half.z,
+                        ))
+                    })
+                    .collect();
+                (held.local.p_m.truncate().length() + half.x.hypot(half.y), corners)
             }
-            None => 0.0,
+            None => (0.0, Vec::new()),
         };
         let u = self.ugv_mut(agent)?;
+        u.arm.load_m = load;
         let reach = lever + u.model.arm.reach_m;
         u.arm.speed_rad_s = u
             .arm

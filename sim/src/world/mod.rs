@@ -28,7 +28,7 @@ use crate::convert::{Frame, v32, v64};
 use crate::magnet::{Face, Magnet, MagnetStatus};
 use crate::site::{SiteBox, site_boxes};
 use crate::uav::{Uav, UavSetpoint};
-use crate::ugv::{ArmError, PathMove, Ugv};
+use crate::ugv::{ArmError, Ugv};
 
 /// A brick is at rest below these speeds.
 pub const REST_SPEED_MPS: f64 = 0.02;
@@ -40,8 +40,7 @@ pub const BRICK_FRICTION: f32 = 0.7;
 pub const LEDGER_CHECK_STEPS: u64 = 20;
 /// Spacing of the joint-space steps of a straight-line arm move.
 pub const ARM_LINE_STEP_M: f64 = 0.04;
-/// Fastest a held brick's far corner may move from the arm's rotation.
-pub const ARM_TIP_SPEED_MPS: f64 = 1.0;
+pub use crate::ugv::arm::ARM_TIP_SPEED_MPS;
 /// A gripped brick forced this far from where the magnet holds it has been torn off.
 pub const MAGNET_TEAR_M: f64 = 0.03;
 
