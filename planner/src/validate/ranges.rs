@@ -1,6 +1,7 @@
-//! The ranges of the mission's rules, vehicle limits and cameras, and whether each UAV-pile row
-//! fits its base: values the trial divides by, clamps between or lays bricks with, refused with
-//! the field and what was expected rather than run as if they made sense.
+//! The ranges of the mission's rules, vehicle limits and cameras, the planner's tunables and the
+//! corridors' distances, and whether each UAV-pile row fits its base: values the trial divides
+//! by, clamps between, loops over or lays bricks with, refused with the field and what was
+//! expected rather than run as if they made sense.
 
 use super::{Findings, Severity};
 use crate::mission::{Camera, Mission, VehicleModel};
@@ -34,6 +35,117 @@ fn between(f: &mut Findings, field: String, value: f64, (lo, hi): (f64, f64), wh
             format!("is {value}, expected {what} between {lo} and {hi}"),
         );
     }
+}
+
+/// `value` must be finite and zero or more.
+fn non_negative(f: &mut Findings, field: String, value: f64, what: &str) {
+    if !(value.is_finite() && value >= 0.0) {
+        f.push(
+            "not-positive",
+            Severity::Error,
+            field,
+            format!("is {value}, expected {what} of 0 or more"),
+        );
+    }
+}
+
+/// The most steps the separation supervisor may look ahead: a step far shorter than its
+/// horizon would have every tick predict millions of positions and the trial stand still.
+const MOST_SEPARATION_STEPS: f64 = 10_000.0;
+
+/// The planner's gains, kernel, timeouts and counts, the separation supervisor's horizon and
+/// distances, the exploration's altitude and overlap, and the corridors' distances.
+pub(super) fn check_planner(m: &Mission, f: &mut Findings) {
+    let p = &m.planner;
+    let field = |name: &str| format!("planner.{name}");
+    for (name, value) in [
+        ("k_tr", p.k_tr),
+        ("k_spot", p.k_spot),
+        ("k_points", p.k_points),
+        ("kernel_centre", p.kernel_centre),
+        ("kernel_cross", p.kernel_cross),
+        ("kernel_other", p.kernel_other),
+        ("k_place_layer", p.k_place_layer),
+        ("k_place_index", p.k_place_index),
+        ("k_place_hindrance", p.k_place_hindrance),
+    ] {
+        non_negative(f, field(name), value, "a weight");
+    }
+    non_negative(f, field("hindrance_radius_m"), p.hindrance_radius_m, "a distance");
+    for (name, value) in [
+        ("spot_rest_secs", p.spot_rest_secs),
+        ("collision_hold_secs", p.collision_hold_secs),
+    ] {
+        non_negative(f, field(name), value, "a time");
+    }
+    for (name, value) in [
+        ("heartbeat_timeout_secs", p.heartbeat_timeout_secs),
+        ("engage_timeout_secs", p.engage_timeout_secs),
+    ] {
+        positive(f, field(name), value, "a timeout");
+    }
+    for (name, count) in [
+        ("pick_retry_limit", p.pick_retry_limit),
+        ("ugv_trip_load", p.ugv_trip_load),
+    ] {
+        if count == 0 {
+            f.push(
+                "not-positive",
+                Severity::Error,
+                field(name),
+                "is 0, expected at least 1".into(),
+            );
+        }
+    }
+    let s = &p.separation;
+    positive(f, field("separation.horizon_secs"), s.horizon_secs, "a time");
+    positive(f, field("separation.step_secs"), s.step_secs, "a time");
+    if s.horizon_secs.is_finite() && s.step_secs > 0.0 && s.horizon_secs / s.step_secs > MOST_SEPARATION_STEPS
+    {
+        f.push(
+            "out-of-range",
+            Severity::Error,
+            field("separation.step_secs"),
+            format!(
+                "is {}, expected at least the horizon ({} s) over {MOST_SEPARATION_STEPS}",
+                s.step_secs, s.horizon_secs
+            ),
+        );
+    }
+    for (name, value) in [
+        ("separation.min_horizontal_m", s.min_horizontal_m),
+        ("separation.min_vertical_m", s.min_vertical_m),
+        ("separation.min_distance_m", s.min_distance_m),
+    ] {
+        positive(f, field(name), value, "a distance");
+    }
+    let e = &p.exploration;
+    positive(f, field("exploration.altitude_m"), e.altitude_m, "an altitude");
+    // Tracks sharing all of the footprint would never move on.
+    if !(e.overlap.is_finite() && (0.0..0.95).contains(&e.overlap)) {
+        f.push(
+            "out-of-range",
+            Severity::Error,
+            field("exploration.overlap"),
+            format!(
+                "is {}, expected a fraction of the footprint from 0 to under 0.95",
+                e.overlap
+            ),
+        );
+    }
+    let c = &m.corridors;
+    non_negative(
+        f,
+        "corridors.min_vertical_separation_m".into(),
+        c.min_vertical_separation_m,
+        "a distance",
+    );
+    non_negative(
+        f,
+        "corridors.crossing_clearance_m".into(),
+        c.crossing_clearance_m,
+        "a distance",
+    );
 }
 
 /// The rules' times, speeds, margins and distances.

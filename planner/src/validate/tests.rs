@@ -345,3 +345,105 @@ fn values_out_of_their_range_are_refused_naming_the_field() {
         "the base is 8.00 m long",
     );
 }
+
+/// What values a field with a checked range takes, for drawing values outside it.
+#[derive(Debug, Clone, Copy)]
+enum Range {
+    /// Above 0.
+    Positive,
+    /// 0 or more.
+    NonNegative,
+    /// From 0 to 1.
+    Probability,
+    /// From `lo` to `hi`.
+    Between(f64, f64),
+    /// A whole number from 1.
+    Count,
+}
+
+/// Every field these draw from, with its range: the rules, the vehicles' limits, the arm, the
+/// simulation, the planner's tunables, the separation supervisor, the exploration and the
+/// corridors.
+const CHECKED_FIELDS: &[(&str, Range)] = &[
+    ("rules.time_limit_secs", Range::Between(0.0, 86_400.0)),
+    ("rules.uav_speed_limit_mps", Range::Positive),
+    ("rules.ugv_speed_limit_mps", Range::Positive),
+    ("rules.scoring.position_tolerance_m", Range::Positive),
+    ("presets.husky-ur5.limits.max_speed_mps", Range::Positive),
+    ("presets.husky-ur5.limits.max_accel_mps2", Range::Positive),
+    ("presets.husky-ur5.limits.max_yaw_rate_rad_s", Range::Positive),
+    (
+        "presets.husky-ur5.arm.loaded_cruise_factor",
+        Range::Between(1.0, 4.0),
+    ),
+    ("presets.iris.limits.max_horizontal_speed_mps", Range::Positive),
+    ("presets.iris.limits.max_up_mps", Range::Positive),
+    ("presets.iris.limits.max_tilt_deg", Range::Between(0.0, 90.0)),
+    ("simulation.step_hz", Range::Between(50.0, 2000.0)),
+    ("simulation.solver_iterations", Range::Between(1.0, 16.0)),
+    ("simulation.gps_sigma_z_m", Range::NonNegative),
+    ("simulation.link_latency_secs", Range::NonNegative),
+    ("simulation.telemetry_period_secs", Range::Positive),
+    ("simulation.link_loss_prob", Range::Probability),
+    ("simulation.magnet_attach_fail_prob", Range::Probability),
+    ("simulation.camera_noise.dropout_prob", Range::Probability),
+    ("planner.k_tr", Range::NonNegative),
+    ("planner.kernel_cross", Range::NonNegative),
+    ("planner.hindrance_radius_m", Range::NonNegative),
+    ("planner.heartbeat_timeout_secs", Range::Positive),
+    ("planner.engage_timeout_secs", Range::Positive),
+    ("planner.spot_rest_secs", Range::NonNegative),
+    ("planner.pick_retry_limit", Range::Count),
+    ("planner.ugv_trip_load", Range::Count),
+    ("planner.separation.horizon_secs", Range::Positive),
+    ("planner.separation.step_secs", Range::Positive),
+    ("planner.separation.min_distance_m", Range::Positive),
+    ("planner.exploration.altitude_m", Range::Positive),
+    ("planner.exploration.overlap", Range::Between(0.0, 0.95)),
+    ("corridors.min_vertical_separation_m", Range::NonNegative),
+];
+
+/// TOML text for a value outside `range`, from the draws `pick` and `far`.
+fn outside(range: Range, pick: u8, far: f64) -> String {
+    let special = ["nan", "inf", "-inf"];
+    match range {
+        Range::Count => "0".into(),
+        Range::Positive if pick < 3 => special[pick as usize].into(),
+        Range::Positive => format!("{:?}", -far),
+        Range::NonNegative if pick < 2 => special[pick as usize].into(),
+        Range::NonNegative => format!("{:?}", -far - 1e-6),
+        Range::Probability if pick < 1 => "nan".into(),
+        Range::Probability if pick % 2 == 0 => format!("{:?}", 1.0 + far + 1e-6),
+        Range::Probability => format!("{:?}", -far - 1e-6),
+        Range::Between(..) if pick < 1 => "nan".into(),
+        Range::Between(lo, _) if pick % 2 == 0 => format!("{:?}", lo - far - 1e-6),
+        Range::Between(_, hi) => format!("{:?}", hi + far + 1e-6),
+    }
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+
+    /// Any of the checked fields, set (as `--set` does) to a value outside its range, is
+    /// refused with an error that names that field.
+    #[test]
+    fn a_field_set_outside_its_range_is_refused_naming_it(
+        which in 0..CHECKED_FIELDS.len(),
+        pick in 0u8..8,
+        far in 0.0f64..1e6,
+    ) {
+        let (field, range) = CHECKED_FIELDS[which];
+        let mut value = outside(range, pick, far);
+        // Whole-number fields take whole numbers: a count or an iteration count outside.
+        if field == "simulation.solver_iterations" {
+            value = if pick % 2 == 0 { "0".into() } else { format!("{}", 17 + far as u64) };
+        }
+        let set: crate::mission::Override = format!("{field}={value}").parse().unwrap();
+        let m = Mission::default().with_overrides(&[set]).unwrap();
+        let d = validate(&m);
+        proptest::prop_assert!(
+            d.iter().any(|d| d.severity == Severity::Error && d.field == field),
+            "{field}={value}: {d:#?}"
+        );
+    }
+}
