@@ -413,10 +413,10 @@ fn outside(range: Range, pick: u8, far: f64) -> String {
         Range::NonNegative if pick < 2 => special[pick as usize].into(),
         Range::NonNegative => format!("{:?}", -far - 1e-6),
         Range::Probability if pick < 1 => "nan".into(),
-        Range::Probability if pick % 2 == 0 => format!("{:?}", 1.0 + far + 1e-6),
+        Range::Probability if pick.is_multiple_of(2) => format!("{:?}", 1.0 + far + 1e-6),
         Range::Probability => format!("{:?}", -far - 1e-6),
         Range::Between(..) if pick < 1 => "nan".into(),
-        Range::Between(lo, _) if pick % 2 == 0 => format!("{:?}", lo - far - 1e-6),
+        Range::Between(lo, _) if pick.is_multiple_of(2) => format!("{:?}", lo - far - 1e-6),
         Range::Between(_, hi) => format!("{:?}", hi + far + 1e-6),
     }
 }
@@ -436,7 +436,7 @@ proptest::proptest! {
         let mut value = outside(range, pick, far);
         // Whole-number fields take whole numbers: a count or an iteration count outside.
         if field == "simulation.solver_iterations" {
-            value = if pick % 2 == 0 { "0".into() } else { format!("{}", 17 + far as u64) };
+            value = if pick.is_multiple_of(2) { "0".into() } else { format!("{}", 17 + far as u64) };
         }
         let set: crate::mission::Override = format!("{field}={value}").parse().unwrap();
         let m = Mission::default().with_overrides(&[set]).unwrap();
