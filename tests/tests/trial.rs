@@ -466,7 +466,8 @@ fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goe
     assert!(report.ledger.placed as usize >= report.placed_uav_wall + report.placed_ugv_wall);
     // Every UAV slot is laid, or given up as unfillable once the bricks its colour needs are
     // used up, or given up because the slipped brick came to rest propped askew in it (and
-    // with it the slots that stood on it). None is left open or assigned at the end.
+    // with it the slots that rest on it, and those left with no support). None is left open
+    // or assigned at the end.
     use mason_planner::dashboard::SlotStatus;
     let station = trial.station();
     let dashboard = station.dashboard();
@@ -498,8 +499,20 @@ fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goe
                         .supports
                         .iter()
                         .all(|k| dashboard.slot(*k).status == SlotStatus::GivenUp);
+                // Beside a propped brick in its layer, or resting on one or on its neighbours.
+                let beside = |a: &mason_planner::layout::Slot, b: mason_planner::layout::SlotId| {
+                    let b = &dashboard.slot(b).slot;
+                    a.wall == b.wall && a.run == b.run && a.layer == b.layer && a.index.abs_diff(b.index) <= 1
+                };
+                let on_propped = propped.iter().any(|p| {
+                    beside(&s.slot, *p)
+                        || s.slot
+                            .supports
+                            .iter()
+                            .any(|k| beside(&dashboard.slot(*k).slot, *p))
+                });
                 assert!(
-                    propped.contains(&s.id) || on_given_up,
+                    propped.contains(&s.id) || on_given_up || on_propped,
                     "UAV slot {:?} given up with no brick propped in it or under it: {report:#?}",
                     s.id
                 );

@@ -286,10 +286,10 @@ pub struct ArmModel {
     pub loaded_cruise_factor: f64,
 }
 
-/// The length bound alone, the arm's pace before the tool speed limit: 2 lays more UGV bricks
-/// (`docs/figures.md`, "UGV arm pace") but is not the default yet (`docs/design/ugv-deck.md`).
+/// Twice the length bound: it lays more UGV bricks than 1 (the length bound alone) or 3 over
+/// the same seeds (`docs/figures.md`, "UGV arm pace"; `docs/design/ugv-deck.md`).
 pub fn default_loaded_cruise_factor() -> f64 {
-    1.0
+    2.0
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

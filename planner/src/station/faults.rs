@@ -4,6 +4,7 @@
 
 use super::{GroundStation, Link, Mode};
 use crate::dashboard::{ABORTS_BEFORE_GIVING_UP, BrickState, SlotStatus, SpotStatus};
+use crate::layout::SlotId;
 use crate::messages::{
     Command, Envelope, FailReason, HoldReason, OperatorCommand, TaskId, TaskKind, ToVehicle,
 };
@@ -149,14 +150,16 @@ impl GroundStation {
                         && dropped_at_m.y >= 0.0
                         && dropped_at_m.x <= arena.x
                         && dropped_at_m.y <= arena.y;
-                    // Propped askew where the slot is: another brick would only fall off it.
+                    // Propped askew where the slot is: another brick would only fall off it,
+                    // and none laid on it would lie in its slot, however the rest of its
+                    // support stands.
                     if in_slot
                         && matches!(
                             self.dashboard.slot(slot).status,
                             SlotStatus::Open | SlotStatus::Reserved { .. }
                         )
                     {
-                        self.give_up(now, slot);
+                        self.give_up_round_propped(now, slot);
                     }
                     if self.mission.planner.recover_dropped_bricks && intact && inside {
                         let wall = self.dashboard.slot(slot).wall;
@@ -169,6 +172,37 @@ impl GroundStation {
                 }
             }
             TaskKind::Explore { .. } | TaskKind::ReturnHome { .. } => self.release(now, agent, &kind),
+        }
+    }
+
+    /// A brick propped askew in `slot`: the slot is given up, and so is what the brick may
+    /// reach into. Propped, it rides on a neighbour or sticks out over one by up to the scoring
+    /// tolerance, so the open neighbours in its layer cannot take a brick, and no brick laid on
+    /// it or on a neighbour would lie in its slot, however the rest of its support stands.
+    fn give_up_round_propped(&mut self, now: f64, slot: SlotId) {
+        self.give_up(now, slot);
+        let s = self.dashboard.slot(slot).slot.clone();
+        let beside: Vec<SlotId> = self
+            .dashboard
+            .slots
+            .iter()
+            .filter(|r| r.slot.wall == s.wall && r.slot.run == s.run && r.slot.layer == s.layer)
+            .filter(|r| r.slot.index.abs_diff(s.index) == 1)
+            .map(|r| r.id)
+            .collect();
+        let reached: Vec<SlotId> = std::iter::once(slot).chain(beside.iter().copied()).collect();
+        let doomed: Vec<SlotId> = self
+            .dashboard
+            .slots
+            .iter()
+            .filter(|r| r.status == SlotStatus::Open)
+            .filter(|r| beside.contains(&r.id) || r.slot.supports.iter().any(|k| reached.contains(k)))
+            .map(|r| r.id)
+            .collect();
+        for other in doomed {
+            if self.dashboard.slot(other).status == SlotStatus::Open {
+                self.give_up(now, other);
+            }
         }
     }
 

@@ -137,6 +137,48 @@ fn a_brick_that_slipped_is_recovered_from_the_ground_and_one_propped_in_its_slot
 }
 
 #[test]
+fn a_brick_propped_in_its_slot_gives_up_its_open_neighbours_and_what_rests_on_them() {
+    // Propped, the brick rides on a neighbour or over one: nothing laid beside it or on what
+    // it reaches lies in its slot (the regression: a brick laid over the propped one's
+    // neighbour did not, and the station's picture differed from the wall).
+    let (s, slot) = slip(false, true);
+    let d = s.dashboard();
+    let propped = &d.slot(slot).slot;
+    let beside = |a: &crate::layout::Slot, b: &crate::layout::Slot| {
+        a.wall == b.wall && a.run == b.run && a.layer == b.layer && a.index.abs_diff(b.index) <= 1
+    };
+    let reached: Vec<_> = d
+        .slots
+        .iter()
+        .filter(|r| beside(&r.slot, propped))
+        .map(|r| r.id)
+        .collect();
+    assert!(reached.len() >= 2, "a neighbour in the layer: {reached:?}");
+    let mut resting = 0;
+    for r in &d.slots {
+        let on_reached = r.slot.supports.iter().any(|k| reached.contains(k));
+        if reached.contains(&r.id) || on_reached {
+            assert_eq!(r.status, SlotStatus::GivenUp, "{:?}", r.id);
+            resting += usize::from(on_reached);
+        }
+    }
+    assert!(resting > 0, "slots rest on the propped brick or its neighbours");
+    // The rest of the wall stays open: only what the brick reaches, and what that leaves
+    // with no support at all, is given up.
+    for r in d.slots.iter().filter(|r| r.slot.wall == propped.wall) {
+        let unsupported = !r.slot.supports.is_empty()
+            && r.slot
+                .supports
+                .iter()
+                .all(|k| d.slot(*k).status == SlotStatus::GivenUp);
+        let on_reached = r.slot.supports.iter().any(|k| reached.contains(k));
+        if !(reached.contains(&r.id) || on_reached || unsupported) {
+            assert_eq!(r.status, SlotStatus::Open, "{:?}", r.id);
+        }
+    }
+}
+
+#[test]
 fn a_slot_given_up_takes_with_it_the_open_slots_it_leaves_without_support() {
     let mut s = station();
     // The UGV wall's orange run: each brick lies wholly on the one below it.

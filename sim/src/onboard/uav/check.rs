@@ -22,6 +22,14 @@ use crate::world::{SimError, World};
 pub const CHECK_RISE_M: f64 = 0.6;
 /// ... for at most this long.
 pub const CHECK_SECS: f64 = 2.0;
+/// The farthest off its slot in plan a slipped brick seen on the wall may lie and be built
+/// upon: half the scoring's default tolerance. A brick that fell into its channel lies about
+/// where it should; one seen further off rides on its neighbour or the channel's edge, propped
+/// up by as much as half its height, which the look cannot tell by height (that comes from the
+/// GPS fix, trusted to [`crate::onboard::look::HEIGHT_SIGMAS`] sigmas). Built upon, the bricks
+/// laid over it would not lie in their slots either, and the station's picture would differ
+/// from the wall (`a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goes_on`).
+pub const SLIPPED_LYING_M: f64 = 0.05;
 
 /// A brick that left the gripper before the vehicle let it go, and the look down that follows
 /// (a [`Stage::Check`]): did it come to rest in its slot anyway, or where on the ground is it?
@@ -124,8 +132,12 @@ impl UavMachine {
                 } else {
                     None
                 };
+                // A slipped brick seen on the wall but further off its slot in plan than
+                // one lying in its channel can be is propped on what is beside it.
+                let propped = slipped.is_some()
+                    && matches!(look, Some(PlaceLook::OnWall { offset_m }) if offset_m > SLIPPED_LYING_M);
                 if let Some(slip) = *slipped
-                    && !matches!(look, Some(PlaceLook::OnWall { .. }))
+                    && (propped || !matches!(look, Some(PlaceLook::OnWall { .. })))
                 {
                     // Not in its slot: where its plate's ray meets the top of a brick
                     // lying on the ground, if it was seen there; where the vehicle was,
@@ -135,12 +147,13 @@ impl UavMachine {
                     let seen = blob.and_then(|b| fallen_at(ctx.world, &camera, &optical, &b, *colour));
                     // Seen neither lying in the slot nor on the ground, but over the
                     // slot: propped askew on the wall where it should lie.
-                    let in_slot = slip.over_slot
-                        && seen.is_none()
-                        && blob.is_some_and(|b| {
-                            at_height(&camera, &optical, b.centre_px, *top_z)
-                                .is_some_and(|p| p.distance(drop.truncate()) <= half_length)
-                        });
+                    let in_slot = propped
+                        || slip.over_slot
+                            && seen.is_none()
+                            && blob.is_some_and(|b| {
+                                at_height(&camera, &optical, b.centre_px, *top_z)
+                                    .is_some_and(|p| p.distance(drop.truncate()) <= half_length)
+                            });
                     let dropped_at_m = match seen {
                         Some(at) => at.extend(h / 2.0),
                         None if in_slot => drop.truncate().extend(*top_z - h / 2.0),
