@@ -165,6 +165,7 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
              1 m/s tool speed limit (`docs/design/ugv-deck.md`).",
         ),
     )?;
+    bad_input_section(&mut md);
     speed_section(&mut md, mission, args.speed_seeds);
     write_output(args.out.as_deref(), &md)?;
     Ok(ExitCode::SUCCESS)
@@ -310,6 +311,45 @@ fn sweep_section(md: &mut String, mission: &Mission, seed_count: u64, faults: &[
             p.points.map_or(0, |m| m.n)
         );
     }
+}
+
+/// Mutated files per reader in the bad-input table.
+const FUZZ_RUNS: usize = 20_000;
+
+/// What each reader answered to mutated files (`mason::fuzz`, which the tests run bounded):
+/// by the exit code `mason validate` or `mason run` would give, and the panics.
+fn bad_input_section(md: &mut String) {
+    let _ = writeln!(
+        md,
+        "\n## Bad input\n\n{FUZZ_RUNS} files per reader, each one of the corpus (the project's examples and \
+         `tests/corpus/`) with one to four random edits from seed 1 (`mason::fuzz`; the test \
+         `no_reader_panics_on_a_mutated_file_and_every_refusal_names_it` runs 3,000 of each). Read: a \
+         valid mission or pattern, a fault schedule read, a layout read (exit 0); invalid: refused by \
+         validation (exit 1); refused: refused as it was read, at a line and column of the file (exit 2; \
+         the window uses the default layout and says why).\n\n\
+         | file | inputs | read | invalid | refused | refusals not naming the file | panics |\n|---|---|---|---|---|---|---|"
+    );
+    for target in mason::fuzz::Target::ALL {
+        let t = mason::fuzz::fuzz(target, FUZZ_RUNS, 1);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            target.file_name(),
+            t.tried,
+            t.read,
+            t.invalid,
+            t.refused,
+            t.unnamed.len(),
+            t.panics.len()
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\nAnd as property tests: `a_field_set_outside_its_range_is_refused_naming_it` sets one of 33 checked \
+         fields outside its range in 256 cases (each refused, naming the field), and \
+         `a_mission_drawn_from_the_valid_ranges_plays_without_a_panic` plays 32 missions drawn from the valid \
+         ranges of 20 fields at once for 20 s each."
+    );
 }
 
 /// The sweep's wall time on one thread and on every core over the same trials (the default

@@ -190,13 +190,6 @@ pub fn load_valid(input: &MissionArgs) -> anyhow::Result<Option<MissionSource>> 
     Ok(None)
 }
 
-#[derive(Debug, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
-struct FaultScript {
-    #[serde(default)]
-    fault: Vec<mason_sim::Fault>,
-}
-
 /// A fault script (TOML, `[[fault]]` tables), errors located `file:line:col`; none without a file.
 pub fn load_faults(path: Option<&Path>) -> anyhow::Result<Vec<mason_sim::Fault>> {
     let Some(path) = path else { return Ok(Vec::new()) };
@@ -205,13 +198,4 @@ pub fn load_faults(path: Option<&Path>) -> anyhow::Result<Vec<mason_sim::Fault>>
     parse_faults(&text, &name)
 }
 
-/// The faults of a fault script's text; `name` is the file its errors name.
-pub fn parse_faults(text: &str, name: &str) -> anyhow::Result<Vec<mason_sim::Fault>> {
-    let script: FaultScript = toml::from_str(text).map_err(|e| {
-        let (line, col) = e
-            .span()
-            .map_or((1, 1), |s| mason_planner::mission::line_column(text, s.start));
-        anyhow::anyhow!("{name}:{line}:{col}: {}", e.message().trim())
-    })?;
-    Ok(script.fault)
-}
+pub use mason::fault_file::parse_faults;

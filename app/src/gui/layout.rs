@@ -136,13 +136,22 @@ pub fn load_toml<T: Default + serde::de::DeserializeOwned>(path: &Path, what: &s
             T::default(),
             Some(format!("{}: cannot read {what}: {e}", path.display())),
         ),
-        Ok(text) => match toml::from_str(&text) {
-            Ok(s) => (s, None),
-            Err(e) => (
-                T::default(),
-                Some(format!("{}: {e}; using the default {what}", path.display())),
-            ),
-        },
+        Ok(text) => parse_toml(&text, &path.display().to_string(), what),
+    }
+}
+
+/// A convenience file's text read as `T`, or the default with a warning naming `name`.
+pub fn parse_toml<T: Default + serde::de::DeserializeOwned>(
+    text: &str,
+    name: &str,
+    what: &str,
+) -> (T, Option<String>) {
+    match toml::from_str(text) {
+        Ok(s) => (s, None),
+        Err(e) => (
+            T::default(),
+            Some(format!("{name}: {e}; using the default {what}")),
+        ),
     }
 }
 
