@@ -35,6 +35,11 @@ pub enum TrialError {
     Station(#[from] StationError),
 }
 
+/// Sim time with no brick changing hands or coming to rest after which a trial is stopped as
+/// stalled: longer than any wait of a trial that is going somewhere (exploration, a UGV's trip
+/// with its deck full, a lost link's hold).
+pub const STALL_SECS: f64 = 600.0;
+
 /// A fault of the schedule, when it fired and what the station did about it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FaultRecord {
@@ -91,6 +96,10 @@ pub struct TrialReport {
     /// in place as it believes, or not. A brick knocked out after its look is one.
     pub station_view_errors: usize,
     pub sim_time_secs: f64,
+    /// Set when the trial's watchdog stopped it: the sim time since which no brick had changed
+    /// hands or come to rest for [`STALL_SECS`] with slots still to lay.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stalled_since_secs: Option<f64>,
     /// When the station saw each wall's last brick laid.
     pub uav_wall_done_secs: Option<f64>,
     pub ugv_wall_done_secs: Option<f64>,
@@ -127,6 +136,8 @@ pub struct Trial {
     next_heartbeat: f64,
     min_separation: f64,
     closest: Option<ClosestApproach>,
+    /// Where the watchdog stopped the trial ([`TrialReport::stalled_since_secs`]).
+    stalled_since_secs: Option<f64>,
 }
 
 impl std::fmt::Debug for Trial {
@@ -184,6 +195,7 @@ impl Trial {
             next_heartbeat: 0.0,
             min_separation: f64::INFINITY,
             closest: None,
+            stalled_since_secs: None,
         })
     }
 
@@ -432,6 +444,13 @@ impl Trial {
         while self.time_secs() < limit_secs && !self.finished() {
             self.step()?;
             observe(self);
+            // The watchdog: a trial in which nothing has moved a brick for this long cannot
+            // finish, and would otherwise idle out a time limit of up to a day.
+            let since = self.world.last_brick_change_secs();
+            if self.time_secs() - since > STALL_SECS {
+                self.stalled_since_secs = Some(since);
+                break;
+            }
         }
         for _ in 0..(1.0 / self.world.step_secs()) as usize {
             self.step()?;
@@ -508,6 +527,7 @@ impl Trial {
             placed_ugv_wall: score.ugv_wall.placed,
             expected_ugv_wall: score.ugv_wall.expected,
             sim_time_secs: self.time_secs(),
+            stalled_since_secs: self.stalled_since_secs,
             uav_wall_done_secs: done(WallKind::Uav),
             ugv_wall_done_secs: done(WallKind::Ugv),
             per_agent,

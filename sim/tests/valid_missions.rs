@@ -1,5 +1,6 @@
 //! Missions drawn from the valid ranges of their fields run: whatever `validate` accepts, a
-//! trial plays without a panic, and its sim time advances to the end asked.
+//! trial plays without a panic, and its sim time advances to the end asked; and a trial that
+//! cannot make progress ends, stopped by its watchdog, rather than idling out its time limit.
 
 use mason_planner::mission::{Mission, Override};
 use mason_planner::validate::{has_errors, validate};
@@ -63,4 +64,24 @@ proptest! {
             report.sim_time_secs
         );
     }
+}
+
+#[test]
+fn a_trial_in_which_no_brick_can_move_is_stopped_by_its_watchdog() {
+    // Every attach fails: nothing is ever picked, and the vehicles would try until the time
+    // limit, here an hour.
+    let set: Override = "simulation.magnet_attach_fail_prob=1.0".parse().unwrap();
+    let mut mission = Mission::default().with_overrides(&[set]).unwrap();
+    mission.rules.time_limit_secs = 3600.0;
+    assert!(!has_errors(&validate(&mission)));
+    let mut trial = Trial::new(&mission, Vec::new()).unwrap();
+    let report = trial.run(mission.rules.time_limit_secs, |_| {}).unwrap();
+    assert_eq!(report.stalled_since_secs, Some(0.0));
+    let stall = mason_sim::trial::STALL_SECS;
+    assert!(
+        report.sim_time_secs > stall && report.sim_time_secs < stall + 2.0,
+        "stopped at {} s",
+        report.sim_time_secs
+    );
+    assert_eq!(report.points, 0.0);
 }

@@ -340,10 +340,13 @@ impl TrialProgress {
 fn summary(name: &str, r: &TrialReport, wall_secs: f64, rules_limit: f64) {
     println!(
         "{name}: {} after {:.0} s of sim time ({wall_secs:.1} s wall)",
-        if r.completed {
-            "every slot laid"
-        } else {
-            "stopped at the time limit"
+        match (r.completed, r.stalled_since_secs) {
+            (true, _) => "every slot laid".to_string(),
+            (false, Some(since)) => format!(
+                "stopped by the watchdog: no brick changed hands or came to rest from {since:.0} s for {:.0} s,",
+                mason_sim::trial::STALL_SECS
+            ),
+            (false, None) => "stopped at the time limit".to_string(),
         },
         r.sim_time_secs
     );

@@ -198,6 +198,7 @@ pub struct World {
     vehicles: Vec<Vehicle>,
     index: BTreeMap<AgentId, usize>,
     events: Vec<WorldEvent>,
+    last_brick_change_secs: f64,
     /// Whether brick states or holdings changed since the ledger was last checked in full.
     ledger_stale: bool,
 }
@@ -313,6 +314,7 @@ impl World {
             vehicles,
             index,
             events: Vec::new(),
+            last_brick_change_secs: 0.0,
             ledger_stale: false,
         };
         world.check_ledger()?;
@@ -369,6 +371,13 @@ impl World {
     /// Events since the last call.
     pub fn drain_events(&mut self) -> Vec<WorldEvent> {
         std::mem::take(&mut self.events)
+    }
+
+    /// The sim time a brick last changed hands or came to rest (taken by a magnet, let go,
+    /// torn off, stowed, unstowed, settled): 0 before any did. An attach that failed moves
+    /// nothing.
+    pub fn last_brick_change_secs(&self) -> f64 {
+        self.last_brick_change_secs
     }
 
     pub fn brick_frame(&self, id: BrickId) -> Frame {
@@ -580,6 +589,9 @@ impl World {
     }
 
     fn event(&mut self, kind: WorldEventKind) {
+        if !matches!(kind, WorldEventKind::AttachFailed { .. }) {
+            self.last_brick_change_secs = self.time_secs;
+        }
         self.ledger_stale = true;
         self.events.push(WorldEvent {
             time_secs: self.time_secs,
