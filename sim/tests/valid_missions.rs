@@ -84,4 +84,12 @@ fn a_trial_in_which_no_brick_can_move_is_stopped_by_its_watchdog() {
         report.sim_time_secs
     );
     assert_eq!(report.points, 0.0);
+    // A sweep counts it as stalled.
+    let outcome = mason_sim::sweep::TrialOutcome {
+        seed: mission.seed,
+        result: Ok(report),
+        wall_secs: None,
+    };
+    let summary = mason_sim::sweep::summarize_variant("v0", &[outcome], 2.0);
+    assert_eq!((summary.trials, summary.failed, summary.stalled), (1, 0, 1));
 }

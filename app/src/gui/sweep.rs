@@ -251,7 +251,10 @@ fn summary_grid(ui: &mut egui::Ui, summary: &SweepSummary) {
         ui.end_row();
         for (i, v) in summary.variants.iter().enumerate() {
             ui.label(format!("v{i}: {}", v.variant));
-            ui.label(format!("{} ({} failed)", v.trials, v.failed));
+            ui.label(format!(
+                "{} ({} failed, {} stalled)",
+                v.trials, v.failed, v.stalled
+            ));
             ui.label(v.points.map_or("-".to_string(), |m| m.to_string()));
             ui.label(format!("{:.0} % done", v.uav_wall_done * 100.0));
             ui.label(v.ugv_bricks.map_or("-".to_string(), |m| m.to_string()));

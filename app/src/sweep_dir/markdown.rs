@@ -26,7 +26,7 @@ pub fn variants_table(summary: &SweepSummary) -> String {
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "| variant | trials (failed) | points | UAV wall done | UGV wall done | both | UAV wall done at \
+        "| variant | trials (failed, stalled) | points | UAV wall done | UGV wall done | both | UAV wall done at \
          (s) | UGV wall done at (s) | both done at (s) | UGV bricks | closest UAVs | trials under the rule | \
          bricks dropped | faults handled |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
@@ -34,10 +34,11 @@ pub fn variants_table(summary: &SweepSummary) -> String {
     for v in &summary.variants {
         let _ = writeln!(
             md,
-            "| {} | {} ({}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} |",
+            "| {} | {} ({}, {}) | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {}/{} |",
             v.variant,
             v.trials,
             v.failed,
+            v.stalled,
             mean_se(v.points),
             percent(v.uav_wall_done),
             percent(v.ugv_wall_done),

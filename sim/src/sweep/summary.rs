@@ -68,6 +68,9 @@ pub struct VariantSummary {
     pub variant: String,
     pub trials: usize,
     pub failed: usize,
+    /// Trials the watchdog stopped: no brick moved for [`crate::trial::STALL_SECS`].
+    #[serde(default)]
+    pub stalled: usize,
     pub points: Option<MeanSe>,
     /// Shares of the trials (0 to 1) that laid the whole UAV wall, the UGV wall, and both.
     pub uav_wall_done: f64,
@@ -159,6 +162,7 @@ pub fn summarize_variant(variant: &str, outcomes: &[TrialOutcome], rule_m: f64) 
         variant: variant.to_string(),
         trials: outcomes.len(),
         failed: outcomes.len() - ok.len(),
+        stalled: ok.iter().filter(|(_, r)| r.stalled_since_secs.is_some()).count(),
         points: MeanSe::of(&values(&|r| r.points)),
         uav_wall_done: share(&uav_done),
         ugv_wall_done: share(&ugv_done),
