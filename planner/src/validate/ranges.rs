@@ -148,6 +148,21 @@ pub(super) fn check_planner(m: &Mission, f: &mut Findings) {
     );
 }
 
+/// A vehicle's top speed over the rules' limit for its kind is warned about: nothing in the
+/// trial holds it to the rule, so it may break it.
+fn over_rule(f: &mut Findings, field: String, speed_mps: f64, (rule, rule_mps): (&str, f64)) {
+    if speed_mps.is_finite() && rule_mps.is_finite() && speed_mps > rule_mps + 1e-9 {
+        f.push(
+            "over-rule-speed",
+            Severity::Warning,
+            field,
+            format!(
+                "is {speed_mps} m/s, over the rules' {rule_mps} m/s ({rule}): the vehicle may break the rule"
+            ),
+        );
+    }
+}
+
 /// The rules' times, speeds, margins and distances.
 pub(super) fn check_rules(m: &Mission, f: &mut Findings) {
     let r = &m.rules;
@@ -221,6 +236,12 @@ pub(super) fn check_presets(m: &Mission, f: &mut Findings) {
                     (0.0, 90.0),
                     "a tilt in degrees",
                 );
+                over_rule(
+                    f,
+                    limit("max_horizontal_speed_mps"),
+                    l.max_horizontal_speed_mps,
+                    ("rules.uav_speed_limit_mps", m.rules.uav_speed_limit_mps),
+                );
             }
             VehicleModel::Ugv(u) => {
                 let l = &u.limits;
@@ -232,6 +253,12 @@ pub(super) fn check_presets(m: &Mission, f: &mut Findings) {
                 ] {
                     positive(f, limit(field), value, "a limit");
                 }
+                over_rule(
+                    f,
+                    limit("max_speed_mps"),
+                    l.max_speed_mps,
+                    ("rules.ugv_speed_limit_mps", m.rules.ugv_speed_limit_mps),
+                );
                 let factor = u.arm.loaded_cruise_factor;
                 if !(factor.is_finite() && (1.0..=MOST_LOADED_CRUISE_FACTOR).contains(&factor)) {
                     f.push(

@@ -346,6 +346,27 @@ fn values_out_of_their_range_are_refused_naming_the_field() {
     );
 }
 
+#[test]
+fn a_vehicle_faster_than_the_rules_allow_is_warned_of() {
+    let mut m = Mission::default();
+    if let Some(VehicleModel::Ugv(u)) = m.presets.get_mut("husky-ur5") {
+        u.limits.max_speed_mps = 10.0;
+    }
+    let d = validate(&m);
+    assert!(!has_errors(&d), "{d:#?}");
+    assert!(
+        d.iter().any(|d| d.code == "over-rule-speed"
+            && d.severity == Severity::Warning
+            && d.field == "presets.husky-ur5.limits.max_speed_mps"),
+        "{d:#?}"
+    );
+    assert!(
+        validate(&Mission::default())
+            .iter()
+            .all(|d| d.code != "over-rule-speed")
+    );
+}
+
 /// What values a field with a checked range takes, for drawing values outside it.
 #[derive(Debug, Clone, Copy)]
 enum Range {
