@@ -163,6 +163,113 @@ fn over_rule(f: &mut Findings, field: String, speed_mps: f64, (rule, rule_mps): 
     }
 }
 
+/// The vehicles' bodies, rotors, gains, wheels, deck and arm: sizes, masses and constants the
+/// dynamics divide by or integrate with, and gains the controllers multiply by.
+pub(super) fn check_models(m: &Mission, f: &mut Findings) {
+    for (name, model) in &m.presets {
+        let at = |field: &str| format!("presets.{name}.{field}");
+        match model {
+            VehicleModel::Uav(u) => {
+                for (field, value) in [
+                    ("mass_kg", u.mass_kg),
+                    ("inertia_kg_m2", u.inertia_kg_m2.min_element()),
+                    ("thrust_coef", u.thrust_coef),
+                    ("max_rotor_speed_rad_s", u.max_rotor_speed_rad_s),
+                    ("motor_tau_up_secs", u.motor_tau_up_secs),
+                    ("motor_tau_down_secs", u.motor_tau_down_secs),
+                ] {
+                    positive(f, at(field), value, "a value");
+                }
+                for (field, value) in [
+                    ("moment_coef_m", u.moment_coef_m),
+                    ("rotor_drag_coef", u.rotor_drag_coef),
+                    ("gripper_offset_m", u.gripper_offset_m),
+                ] {
+                    non_negative(f, at(field), value, "a value");
+                }
+                if u.rotors.is_empty() {
+                    f.push(
+                        "not-positive",
+                        Severity::Error,
+                        at("rotors"),
+                        "is empty, expected the rotors of a multirotor".into(),
+                    );
+                }
+                let g = &u.gains;
+                let mut gains = vec![
+                    ("gains.position_p_xy".to_string(), g.position_p_xy),
+                    ("gains.position_p_z".to_string(), g.position_p_z),
+                    ("gains.attitude_p_roll_pitch".to_string(), g.attitude_p_roll_pitch),
+                    ("gains.attitude_p_yaw".to_string(), g.attitude_p_yaw),
+                ];
+                for (loop_name, pid) in [
+                    ("velocity_xy", &g.velocity_xy),
+                    ("velocity_z", &g.velocity_z),
+                    ("rate_roll_pitch", &g.rate_roll_pitch),
+                    ("rate_yaw", &g.rate_yaw),
+                ] {
+                    for (term, value) in [("p", pid.p), ("i", pid.i), ("d", pid.d)] {
+                        gains.push((format!("gains.{loop_name}.{term}"), value));
+                    }
+                }
+                let v = &u.vision_pd;
+                for (law, pd) in [("centre", &v.centre), ("yaw", &v.yaw), ("area", &v.area)] {
+                    gains.push((format!("vision_pd.{law}.kp"), pd.kp));
+                    gains.push((format!("vision_pd.{law}.kd"), pd.kd));
+                }
+                for (field, value) in gains {
+                    non_negative(f, at(&field), value, "a gain");
+                }
+            }
+            VehicleModel::Ugv(u) => {
+                for (field, value) in [
+                    ("size_m", u.size_m.min_element()),
+                    ("mass_kg", u.mass_kg),
+                    ("payload_kg", u.payload_kg),
+                    ("wheel_radius_m", u.wheel_radius_m),
+                    ("track_m", u.track_m),
+                    ("wheelbase_m", u.wheelbase_m),
+                    ("effective_track_m", u.effective_track_m),
+                    ("arm.joint_speed_deg_s", u.arm.joint_speed_deg_s),
+                    ("arm.reach_m", u.arm.reach_m),
+                    ("arm.payload_kg", u.arm.payload_kg),
+                ] {
+                    positive(f, at(field), value, "a value");
+                }
+                non_negative(f, at("arm.tool_length_m"), u.arm.tool_length_m, "a length");
+                between(
+                    f,
+                    at("arm.joint_limit_deg"),
+                    u.arm.joint_limit_deg,
+                    (0.0, 720.0 + 1e-9),
+                    "a joint limit in degrees",
+                );
+                if u.deck_capacity == 0 {
+                    f.push(
+                        "not-positive",
+                        Severity::Error,
+                        at("deck_capacity"),
+                        "is 0, expected at least 1 (the UGV carries its bricks on the deck)".into(),
+                    );
+                }
+                for (field, value) in [
+                    ("front_pd.kp_v", u.front_pd.kp_v),
+                    ("front_pd.yaw.kp", u.front_pd.yaw.kp),
+                    ("front_pd.yaw.kd", u.front_pd.yaw.kd),
+                ] {
+                    non_negative(f, at(field), value, "a gain");
+                }
+                positive(
+                    f,
+                    at("front_pd.desired_area_px"),
+                    u.front_pd.desired_area_px,
+                    "an area",
+                );
+            }
+        }
+    }
+}
+
 /// The rules' times, speeds, margins and distances.
 pub(super) fn check_rules(m: &Mission, f: &mut Findings) {
     let r = &m.rules;

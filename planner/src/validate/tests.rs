@@ -382,9 +382,9 @@ enum Range {
     Count,
 }
 
-/// Every field these draw from, with its range: the rules, the vehicles' limits, the arm, the
-/// simulation, the planner's tunables, the separation supervisor, the exploration and the
-/// corridors.
+/// Every field these draw from, with its range: the rules, the vehicles' limits, bodies, gains
+/// and arm, the simulation, the planner's tunables, the separation supervisor, the exploration
+/// and the corridors.
 const CHECKED_FIELDS: &[(&str, Range)] = &[
     ("rules.time_limit_secs", Range::Between(0.0, 86_400.0)),
     ("rules.uav_speed_limit_mps", Range::Positive),
@@ -400,6 +400,18 @@ const CHECKED_FIELDS: &[(&str, Range)] = &[
     ("presets.iris.limits.max_horizontal_speed_mps", Range::Positive),
     ("presets.iris.limits.max_up_mps", Range::Positive),
     ("presets.iris.limits.max_tilt_deg", Range::Between(0.0, 90.0)),
+    ("presets.iris.mass_kg", Range::Positive),
+    ("presets.iris.motor_tau_up_secs", Range::Positive),
+    ("presets.iris.gains.velocity_xy.p", Range::NonNegative),
+    ("presets.iris.vision_pd.area.kd", Range::NonNegative),
+    ("presets.husky-ur5.wheel_radius_m", Range::Positive),
+    ("presets.husky-ur5.deck_capacity", Range::Count),
+    ("presets.husky-ur5.arm.reach_m", Range::Positive),
+    (
+        "presets.husky-ur5.arm.joint_limit_deg",
+        Range::Between(0.0, 720.0),
+    ),
+    ("presets.husky-ur5.front_pd.yaw.kp", Range::NonNegative),
     ("simulation.step_hz", Range::Between(50.0, 2000.0)),
     ("simulation.solver_iterations", Range::Between(1.0, 16.0)),
     ("simulation.gps_sigma_z_m", Range::NonNegative),
