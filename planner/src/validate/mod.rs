@@ -89,6 +89,7 @@ pub fn validate(mission: &Mission) -> Vec<Diagnostic> {
     ranges::check_pile_rows(mission, &mut f);
     ranges::check_planner(mission, &mut f);
     ranges::check_models(mission, &mut f);
+    ranges::check_cascade(mission, &mut f);
     // Geometry below divides by these; stop before it would mislead.
     if has_errors(&f.0) {
         return f.0;

@@ -270,6 +270,77 @@ pub(super) fn check_models(m: &Mission, f: &mut Findings) {
     }
 }
 
+/// How much slower than the loop inside it each outer loop of a UAV's cascade should be at
+/// least: a position loop as fast as its velocity loop (or a velocity loop as fast as its
+/// attitude loop) fights it, and the vehicle rings or diverges.
+const CASCADE_SEPARATION: f64 = 1.0;
+
+/// The UAV cascades' proportional gains, in 1/s: each outer loop slower than the loop inside it,
+/// and each fast enough to be stepped at the simulation's rate (a gain times the step over 1
+/// overshoots every step). Warnings: a mission may try such gains on purpose.
+pub(super) fn check_cascade(m: &Mission, f: &mut Findings) {
+    let dt = 1.0 / m.simulation.step_hz;
+    for (name, model) in &m.presets {
+        let VehicleModel::Uav(u) = model else { continue };
+        let g = &u.gains;
+        let loops = [
+            (
+                "gains.position_p_xy",
+                g.position_p_xy,
+                "gains.velocity_xy.p",
+                g.velocity_xy.p,
+            ),
+            (
+                "gains.position_p_z",
+                g.position_p_z,
+                "gains.velocity_z.p",
+                g.velocity_z.p,
+            ),
+            (
+                "gains.velocity_xy.p",
+                g.velocity_xy.p,
+                "gains.attitude_p_roll_pitch",
+                g.attitude_p_roll_pitch,
+            ),
+        ];
+        for (outer, outer_gain, inner, inner_gain) in loops {
+            if outer_gain.is_finite()
+                && inner_gain.is_finite()
+                && outer_gain >= CASCADE_SEPARATION * inner_gain
+            {
+                f.push(
+                    "cascade-order",
+                    Severity::Warning,
+                    format!("presets.{name}.{outer}"),
+                    format!(
+                        "is {outer_gain}, not below the loop inside it ({inner} = {inner_gain}): the cascade may ring or diverge"
+                    ),
+                );
+            }
+        }
+        for (field, gain) in [
+            ("gains.position_p_xy", g.position_p_xy),
+            ("gains.position_p_z", g.position_p_z),
+            ("gains.velocity_xy.p", g.velocity_xy.p),
+            ("gains.velocity_z.p", g.velocity_z.p),
+            ("gains.attitude_p_roll_pitch", g.attitude_p_roll_pitch),
+            ("gains.attitude_p_yaw", g.attitude_p_yaw),
+        ] {
+            if gain.is_finite() && dt.is_finite() && gain * dt >= 1.0 {
+                f.push(
+                    "cascade-rate",
+                    Severity::Warning,
+                    format!("presets.{name}.{field}"),
+                    format!(
+                        "is {gain} 1/s, at least the simulation's step rate ({} Hz): each step would overshoot",
+                        m.simulation.step_hz
+                    ),
+                );
+            }
+        }
+    }
+}
+
 /// The rules' times, speeds, margins and distances.
 pub(super) fn check_rules(m: &Mission, f: &mut Findings) {
     let r = &m.rules;

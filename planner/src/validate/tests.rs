@@ -367,6 +367,32 @@ fn a_vehicle_faster_than_the_rules_allow_is_warned_of() {
     );
 }
 
+#[test]
+fn cascade_gains_an_outer_loop_as_fast_as_its_inner_one_or_too_fast_to_step_are_warned_of() {
+    let with = |edit: &dyn Fn(&mut crate::mission::UavGains)| {
+        let mut m = Mission::default();
+        for model in m.presets.values_mut() {
+            if let VehicleModel::Uav(u) = model {
+                edit(&mut u.gains);
+            }
+        }
+        validate(&m)
+    };
+    let warned = |d: &[Diagnostic], code: &str, field: &str| {
+        d.iter()
+            .any(|d| d.code == code && d.severity == Severity::Warning && d.field.ends_with(field))
+    };
+    let d = with(&|g| g.position_p_xy = g.velocity_xy.p);
+    assert!(warned(&d, "cascade-order", "gains.position_p_xy"), "{d:#?}");
+    assert!(!has_errors(&d));
+    let d = with(&|g| g.velocity_xy.p = 2.0 * g.attitude_p_roll_pitch);
+    assert!(warned(&d, "cascade-order", "gains.velocity_xy.p"), "{d:#?}");
+    let d = with(&|g| g.attitude_p_yaw = 500.0);
+    assert!(warned(&d, "cascade-rate", "gains.attitude_p_yaw"), "{d:#?}");
+    let d = validate(&Mission::default());
+    assert!(d.iter().all(|d| !d.code.starts_with("cascade")), "{d:#?}");
+}
+
 /// What values a field with a checked range takes, for drawing values outside it.
 #[derive(Debug, Clone, Copy)]
 enum Range {
