@@ -345,7 +345,7 @@ fn bad_input_section(md: &mut String) {
     }
     let _ = writeln!(
         md,
-        "\nAnd as property tests: `a_field_set_outside_its_range_is_refused_naming_it` sets one of 33 checked \
+        "\nAnd as property tests: `a_field_set_outside_its_range_is_refused_naming_it` sets one of 42 checked \
          fields outside its range in 256 cases (each refused, naming the field), and \
          `a_mission_drawn_from_the_valid_ranges_plays_without_a_panic` plays 32 missions drawn from the valid \
          ranges of 20 fields at once for 20 s each."
