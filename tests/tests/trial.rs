@@ -609,3 +609,30 @@ fn uavs_allowed_on_the_ugv_wall_help_there_and_keep_out_of_the_arms_space() {
         closest_at.2
     );
 }
+
+#[test]
+fn a_uav_that_loses_its_link_on_its_way_down_to_a_drop_holds_clear_of_the_wall() {
+    // Seed 13: uav3 is settling over its drop on the UAV wall when the schedule's comm loss
+    // begins at 300 s. Held where it was, 2.2 m up, its brick came down on the wall at 343 s
+    // and it fell; it now climbs to the observe height over the drop and holds there.
+    let mission = Mission {
+        seed: 13,
+        ..Mission::embedded_default().unwrap()
+    };
+    let uav3 = AgentId::new("uav3");
+    let mut lowest_in_silence = f64::INFINITY;
+    let mut trial = Trial::new(&mission, issue_faults()).unwrap();
+    let report = trial
+        .run(420.0, |t| {
+            let w = t.world();
+            if (310.0..=360.0).contains(&w.time_secs()) {
+                lowest_in_silence = lowest_in_silence.min(w.vehicle_frame(&uav3).unwrap().p_m.z);
+            }
+        })
+        .unwrap();
+    assert!(
+        lowest_in_silence > 2.8,
+        "uav3 came down to {lowest_in_silence:.2} m while its link was lost"
+    );
+    assert!(report.per_agent[&uav3].placed > 0);
+}

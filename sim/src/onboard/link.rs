@@ -134,8 +134,9 @@ impl Onboard {
         Ok(())
     }
 
-    /// The lost-link failsafe: hold from where it is when the silence runs out; go on where
-    /// it held once the station is heard again (unless the station holds it too).
+    /// The lost-link failsafe: hold from where it is when the silence runs out (a UAV on its
+    /// way down to a drop, clear of the wall over it); go on where it held once the station is
+    /// heard again (unless the station holds it too).
     pub(super) fn lost_link_failsafe(&mut self, ctx: &mut Ctx<'_>) -> Result<(), SimError> {
         let silent = ctx.now - self.last_heard > self.link_timeout;
         if silent != self.link_hold {
@@ -144,7 +145,7 @@ impl Onboard {
                 && !self.frozen
             {
                 if silent {
-                    m.forget_hold();
+                    m.hold_for_lost_link(ctx.world, &self.agent)?;
                 } else {
                     m.resume(ctx.world, &self.agent)?;
                 }

@@ -187,6 +187,29 @@ impl UavMachine {
         self.hold = None;
     }
 
+    /// Where a hold for a lost link begins: where the vehicle is, or, on its way down to a
+    /// drop (settling over it, or letting go), straight up to [`OBSERVE_HEIGHT_M`] over the
+    /// drop, in the column it was given for the place. Held low over a wall for the length of
+    /// the silence, the fix's height wanders and the brick comes down on the wall: a UAV did, fell
+    /// off it, and the others gave way to it for the rest of the trial.
+    pub fn hold_for_lost_link(&mut self, world: &World, agent: &AgentId) -> Result<(), SimError> {
+        self.hold = None;
+        let drop = self.stages.iter().find_map(|s| match s {
+            Stage::Settle { to, .. } => Some(*to),
+            _ => None,
+        });
+        let down_to_drop = matches!(
+            self.stages.front(),
+            Some(Stage::Settle { .. } | Stage::Release { .. })
+        );
+        if let (true, Some(drop)) = (down_to_drop, drop) {
+            let est = Self::estimate(world, agent)?;
+            let z = est.p_m.z.max(drop.z + OBSERVE_HEIGHT_M);
+            self.hold = Some((est.p_m.truncate().extend(z), crate::bricks::brick_yaw(&est)));
+        }
+        Ok(())
+    }
+
     /// Goes on after a hold or a yield. One still on the climb to its corridor climbs where it
     /// is now: the point it set off from may be metres back, where it gave way from (over a
     /// pile spot another UAV has gone down to since), and the station expects it to go on from
