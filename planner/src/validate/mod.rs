@@ -243,23 +243,14 @@ fn check_simulation(m: &Mission, f: &mut Findings) {
         ("simulation.camera_noise.area_sigma", n.area_sigma),
     ];
     for (field, value) in non_negative {
-        if !(value >= 0.0 && value.is_finite()) {
-            f.push(
-                "not-positive",
-                Severity::Error,
-                field,
-                format!("is {value}, expected zero or more"),
-            );
-        }
+        ranges::non_negative(f, field.into(), value, "a value");
     }
-    if !(s.telemetry_period_secs > 0.0 && s.telemetry_period_secs.is_finite()) {
-        f.push(
-            "not-positive",
-            Severity::Error,
-            "simulation.telemetry_period_secs",
-            format!("is {}, expected a positive period", s.telemetry_period_secs),
-        );
-    }
+    ranges::positive(
+        f,
+        "simulation.telemetry_period_secs".into(),
+        s.telemetry_period_secs,
+        "a period",
+    );
     if !(s.step_hz >= 50.0 && s.step_hz <= 2000.0) {
         f.push(
             "step-rate",

@@ -14,7 +14,7 @@ const LONGEST_TRIAL_SECS: f64 = 24.0 * 3600.0;
 const MOST_LOADED_CRUISE_FACTOR: f64 = 4.0;
 
 /// `value` must be finite and above zero.
-fn positive(f: &mut Findings, field: String, value: f64, what: &str) {
+pub(super) fn positive(f: &mut Findings, field: String, value: f64, what: &str) {
     if !(value.is_finite() && value > 0.0) {
         f.push(
             "not-positive",
@@ -38,7 +38,7 @@ fn between(f: &mut Findings, field: String, value: f64, (lo, hi): (f64, f64), wh
 }
 
 /// `value` must be finite and zero or more.
-fn non_negative(f: &mut Findings, field: String, value: f64, what: &str) {
+pub(super) fn non_negative(f: &mut Findings, field: String, value: f64, what: &str) {
     if !(value.is_finite() && value >= 0.0) {
         f.push(
             "not-positive",
