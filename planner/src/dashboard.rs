@@ -10,6 +10,7 @@ use serde::Serialize;
 use crate::colour::{Colour, WallKind};
 use crate::geometry::{Pose2, Pose3};
 use crate::layout::{Layout, PileBrickId, Slot, SlotId, Spot, SpotId};
+use crate::staging::{StagingId, StagingSpot};
 use crate::messages::{SiteObject, TaskId};
 use crate::mission::{AgentId, Mission};
 
@@ -38,8 +39,33 @@ pub struct SpotRecord {
     pub failures: u32,
     /// Points a brick from here gains on its wall.
     pub points: f64,
-    /// A spot made for a brick dropped and found intact, not part of a pile.
+    /// A spot made for one brick outside a pile: dropped and found intact, or staged.
     pub recovered: bool,
+    /// The drop zone's staging spot this spot was made for, when a brick was staged there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub staging: Option<StagingId>,
+}
+
+/// What a staging spot of the drop zone holds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(tag = "status", rename_all = "kebab-case")]
+pub enum StagingStatus {
+    Free,
+    /// A UAV is on its way to lay a brick there.
+    Reserved { task: TaskId },
+    /// A brick lies there, to be picked from `spot`.
+    Holding { spot: SpotId },
+    /// A pick from it found nothing where the brick should be: what lies there is unknown, so
+    /// nothing more is laid there.
+    Closed,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StagingRecord {
+    pub id: StagingId,
+    #[serde(skip)]
+    pub spot: StagingSpot,
+    pub status: StagingStatus,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -126,6 +152,8 @@ pub struct Dashboard {
     pub spots: Vec<SpotRecord>,
     pub slots: Vec<SlotRecord>,
     pub bricks: Vec<BrickRecord>,
+    /// The drop zone's staging spots.
+    pub staging: Vec<StagingRecord>,
     /// Runs being placed on, and by whom (channel blocking).
     pub blocked: BTreeMap<(WallKind, u32), AgentId>,
     /// What exploration has found.
@@ -153,6 +181,16 @@ impl Dashboard {
                 failures: 0,
                 points: mission.bricks.get(spot.colour).points(spot.pile),
                 recovered: false,
+                staging: None,
+            })
+            .collect();
+        let staging = layout
+            .staging
+            .iter()
+            .map(|spot| StagingRecord {
+                id: spot.id,
+                spot: *spot,
+                status: StagingStatus::Free,
             })
             .collect();
         let slots = layout.slots.iter().map(slot_record).collect();
@@ -173,6 +211,7 @@ impl Dashboard {
             spots,
             slots,
             bricks,
+            staging,
             blocked: BTreeMap::new(),
             known: BTreeMap::new(),
             points: 0.0,
@@ -274,9 +313,37 @@ impl Dashboard {
             failures: 0,
             points,
             recovered: true,
+            staging: None,
         });
         self.set_brick(brick, BrickState::InPile { spot: id });
         id
+    }
+}
+
+impl Dashboard {
+    pub fn staging_spot(&self, id: StagingId) -> &StagingRecord {
+        &self.staging[id.0 as usize]
+    }
+
+    pub(crate) fn staging_mut(&mut self, id: StagingId) -> &mut StagingRecord {
+        &mut self.staging[id.0 as usize]
+    }
+
+    /// Makes a pickup spot of the UGV pile for `brick`, just laid in `staging` at `pose`.
+    pub(crate) fn add_staged_spot(
+        &mut self,
+        brick: PileBrickId,
+        staging: StagingId,
+        pose: Pose3,
+        points: f64,
+    ) -> SpotId {
+        let spot = self.add_recovered_spot(brick, WallKind::Ugv, pose.p_m, points);
+        let record = self.spot_mut(spot);
+        record.staging = Some(staging);
+        record.pose = pose;
+        record.spot.pose = pose;
+        self.staging_mut(staging).status = StagingStatus::Holding { spot };
+        spot
     }
 }
 

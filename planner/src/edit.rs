@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 
 use crate::colour::{Colour, WallKind};
 use crate::mission::{
-    AgentId, BrickTypes, Corridors, Mission, Rules, UavPile, UavWall, UgvPile, UgvWall, Vehicle,
-    VehicleModel, Zone,
+    AgentId, BrickTypes, Corridors, Mission, Rules, StrategyParams, UavPile, UavWall, UgvPile, UgvWall,
+    Vehicle, VehicleModel, Zone,
 };
 use crate::pattern::{Pattern, PatternLine};
 use crate::validate::{self, Diagnostic};
@@ -87,6 +87,8 @@ pub enum Edit {
     Name(String),
     Seed(u64),
     Rules(Rules),
+    /// The collaboration strategy and its drop zone.
+    Strategy(StrategyParams),
 }
 
 /// An edit that does not fit the mission it is applied to.
@@ -129,6 +131,7 @@ impl Edit {
             Edit::Name(_) => "rename the mission".into(),
             Edit::Seed(_) => "change the seed".into(),
             Edit::Rules(_) => "change the rules".into(),
+            Edit::Strategy(_) => "edit the strategy".into(),
         }
     }
 
@@ -147,6 +150,7 @@ impl Edit {
             Edit::Name(_) => "name",
             Edit::Seed(_) => "seed",
             Edit::Rules(_) => "rules",
+            Edit::Strategy(_) => "strategy",
             _ => return None,
         })
     }
@@ -239,6 +243,7 @@ impl Edit {
             Edit::Name(n) => m.name = n.clone(),
             Edit::Seed(s) => m.seed = *s,
             Edit::Rules(r) => m.rules = r.clone(),
+            Edit::Strategy(s) => m.strategy = s.clone(),
         }
         Ok(())
     }

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::colour::{Colour, WallKind};
 use crate::geometry::{Pose2, Pose3, Rect};
 use crate::mission::Mission;
+use crate::staging::{StagingSpot, staging_spots};
 
 /// Index of a placement slot in [`Layout::slots`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -158,6 +159,8 @@ pub struct Layout {
     pub slots: Vec<Slot>,
     pub spots: Vec<Spot>,
     pub pile_bricks: Vec<PileBrick>,
+    /// The drop zone's staging spots (none unless the strategy has one).
+    pub staging: Vec<StagingSpot>,
     /// The gap each layer ended up with, for validation: (wall, run, layer, gap_m).
     pub gaps: Vec<(WallKind, u32, u32, f64)>,
 }
@@ -180,6 +183,7 @@ impl Layout {
             slots,
             spots,
             pile_bricks,
+            staging: staging_spots(mission),
             gaps,
         }
     }

@@ -21,6 +21,7 @@ pub mod rng;
 pub mod scheduler;
 pub mod score;
 pub mod separation;
+pub mod staging;
 pub mod station;
 pub mod tasks;
 pub mod validate;

@@ -8,6 +8,7 @@ use crate::colour::{Colour, WallKind};
 use crate::geometry::{Pose2, Pose3};
 use crate::layout::{PileBrickId, SlotId, SpotId};
 use crate::mission::AgentId;
+use crate::staging::StagingId;
 
 /// Identifies a task for its whole life.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -70,6 +71,14 @@ pub enum TaskKind {
         reference: PlaceReference,
         corridor_m: Option<f64>,
     },
+    /// Lay a carried brick of `colour` on the ground at `pose`, in the drop zone's `staging`
+    /// spot, for another agent to pick.
+    Stage {
+        staging: StagingId,
+        colour: Colour,
+        pose: Pose3,
+        corridor_m: Option<f64>,
+    },
     /// Fly or drive home; with `discard`, leave the carried bricks there (nothing wants them).
     ReturnHome {
         position_m: DVec2,
@@ -84,6 +93,7 @@ impl TaskKind {
             TaskKind::Explore { .. } => "explore",
             TaskKind::Pick { .. } => "pick",
             TaskKind::Place { .. } => "place",
+            TaskKind::Stage { .. } => "stage",
             TaskKind::ReturnHome { .. } => "return-home",
         }
     }
@@ -92,6 +102,7 @@ impl TaskKind {
         match self {
             TaskKind::Pick { corridor_m, .. }
             | TaskKind::Place { corridor_m, .. }
+            | TaskKind::Stage { corridor_m, .. }
             | TaskKind::ReturnHome { corridor_m, .. } => *corridor_m,
             TaskKind::Explore { waypoints_m } => waypoints_m.first().map(|p| p.z),
         }

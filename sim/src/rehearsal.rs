@@ -372,7 +372,7 @@ impl Rehearsal {
                 agent.activity = if path.is_empty() {
                     let work = match kind {
                         TaskKind::Pick { .. } => self.params.pick_secs,
-                        TaskKind::Place { .. } => self.params.place_secs,
+                        TaskKind::Place { .. } | TaskKind::Stage { .. } => self.params.place_secs,
                         _ => 0.0,
                     };
                     Activity::Working {
@@ -416,6 +416,12 @@ impl Rehearsal {
                         } else {
                             ReportedStatus::Completed
                         }
+                    }
+                    TaskKind::Stage { colour, .. } => {
+                        if let Some(i) = agent.carrying.iter().position(|c| c == colour) {
+                            agent.carrying.remove(i);
+                        }
+                        ReportedStatus::Completed
                     }
                     TaskKind::ReturnHome { discard: true, .. } => {
                         agent.carrying.clear();
@@ -559,7 +565,7 @@ fn path_for(agent: &StandIn, kind: &TaskKind) -> Vec<DVec3> {
             return path;
         }
         TaskKind::Pick { pose, .. } => pose.p_m + DVec3::Z * 0.1,
-        TaskKind::Place { pose, .. } => pose.p_m + DVec3::Z * 0.1,
+        TaskKind::Place { pose, .. } | TaskKind::Stage { pose, .. } => pose.p_m + DVec3::Z * 0.1,
         TaskKind::ReturnHome { position_m, .. } => position_m.extend(0.0),
     };
     if !agent.is_uav {

@@ -281,6 +281,7 @@ fn anchor(m: &Mission, field: &str) -> Option<DVec2> {
         "uav_wall" => m.uav_wall.base_centre_m,
         "ugv_wall" => m.ugv_wall.corner_m,
         "arena.takeoff_zone" => m.arena.takeoff_zone.centre_m,
+        "strategy.drop_zone" => m.strategy.drop_zone.centre_m,
         _ => return None,
     })
 }
@@ -332,6 +333,11 @@ fn edit_pose(ed: &mut Editor, field: &str, gesture: bool, change: impl FnOnce(&m
             let z = &mut m.arena.takeoff_zone;
             change(&mut z.centre_m, &mut z.yaw_deg);
             Edit::TakeoffZone(m.arena.takeoff_zone)
+        }
+        "strategy.drop_zone" => {
+            let z = &mut m.strategy.drop_zone;
+            change(&mut z.centre_m, &mut z.yaw_deg);
+            Edit::Strategy(m.strategy)
         }
         _ => return,
     };

@@ -6,6 +6,7 @@
 mod overrides;
 mod params;
 mod site;
+mod strategy;
 mod vehicles;
 
 use std::collections::BTreeMap;
@@ -24,6 +25,7 @@ pub use site::{
     Arena, BrickType, BrickTypes, PileBlock, PileRow, Plate, UavPile, UavWall, UgvPile, UgvWall, WallChannel,
     WallSegment, Zone,
 };
+pub use strategy::{StrategyKind, StrategyParams};
 pub use vehicles::{
     AgentId, ArmModel, Camera, DhRow, FrontPdGains, GRAVITY_MPS2, MountLink, PdGains, Pid, Rotor, Spin,
     UavGains, UavLimits, UavModel, UgvLimits, UgvModel, Vehicle, VehicleModel, VisionPdGains, heavy_lift,
@@ -75,6 +77,9 @@ pub struct Mission {
     pub planner: PlannerParams,
     #[serde(default)]
     pub simulation: SimulationParams,
+    /// How the agents collaborate.
+    #[serde(default)]
+    pub strategy: StrategyParams,
     /// Vehicle models by preset name.
     #[serde(default = "default_presets")]
     pub presets: BTreeMap<String, VehicleModel>,
@@ -143,6 +148,7 @@ impl Default for Mission {
             rules: Rules::default(),
             planner: PlannerParams::default(),
             simulation: SimulationParams::default(),
+            strategy: StrategyParams::default(),
             presets: default_presets(),
             vehicles: default_vehicles(),
         };

@@ -71,17 +71,20 @@ impl GroundStation {
                 *demand.unmet.entry((s.wall, s.colour)).or_default() += 1;
             }
         }
+        // A UGV-pile brick a UAV ferries to the drop zone is on its way to the UGV wall.
         for a in self.agents.values().filter(|a| a.link == Link::Up) {
             for brick in &a.carrying {
+                let wall = Self::duty_wall(a, self.home_pile(*brick));
                 *demand
                     .unmet
-                    .entry((a.wall, self.dashboard.brick(*brick).colour))
+                    .entry((wall, self.dashboard.brick(*brick).colour))
                     .or_default() -= 1;
             }
             if let Some(task) = self.tasks.live(&a.id)
-                && let TaskKind::Pick { colour, .. } = task.kind
+                && let TaskKind::Pick { colour, spot, .. } = task.kind
             {
-                *demand.unmet.entry((a.wall, colour)).or_default() -= 1;
+                let wall = Self::duty_wall(a, self.dashboard.spot(spot).spot.pile);
+                *demand.unmet.entry((wall, colour)).or_default() -= 1;
             }
             // A brick being placed already has its slot reserved, so it is out of `wanted` too.
             if let Some(task) = self.tasks.live(&a.id)
@@ -158,6 +161,9 @@ impl GroundStation {
     /// The scheduler's decision for a free agent, assigned: a pick, a place, or the way home;
     /// else why there is none.
     fn decide(&mut self, now: f64, agent_id: &AgentId) -> Envelope {
+        if let Some(brick) = self.ferried_brick(agent_id) {
+            return self.assign_stage(now, agent_id, brick);
+        }
         let Some(options) = self.options(agent_id) else {
             return Self::no_task(agent_id, "not on the roster");
         };
@@ -166,6 +172,12 @@ impl GroundStation {
         }
         if let Some(choice) = options.drop {
             return self.assign_place(now, agent_id, &options, choice);
+        }
+        // No pick of its own now: a UAV ferries a brick to the drop zone, if it has one.
+        if options.carrying.is_empty()
+            && let Some(choice) = self.ferry_pick(agent_id, &self.keep_out(agent_id))
+        {
+            return self.assign_pick(now, agent_id, &options, choice);
         }
         // Nothing to do now: an empty-handed agent parks at home, out of the others' way.
         if options.surplus || options.carrying.is_empty() {
@@ -414,13 +426,13 @@ impl GroundStation {
         Self::assign(agent_id, task, kind)
     }
 
-    fn site_known(&self, wall: WallKind) -> bool {
+    pub(super) fn site_known(&self, wall: WallKind) -> bool {
         SiteObject::needed_by(wall)
             .iter()
             .all(|o| self.dashboard.known.contains_key(o))
     }
 
-    fn no_task(to: &AgentId, reason: &str) -> Envelope {
+    pub(super) fn no_task(to: &AgentId, reason: &str) -> Envelope {
         Envelope {
             to: to.clone(),
             message: ToVehicle::NoTask {
@@ -438,7 +450,7 @@ impl GroundStation {
             .collect()
     }
 
-    fn legs_except(&self, agent: &AgentId) -> Vec<Leg> {
+    pub(super) fn legs_except(&self, agent: &AgentId) -> Vec<Leg> {
         self.agents
             .values()
             .filter(|a| &a.id != agent && a.is_uav)
@@ -446,14 +458,14 @@ impl GroundStation {
             .collect()
     }
 
-    fn assign(agent: &AgentId, task: TaskId, kind: TaskKind) -> Envelope {
+    pub(super) fn assign(agent: &AgentId, task: TaskId, kind: TaskKind) -> Envelope {
         Envelope {
             to: agent.clone(),
             message: ToVehicle::Assign { task, kind },
         }
     }
 
-    fn start_task(&mut self, now: f64, agent: &AgentId, kind: TaskKind) -> Option<TaskId> {
+    pub(super) fn start_task(&mut self, now: f64, agent: &AgentId, kind: TaskKind) -> Option<TaskId> {
         let id = self.tasks.queue(now, agent, kind).ok()?;
         self.tasks.advance(now, id, TaskState::Assigned, None).ok()?;
         Some(id)
@@ -489,7 +501,7 @@ impl GroundStation {
         }
     }
 
-    fn set_leg(&mut self, agent: &AgentId, from: DVec2, to: DVec2, corridor_m: Option<f64>) {
+    pub(super) fn set_leg(&mut self, agent: &AgentId, from: DVec2, to: DVec2, corridor_m: Option<f64>) {
         if let Some(record) = self.agents.get_mut(agent) {
             record.leg = corridor_m.map(|altitude_m| Leg {
                 from_m: from,

@@ -11,7 +11,7 @@ use crate::scheduler::{Demand, KeepOut};
 
 /// How far round a UGV its arm may sweep a brick, and so how far from it no UAV works.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct ArmSpace {
+pub struct ArmSpace {
     /// Round the chassis centre: the arm's mount off the centre, its reach, and the longest
     /// brick held by its end plate (the whole brick beyond the gripper).
     pub round_chassis_m: f64,
@@ -22,7 +22,7 @@ pub(super) struct ArmSpace {
 
 impl ArmSpace {
     /// The widest over the mission's UGV models; none without a UGV.
-    pub(super) fn of(mission: &Mission) -> ArmSpace {
+    pub fn of(mission: &Mission) -> ArmSpace {
         let longest_m = Colour::ALL
             .iter()
             .map(|c| mission.bricks.get(*c).length_m)
@@ -91,7 +91,7 @@ impl GroundStation {
             .live_tasks()
             .filter(|t| &t.agent != agent)
             .filter_map(|t| match &t.kind {
-                TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } => Some(KeepOut {
+                TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } | TaskKind::Stage { pose, .. } => Some(KeepOut {
                     centre_m: pose.p_m.truncate(),
                     radius_m: if is_uav(&t.agent) == asking_uav {
                         apart_m

@@ -9,6 +9,7 @@ use crate::layout::{PileBrickId, SlotId, SpotId};
 use crate::messages::{FailReason, SiteObject, TaskId};
 use crate::mission::AgentId;
 use crate::scheduler::{DropChoice, PickChoice};
+use crate::staging::StagingId;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Event {
@@ -43,6 +44,23 @@ pub enum EventKind {
     ReturnAssigned {
         task: TaskId,
         discard: bool,
+    },
+    /// A UAV sent to lay the UGV-pile brick it ferries in a staging spot of the drop zone.
+    StageAssigned {
+        task: TaskId,
+        colour: Colour,
+        staging: StagingId,
+    },
+    /// The ferried brick lies in its staging spot, a pickup spot for the UGV.
+    Staged {
+        task: TaskId,
+        staging: StagingId,
+        spot: SpotId,
+    },
+    StageFailed {
+        task: TaskId,
+        staging: StagingId,
+        reason: FailReason,
     },
     Engaged {
         task: TaskId,
@@ -169,6 +187,12 @@ impl std::fmt::Display for Event {
                 choice.travel_cost,
                 corridor_m.map_or(String::new(), |c| format!(", corridor {c} m"))
             ),
+            EventKind::StageAssigned { task, colour, staging } => {
+                write!(f, "{task} stage {colour} in {staging} of the drop zone")
+            }
+            EventKind::Staged { task, staging, spot } => {
+                write!(f, "{task} staged in {staging}, now {spot} for the UGV")
+            }
             other => write!(f, "{other:?}"),
         }
     }

@@ -2,7 +2,10 @@
 //! pause/reset, plus the time-outs that detect them. Every path returns what the fault held
 //! (task, slot, channel block, score-matrix selection) so the trial goes on.
 
+use glam::DVec3;
+
 use super::{GroundStation, Link, Mode};
+use crate::colour::{Colour, WallKind};
 use crate::dashboard::{ABORTS_BEFORE_GIVING_UP, BrickState, SlotStatus, SpotStatus};
 use crate::layout::SlotId;
 use crate::messages::{
@@ -39,6 +42,7 @@ impl GroundStation {
                 }
                 self.unblock(wall, run, agent);
             }
+            TaskKind::Stage { staging, .. } => self.stage_failed(*staging),
             TaskKind::Explore { .. } | TaskKind::ReturnHome { .. } => {}
         }
         if let Some(record) = self.agents.get_mut(agent) {
@@ -76,6 +80,7 @@ impl GroundStation {
             TaskKind::Pick { spot, brick, .. } => {
                 self.release(now, agent, &kind);
                 if reason == FailReason::NotFound {
+                    self.staging_picked(*spot, false);
                     // The brick is not where the dashboard thought: take it out of the spot.
                     self.dashboard.spot_mut(*spot).remaining.retain(|b| b != brick);
                     self.dashboard.set_brick(*brick, BrickState::Removed);
@@ -133,27 +138,15 @@ impl GroundStation {
                     intact,
                     in_slot,
                 } = reason
-                    && let Some(brick) = self.take_carried(agent, *colour)
                 {
-                    self.dashboard
-                        .set_brick(brick, BrickState::Dropped { at_m: dropped_at_m });
-                    self.log(
-                        now,
-                        Some(agent),
-                        EventKind::BrickDropped {
-                            brick,
-                            at_m: dropped_at_m,
-                        },
-                    );
-                    let arena = self.mission.arena.size_m;
-                    let inside = dropped_at_m.x >= 0.0
-                        && dropped_at_m.y >= 0.0
-                        && dropped_at_m.x <= arena.x
-                        && dropped_at_m.y <= arena.y;
                     // Propped askew where the slot is: another brick would only fall off it,
                     // and none laid on it would lie in its slot, however the rest of its
                     // support stands.
-                    if in_slot
+                    let carried = self.agents.get(agent).is_some_and(|a| {
+                        a.carrying.iter().any(|b| self.dashboard.brick(*b).colour == *colour)
+                    });
+                    if carried
+                        && in_slot
                         && matches!(
                             self.dashboard.slot(slot).status,
                             SlotStatus::Open | SlotStatus::Reserved { .. }
@@ -161,17 +154,61 @@ impl GroundStation {
                     {
                         self.give_up_round_propped(now, slot);
                     }
-                    if self.mission.planner.recover_dropped_bricks && intact && inside {
-                        let wall = self.dashboard.slot(slot).wall;
-                        let points = self.mission.bricks.get(*colour).points(wall);
-                        let spot = self
-                            .dashboard
-                            .add_recovered_spot(brick, wall, dropped_at_m, points);
-                        self.log(now, None, EventKind::BrickRecovered { brick, spot });
-                    }
+                    let wall = self.dashboard.slot(slot).wall;
+                    self.slipped(now, agent, *colour, wall, dropped_at_m, intact);
                 }
             }
+            TaskKind::Stage { staging, colour, .. } => {
+                self.release(now, agent, &kind);
+                if let FailReason::BrickSlipped {
+                    dropped_at_m, intact, ..
+                } = reason
+                {
+                    self.slipped(now, agent, *colour, WallKind::Ugv, dropped_at_m, intact);
+                }
+                let staging = *staging;
+                self.log(now, Some(agent), EventKind::StageFailed { task, staging, reason });
+            }
             TaskKind::Explore { .. } | TaskKind::ReturnHome { .. } => self.release(now, agent, &kind),
+        }
+    }
+
+    /// A brick of `colour` for `wall` that slipped from `agent` and came to rest at
+    /// `dropped_at_m`: dropped, and a pickup spot made for it where it can be picked again
+    /// (intact, inside the arena, and the mission recovers dropped bricks).
+    fn slipped(
+        &mut self,
+        now: f64,
+        agent: &AgentId,
+        colour: Colour,
+        wall: WallKind,
+        dropped_at_m: DVec3,
+        intact: bool,
+    ) {
+        let Some(brick) = self.take_carried(agent, colour) else {
+            return;
+        };
+        self.dashboard
+            .set_brick(brick, BrickState::Dropped { at_m: dropped_at_m });
+        self.log(
+            now,
+            Some(agent),
+            EventKind::BrickDropped {
+                brick,
+                at_m: dropped_at_m,
+            },
+        );
+        let arena = self.mission.arena.size_m;
+        let inside = dropped_at_m.x >= 0.0
+            && dropped_at_m.y >= 0.0
+            && dropped_at_m.x <= arena.x
+            && dropped_at_m.y <= arena.y;
+        if self.mission.planner.recover_dropped_bricks && intact && inside {
+            let points = self.mission.bricks.get(colour).points(wall);
+            let spot = self
+                .dashboard
+                .add_recovered_spot(brick, wall, dropped_at_m, points);
+            self.log(now, None, EventKind::BrickRecovered { brick, spot });
         }
     }
 

@@ -15,6 +15,7 @@ mod collaboration;
 mod events;
 mod faults;
 mod progress;
+mod staging;
 mod supervise;
 mod telemetry;
 
@@ -24,6 +25,7 @@ use glam::{DVec2, DVec3};
 
 pub use agent::{AgentRecord, Link, Mode};
 pub use airspace::columns::Column;
+pub use collaboration::ArmSpace;
 pub use events::{Event, EventKind};
 
 use crate::colour::Colour;

@@ -103,7 +103,9 @@ impl GroundStation {
             TaskKind::Pick { spot, brick, .. } => {
                 self.release_spot_selection(now, spot);
                 self.picked(now, agent, task, spot, brick);
+                self.staging_picked(spot, true);
             }
+            TaskKind::Stage { staging, colour, .. } => self.staged(now, agent, task, staging, colour),
             TaskKind::Place { slot, colour, .. } => {
                 let brick = self.take_carried(agent, colour);
                 self.laid(now, agent, task, slot, brick, look);
@@ -250,14 +252,8 @@ impl GroundStation {
                     .dashboard
                     .bricks
                     .iter()
-                    .filter(|b| b.colour == colour)
-                    .filter(|b| match &b.state {
-                        BrickState::InPile { spot } => self.dashboard.spot(*spot).spot.pile == wall,
-                        BrickState::Picking { agent, .. } | BrickState::Carried { agent } => {
-                            self.agents.get(agent).is_some_and(|a| a.wall == wall)
-                        }
-                        _ => false,
-                    })
+                    .enumerate()
+                    .filter(|(i, b)| b.colour == colour && self.supplies(*i, wall))
                     .count();
                 let mut open: Vec<usize> = (0..self.dashboard.slots.len())
                     .filter(|i| {

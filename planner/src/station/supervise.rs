@@ -229,7 +229,7 @@ impl GroundStation {
         let placing = self
             .tasks
             .live(&a.id)
-            .is_some_and(|t| matches!(t.kind, TaskKind::Place { .. }) && t.state == TaskState::Engaged);
+            .is_some_and(|t| matches!(t.kind, TaskKind::Place { .. } | TaskKind::Stage { .. }) && t.state == TaskState::Engaged);
         give_way::right_of_way(self.tasks.live(&a.id).is_some(), heaviest, placing)
     }
 

@@ -32,7 +32,7 @@ impl GroundStation {
         let mut remaining = telemetry.carrying.clone();
         // A brick being placed may leave the gripper before the place is reported done.
         let mut placing = match self.tasks.live(agent).map(|t| &t.kind) {
-            Some(TaskKind::Place { colour, .. }) => Some(*colour),
+            Some(TaskKind::Place { colour, .. } | TaskKind::Stage { colour, .. }) => Some(*colour),
             _ => None,
         };
         for (brick, colour) in record.carrying.iter().zip(&believed) {

@@ -11,6 +11,7 @@ use crate::mission::{Mission, VehicleModel};
 use crate::reach;
 
 mod ranges;
+mod strategy;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -90,6 +91,7 @@ pub fn validate(mission: &Mission) -> Vec<Diagnostic> {
     ranges::check_planner(mission, &mut f);
     ranges::check_models(mission, &mut f);
     ranges::check_cascade(mission, &mut f);
+    strategy::check_strategy(mission, &mut f);
     // Geometry below divides by these; stop before it would mislead.
     if has_errors(&f.0) {
         return f.0;
@@ -101,6 +103,7 @@ pub fn validate(mission: &Mission) -> Vec<Diagnostic> {
     check_corridors(mission, &mut f);
     check_footprints(mission, &layout, &mut f);
     check_ugv_reach(mission, &layout, &mut f);
+    strategy::check_zone_clear_of_arm(mission, &layout, &mut f);
     f.0
 }
 
@@ -692,7 +695,7 @@ pub fn footprints(m: &Mission, layout: &Layout) -> Vec<(String, Vec<Rect>)> {
             })
             .collect()
     };
-    vec![
+    let mut prints = vec![
         (
             "arena.takeoff_zone".into(),
             vec![Rect::new(zone.centre_m, zone.size_m, zone.yaw_deg.to_radians())],
@@ -704,7 +707,9 @@ pub fn footprints(m: &Mission, layout: &Layout) -> Vec<(String, Vec<Rect>)> {
             wall_rects(WallKind::Uav, m.uav_wall.facade_thickness_m),
         ),
         ("ugv_wall".into(), wall_rects(WallKind::Ugv, 0.0)),
-    ]
+    ];
+    prints.extend(strategy::zone_footprint(m));
+    prints
 }
 
 fn check_footprints(m: &Mission, layout: &Layout, f: &mut Findings) {

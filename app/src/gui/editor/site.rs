@@ -7,7 +7,7 @@ use glam::DVec2;
 use mason_planner::colour::{Colour, WallKind};
 use mason_planner::edit::Edit;
 use mason_planner::mission::{
-    AgentId, PileBlock, PileRow, UavWall, UgvWall, UnladenRule, Vehicle, VehicleModel,
+    AgentId, PileBlock, PileRow, StrategyKind, UavWall, UgvWall, UnladenRule, Vehicle, VehicleModel,
 };
 use mason_planner::{Mission, Pattern};
 
@@ -724,6 +724,37 @@ pub fn general(ed: &mut Editor, ui: &mut egui::Ui) {
                 &mut rules.uavs_may_lay_ugv_wall,
                 "UAVs may lay the UGV wall once theirs is laid (not in the challenge)",
             );
+        },
+    );
+    ui.separator();
+    ui.heading("Strategy");
+    section(
+        ed,
+        ui,
+        |m| &m.strategy,
+        Edit::Strategy,
+        |ui, s| {
+            egui::Grid::new("strategy").num_columns(3).show(ui, |ui| {
+                ui.label("collaboration");
+                egui::ComboBox::from_id_salt("strategy-kind")
+                    .selected_text(s.kind.name())
+                    .show_ui(ui, |ui| {
+                        for kind in [StrategyKind::None, StrategyKind::DropZone] {
+                            ui.selectable_value(&mut s.kind, kind, kind.name());
+                        }
+                    });
+                ui.end_row();
+                if s.kind == StrategyKind::DropZone {
+                    point(ui, "drop zone centre", &mut s.drop_zone.centre_m);
+                    ui.end_row();
+                    point(ui, "drop zone size", &mut s.drop_zone.size_m);
+                    ui.end_row();
+                    degrees(ui, "drop zone yaw", &mut s.drop_zone.yaw_deg);
+                    ui.end_row();
+                    metres(ui, "gap between staged bricks", &mut s.spot_gap_m, 0.05..=2.0);
+                    ui.end_row();
+                }
+            });
         },
     );
     let other = ed

@@ -120,7 +120,7 @@ pub struct Gate {
 pub fn work_point(kind: &TaskKind) -> Option<WorkPoint> {
     let corridor = kind.corridor_m().unwrap_or(0.0);
     let (centre_m, top_m) = match kind {
-        TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } => {
+        TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } | TaskKind::Stage { pose, .. } => {
             (pose.xy(), (pose.p_m.z + COLUMN_HEADROOM_M).max(corridor))
         }
         TaskKind::ReturnHome { position_m, .. } => (*position_m, COLUMN_HEADROOM_M.max(corridor)),

@@ -17,6 +17,7 @@ mod columns;
 mod links;
 mod progress;
 mod separation;
+mod staging;
 
 fn station() -> GroundStation {
     let mut m = Mission::default();

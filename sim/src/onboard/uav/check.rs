@@ -72,7 +72,7 @@ impl UavMachine {
         est: &Frame,
     ) -> Result<(), SimError> {
         if let Some(at_m) = self.slipped_at.take()
-            && let TaskKind::Place { colour, .. } = kind
+            && let TaskKind::Place { colour, .. } | TaskKind::Stage { colour, .. } = kind
         {
             // The release the look skips past would have turned the magnet off.
             ctx.world.set_magnet(agent, false)?;

@@ -7,6 +7,7 @@ use glam::{DVec2, DVec3};
 use mason_planner::messages::TaskKind;
 use mason_planner::mission::AgentId;
 
+use super::RELEASE_GAP_M;
 use super::pick::ALIGN_HEIGHT_M;
 use super::{Stage, UavMachine};
 use crate::onboard::shared::nearest_heading;
@@ -98,6 +99,7 @@ impl UavMachine {
                     elapsed: 0.0,
                 });
             }
+            TaskKind::Stage { colour, pose, .. } => self.plan_stage(world, *colour, pose, yaw_now, transit),
             TaskKind::ReturnHome { position_m, .. } => {
                 self.stages.push_back(Stage::Fly {
                     path: transit(*position_m, 1.0 + self.model.gripper_offset_m),
@@ -109,5 +111,45 @@ impl UavMachine {
             }
         }
         Ok(())
+    }
+
+    /// A stage in the drop zone: over the spot at the observe height, the brick along the
+    /// spot's heading; settled there, straight down to the release height and let go; then up
+    /// again, clear of the bricks staged beside it. No reference to align on (the ground is
+    /// flat and the spot's pose is the station's), and no look: the UGV's pick finds it.
+    fn plan_stage(
+        &mut self,
+        world: &World,
+        colour: mason_planner::Colour,
+        pose: &mason_planner::geometry::Pose3,
+        yaw_now: f64,
+        transit: impl Fn(DVec2, f64) -> VecDeque<DVec3>,
+    ) {
+        let h = world.mission().bricks.get(colour).height_m;
+        let drop = pose.p_m.truncate().extend(pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
+        let above = drop + DVec3::Z * OBSERVE_HEIGHT_M;
+        let yaw = nearest_heading(pose.yaw_rad + std::f64::consts::FRAC_PI_2, yaw_now);
+        self.stages.push_back(Stage::Fly {
+            path: transit(pose.xy(), above.z),
+            yaw,
+            explore: false,
+            elapsed: 0.0,
+        });
+        for to in [above, drop] {
+            self.stages.push_back(Stage::Settle {
+                to,
+                yaw,
+                still: 0.0,
+                elapsed: 0.0,
+                track: None,
+            });
+        }
+        self.stages.push_back(Stage::Release { elapsed: 0.0 });
+        self.stages.push_back(Stage::Fly {
+            path: VecDeque::from(vec![above]),
+            yaw,
+            explore: false,
+            elapsed: 0.0,
+        });
     }
 }

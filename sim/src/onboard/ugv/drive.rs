@@ -63,6 +63,11 @@ impl UgvMachine {
                         b.pose.yaw_rad,
                     ));
                 }
+                // The staging spots, each as long as the longest brick laid there may be.
+                let largest = mason_planner::staging::largest_brick_m(m);
+                for s in &layout.staging {
+                    obstacles.push(Rect::new(s.pose.p_m, largest, s.pose.yaw_rad));
+                }
                 let grid = Grid::new(DVec2::ZERO, m.arena.size_m.truncate(), &obstacles, clearance_m);
                 self.grids.push((clearance_m, grid));
                 self.grids.len() - 1

@@ -72,7 +72,8 @@ impl UgvMachine {
                     elapsed: 0.0,
                 });
             }
-            TaskKind::Explore { .. } => {}
+            // Staging is a UAV's task: the station sends a UGV none.
+            TaskKind::Explore { .. } | TaskKind::Stage { .. } => {}
         }
         Ok(())
     }
