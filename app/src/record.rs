@@ -229,6 +229,7 @@ fn state_label(s: &BrickState) -> String {
         BrickState::Gripped { agent } => format!("gripped by {agent}"),
         BrickState::OnDeck { agent, slot } => format!("on {agent}'s deck {slot}"),
         BrickState::Placed { slot } => format!("placed in {slot}"),
+        BrickState::Staged { spot } => format!("in {spot}"),
         BrickState::Dropped { .. } => "dropped".into(),
     }
 }

@@ -7,6 +7,7 @@ use mason_planner::colour::{Colour, WallKind};
 use mason_planner::geometry::wrap_angle;
 use mason_planner::layout::{Layout, PileBrickId, SlotId};
 use mason_planner::mission::{AgentId, Plate, ScoringRule};
+use mason_planner::staging::StagingId;
 use rapier3d::prelude::RigidBodyHandle;
 use serde::{Deserialize, Serialize};
 
@@ -39,6 +40,10 @@ pub enum BrickState {
     Placed {
         slot: SlotId,
     },
+    /// At rest, lying flat, in a staging spot of the drop zone.
+    Staged {
+        spot: StagingId,
+    },
     /// Anywhere else: released, knocked off a pile, or fallen; `at_m` is where it came to rest
     /// (or was let go, until it rests).
     Dropped {
@@ -70,12 +75,15 @@ pub struct Balance {
     pub gripped: u32,
     pub on_deck: u32,
     pub placed: u32,
+    /// Lying in the drop zone's staging spots, laid there for the UGV.
+    #[serde(default)]
+    pub staged: u32,
     pub dropped: u32,
 }
 
 impl Balance {
     pub fn total(&self) -> u32 {
-        self.in_pile + self.gripped + self.on_deck + self.placed + self.dropped
+        self.in_pile + self.gripped + self.on_deck + self.placed + self.staged + self.dropped
     }
 }
 
@@ -103,6 +111,7 @@ pub fn count(bricks: &[Brick]) -> Balance {
             BrickState::Gripped { .. } => balance.gripped += 1,
             BrickState::OnDeck { .. } => balance.on_deck += 1,
             BrickState::Placed { .. } => balance.placed += 1,
+            BrickState::Staged { .. } => balance.staged += 1,
             BrickState::Dropped { .. } => balance.dropped += 1,
         }
     }
@@ -129,7 +138,7 @@ pub fn check_ledger(
             ));
         }
         match &brick.state {
-            BrickState::InPile { .. } | BrickState::Dropped { .. } => {}
+            BrickState::InPile { .. } | BrickState::Staged { .. } | BrickState::Dropped { .. } => {}
             BrickState::Gripped { agent } => {
                 if !holdings.gripped.iter().any(|(a, b)| a == agent && *b == brick.id) {
                     return fail(format!(
@@ -204,8 +213,15 @@ pub fn classify_at_rest(
             && flat
             && taken.get(&s.id).is_none_or(|b| *b == brick.id)
     });
-    match slot {
-        Some(s) => BrickState::Placed { slot: s.id },
+    if let Some(s) = slot {
+        return BrickState::Placed { slot: s.id };
+    }
+    let staged = layout
+        .staging
+        .iter()
+        .find(|s| flat && s.pose.p_m.distance(pose.p_m.truncate()) <= PILE_TOLERANCE_M);
+    match staged {
+        Some(s) => BrickState::Staged { spot: s.id },
         None => BrickState::Dropped { at_m: pose.p_m },
     }
 }

@@ -58,6 +58,9 @@ pub struct AgentCounts {
     /// Of those, laid on the wall its kind does not build (a UAV helping on the UGV wall).
     #[serde(default)]
     pub placed_on_other_wall: u32,
+    /// Bricks it laid in the drop zone's staging spots for another agent to pick.
+    #[serde(default)]
+    pub staged: u32,
     #[serde(default)]
     pub is_uav: bool,
     /// Sim seconds in each activity: the stages of its tasks by name, "idle" (no task), "give
@@ -492,6 +495,13 @@ impl Trial {
                 .collect();
             let placed = laid.len() as u32;
             let placed_on_other_wall = laid.iter().filter(|w| **w != own_wall).count() as u32;
+            let staged = self
+                .station
+                .events()
+                .iter()
+                .filter(|e| e.agent.as_ref() == Some(&o.agent))
+                .filter(|e| matches!(e.kind, mason_planner::station::EventKind::Staged { .. }))
+                .count() as u32;
             per_agent.insert(
                 o.agent.clone(),
                 AgentCounts {
@@ -499,6 +509,7 @@ impl Trial {
                     places_started: o.places,
                     placed,
                     placed_on_other_wall,
+                    staged,
                     is_uav,
                     secs_by_activity: o
                         .secs_by_activity

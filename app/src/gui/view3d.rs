@@ -130,6 +130,7 @@ pub fn show(app: &mut MasonApp, ui: &mut egui::Ui) {
         ui.checkbox(&mut app.overlays.legs, "Planned legs");
         ui.checkbox(&mut app.overlays.ghost_slots, "Empty slots");
         ui.checkbox(&mut app.overlays.blocked, "Blocked runs");
+        ui.checkbox(&mut app.overlays.drop_zone, "Drop zone");
         ui.separator();
         ui.checkbox(&mut app.follow, "Follow selected");
         if ui.button("Focus selected").clicked() {

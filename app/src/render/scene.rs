@@ -116,6 +116,8 @@ pub struct Overlays {
     pub ghost_slots: bool,
     /// Runs blocked by the agent working in them, as red slabs over the run.
     pub blocked: bool,
+    /// The drop zone's outline, and its staging spots by what the station has them hold.
+    pub drop_zone: bool,
 }
 
 impl Overlays {
@@ -124,6 +126,7 @@ impl Overlays {
         legs: true,
         ghost_slots: true,
         blocked: true,
+        drop_zone: true,
     };
 }
 
@@ -273,7 +276,46 @@ impl DrawList {
                 }
             }
         }
+        if overlays.drop_zone {
+            self.draw_drop_zone(world, station);
+        }
         self
+    }
+
+    /// The drop zone's outline on the ground, and a slab over each staging spot: grey while
+    /// free, yellow while a UAV brings a brick, green while one lies there, red once closed.
+    fn draw_drop_zone(&mut self, world: &World, station: Option<&GroundStation>) {
+        use mason_planner::dashboard::StagingStatus;
+        let mission = world.mission();
+        if world.layout().staging.is_empty() {
+            return;
+        }
+        let zone = mason_planner::staging::zone_rect(&mission.strategy.drop_zone);
+        let c = zone.corners();
+        for k in 0..4 {
+            for p in [c[k], c[(k + 1) % 4]] {
+                self.lines.push(LineVertex {
+                    position: [p.x as f32, p.y as f32, 0.02],
+                    colour: [0.9, 0.9, 0.95, 1.0],
+                });
+            }
+        }
+        let largest = mason_planner::staging::largest_brick_m(mission);
+        for spot in &world.layout().staging {
+            let status = station.map(|s| s.dashboard().staging_spot(spot.id).status);
+            let colour = match status {
+                Some(StagingStatus::Reserved { .. }) => [1.0, 0.85, 0.2, 0.35],
+                Some(StagingStatus::Holding { .. }) => [0.3, 0.9, 0.4, 0.35],
+                Some(StagingStatus::Closed) => [1.0, 0.2, 0.15, 0.35],
+                Some(StagingStatus::Free) | None => [0.8, 0.8, 0.85, 0.2],
+            };
+            self.ghosts.push(instance(
+                spot.pose.p_m.extend(0.01),
+                DQuat::from_rotation_z(spot.pose.yaw_rad),
+                DVec3::new(largest.x / 2.0, largest.y / 2.0, 0.01),
+                colour,
+            ));
+        }
     }
 }
 

@@ -60,16 +60,17 @@ pub fn variants_table(summary: &SweepSummary) -> String {
 /// One line per variant: where the vehicles' time went, and the bricks UAVs laid for the UGV.
 pub fn time_table(summary: &SweepSummary) -> String {
     let mut md = String::from(
-        "| variant | UAV waiting (s per UAV) | UGV waiting (s) | bricks laid on the other kind's wall |\n|---|---|---|---|\n",
+        "| variant | UAV waiting (s per UAV) | UGV waiting (s) | bricks laid on the other kind's wall | bricks staged in the drop zone |\n|---|---|---|---|---|\n",
     );
     for v in &summary.variants {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} |",
             v.variant,
             mean_se(v.uav_waiting_secs),
             mean_se(v.ugv_waiting_secs),
-            mean_se(v.laid_by_helpers)
+            mean_se(v.laid_by_helpers),
+            mean_se(v.bricks_staged)
         );
     }
     md
@@ -179,6 +180,7 @@ fn csv_row(v: &VariantSummary) -> String {
         opt(v.uav_waiting_secs.map(|m| m.mean)),
         opt(v.ugv_waiting_secs.map(|m| m.mean)),
         opt(v.laid_by_helpers.map(|m| m.mean)),
+        opt(v.bricks_staged.map(|m| m.mean)),
     ]
     .join(",")
 }
@@ -191,7 +193,7 @@ pub fn csv(summary: &SweepSummary) -> String {
          ugv_wall_done_secs_p50,ugv_wall_done_secs_p90,both_done_secs_p10,both_done_secs_p50,\
          both_done_secs_p90,ugv_bricks_mean,\
          closest_uavs_m,trials_under_rule,dropped_bricks_mean,faults_fired,faults_handled,\
-         uav_waiting_secs_mean,ugv_waiting_secs_mean,laid_by_helpers_mean\n",
+         uav_waiting_secs_mean,ugv_waiting_secs_mean,laid_by_helpers_mean,bricks_staged_mean\n",
     );
     for v in &summary.variants {
         out.push_str(&csv_row(v));

@@ -52,7 +52,9 @@ impl GroundStation {
     }
 
     /// The colours the UGV wall wants staged, in laying order: its open slots by layer, then
-    /// run and index, less one for every brick already on its way to one (on a UGV's deck or
+    /// index, then run (the seed's placement cost grows with the layer and the index, so the UGV
+    /// lays its runs side by side, and a short run's bricks are wanted as early as a long
+    /// one's first), less one for every brick already on its way to one (on a UGV's deck or
     /// being picked by it, lying in a staging spot, or ferried there).
     pub(super) fn staging_wants(&self) -> Vec<Colour> {
         let mut open: Vec<_> = self
@@ -61,7 +63,7 @@ impl GroundStation {
             .iter()
             .filter(|s| s.wall == WallKind::Ugv && s.status == SlotStatus::Open)
             .collect();
-        open.sort_by_key(|s| (s.layer, s.run, s.slot.index));
+        open.sort_by_key(|s| (s.layer, s.slot.index, s.run));
         let mut wants: Vec<Colour> = open.iter().map(|s| s.colour).collect();
         let mut on_the_way: Vec<Colour> = Vec::new();
         for a in self.agents.values().filter(|a| a.link == Link::Up) {
@@ -161,7 +163,7 @@ impl GroundStation {
             .slots
             .iter()
             .filter(|s| s.wall == WallKind::Ugv && s.status == SlotStatus::Open)
-            .min_by_key(|s| (s.layer, s.run, s.slot.index))
+            .min_by_key(|s| (s.layer, s.slot.index, s.run))
             .map_or(self.layout.poses.ugv_wall.p_m, |s| s.pose.xy());
         let Some(staging) = self
             .free_staging()

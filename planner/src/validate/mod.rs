@@ -708,7 +708,10 @@ pub fn footprints(m: &Mission, layout: &Layout) -> Vec<(String, Vec<Rect>)> {
         ),
         ("ugv_wall".into(), wall_rects(WallKind::Ugv, 0.0)),
     ];
-    prints.extend(strategy::zone_footprint(m));
+    // First, so that an overlap is reported on the drop zone, which is what was moved last.
+    if let Some(zone) = strategy::zone_footprint(m) {
+        prints.insert(0, zone);
+    }
     prints
 }
 

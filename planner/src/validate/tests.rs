@@ -506,3 +506,54 @@ proptest::proptest! {
         );
     }
 }
+
+#[test]
+fn a_drop_zone_that_cannot_serve_is_refused_naming_its_field() {
+    use crate::mission::StrategyKind;
+    let mut base = Mission::default();
+    base.strategy.kind = StrategyKind::DropZone;
+    assert!(!has_errors(&validate(&base)), "{:#?}", validate(&base));
+    let refused = |change: &dyn Fn(&mut Mission), code: &str, field: &str| {
+        let mut m = base.clone();
+        change(&mut m);
+        let found = errors_with(&m, code);
+        assert!(
+            found.iter().any(|d| d.field == field),
+            "{code} on {field}: {:#?}",
+            validate(&m)
+        );
+    };
+    refused(
+        &|m| m.strategy.drop_zone.centre_m = m.ugv_wall.corner_m,
+        "overlap",
+        "strategy.drop_zone",
+    );
+    refused(
+        &|m| m.strategy.drop_zone.centre_m = m.ugv_pile.centre_m,
+        "overlap",
+        "strategy.drop_zone",
+    );
+    refused(
+        &|m| m.strategy.drop_zone.centre_m = glam::DVec2::new(0.5, 20.0),
+        "outside-arena",
+        "strategy.drop_zone",
+    );
+    refused(&|m| m.strategy.drop_zone.size_m.y = 1.0, "too-small", "strategy.drop_zone.size_m[1]");
+    refused(&|m| m.strategy.drop_zone.size_m.x = 0.1, "too-small", "strategy.drop_zone.size_m[0]");
+    refused(&|m| m.strategy.drop_zone.size_m.x = f64::NAN, "not-positive", "strategy.drop_zone.size_m[0]");
+    refused(&|m| m.strategy.spot_gap_m = -0.1, "not-positive", "strategy.spot_gap_m");
+    refused(&|m| m.strategy.drop_zone.yaw_deg = f64::INFINITY, "not-finite", "strategy.drop_zone.yaw_deg");
+    refused(
+        &|m| m.vehicles.retain(|id, _| id.0 != "ugv1"),
+        "strategy-unfit",
+        "strategy.kind",
+    );
+    // Beside the UGV wall, the zone is warned of: the UAVs would wait whenever the UGV lays.
+    let mut m = base.clone();
+    m.strategy.drop_zone.centre_m = m.ugv_wall.corner_m - glam::DVec2::new(2.5, 0.0);
+    assert!(
+        validate(&m).iter().any(|d| d.code == "drop-zone-in-arm-space" && d.severity == Severity::Warning),
+        "{:#?}",
+        validate(&m)
+    );
+}

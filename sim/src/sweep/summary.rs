@@ -98,6 +98,9 @@ pub struct VariantSummary {
     /// Bricks laid on a wall by vehicles of the other kind (UAVs helping on the UGV wall).
     #[serde(default)]
     pub laid_by_helpers: Option<MeanSe>,
+    /// Bricks UAVs laid in the drop zone for the UGV (the drop-zone strategy's ferries).
+    #[serde(default)]
+    pub bricks_staged: Option<MeanSe>,
 }
 
 /// The activities of a vehicle's time breakdown that are waiting rather than work.
@@ -198,6 +201,7 @@ pub fn summarize_variant(variant: &str, outcomes: &[TrialOutcome], rule_m: f64) 
         laid_by_helpers: MeanSe::of(&values(&|r| {
             f64::from(r.per_agent.values().map(|a| a.placed_on_other_wall).sum::<u32>())
         })),
+        bricks_staged: MeanSe::of(&values(&|r| f64::from(r.per_agent.values().map(|a| a.staged).sum::<u32>()))),
     }
 }
 

@@ -30,7 +30,7 @@ fn ugv_wall_order(s: &GroundStation) -> Vec<Colour> {
         .iter()
         .filter(|s| s.wall == WallKind::Ugv && s.status == SlotStatus::Open)
         .collect();
-    open.sort_by_key(|s| (s.layer, s.run, s.slot.index));
+    open.sort_by_key(|s| (s.layer, s.slot.index, s.run));
     open.iter().map(|s| s.colour).collect()
 }
 
