@@ -542,48 +542,9 @@ fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goe
 /// mount, its reach and the longest brick round the chassis).
 #[test]
 fn uavs_allowed_on_the_ugv_wall_help_there_and_keep_out_of_the_arms_space() {
-    use mason_sim::Vehicle;
     let mut mission = Mission::embedded_default().unwrap();
     mission.rules.uavs_may_lay_ugv_wall = true;
-    let ugv = mission.presets.values().find_map(|m| match m {
-        mason_planner::mission::VehicleModel::Ugv(u) => Some(u.clone()),
-        mason_planner::mission::VehicleModel::Uav(_) => None,
-    });
-    let ugv = ugv.unwrap();
-    let longest_m = Colour::ALL
-        .iter()
-        .map(|c| mission.bricks.get(*c).length_m)
-        .fold(0.0, f64::max);
-    let arm_space_m = ugv.arm.mount_xyz_m.truncate().length() + ugv.arm.reach_m + longest_m;
-    // Low enough to meet a brick the arm holds at its highest.
-    let low_m = ugv.arm.mount_xyz_m.z + ugv.arm.reach_m + 0.5;
-    let mut trial = Trial::new(&mission, Vec::new()).unwrap();
-    let mut closest_low_m = f64::INFINITY;
-    let mut closest_at = (0.0, glam::DVec3::ZERO, glam::DVec3::ZERO);
-    let report = trial
-        .run(mission.rules.time_limit_secs, |t| {
-            let w = t.world();
-            let ugv1 = AgentId::new("ugv1");
-            // While the arm works: not while it drives with the arm folded (nor at the
-            // take-off, where the UAVs rise beside the UGV).
-            if !w.arm_moving(&ugv1).unwrap() {
-                return;
-            }
-            let ugv_at = w.vehicle_frame(&ugv1).unwrap().p_m;
-            for v in w.vehicles() {
-                if let Vehicle::Uav(u) = v {
-                    let p = u.frame(w.bodies()).p_m;
-                    if p.z > 0.3 && p.z < low_m {
-                        let d = p.truncate().distance(ugv_at.truncate());
-                        if d < closest_low_m {
-                            closest_low_m = d;
-                            closest_at = (w.time_secs(), p, ugv_at);
-                        }
-                    }
-                }
-            }
-        })
-        .unwrap();
+    let (trial, report, space) = watch_arm_space(&mission, mission.rules.time_limit_secs);
     let by_uavs: u32 = trial
         .station()
         .events()
@@ -600,14 +561,117 @@ fn uavs_allowed_on_the_ugv_wall_help_there_and_keep_out_of_the_arms_space() {
         report.placed_uav_wall, report.expected_uav_wall,
         "their own wall first"
     );
-    assert!(
-        closest_low_m >= arm_space_m,
-        "a UAV came {closest_low_m:.2} m from the UGV low (its arm's space {arm_space_m:.2} m): at {:.1} s, UAV at \
-         {:.2?}, UGV at {:.2?}",
-        closest_at.0,
-        closest_at.1,
-        closest_at.2
-    );
+    space.assert_kept();
+}
+
+/// The closest a UAV came, low, to the UGV while its arm moved, against the space the arm may
+/// sweep round its chassis.
+struct ArmSpaceWatch {
+    arm_space_m: f64,
+    closest_low_m: f64,
+    closest_at: (f64, glam::DVec3, glam::DVec3),
+}
+
+impl ArmSpaceWatch {
+    fn assert_kept(&self) {
+        assert!(
+            self.closest_low_m >= self.arm_space_m,
+            "a UAV came {:.2} m from the UGV low (its arm's space {:.2} m): at {:.1} s, UAV at {:.2?}, UGV at {:.2?}",
+            self.closest_low_m,
+            self.arm_space_m,
+            self.closest_at.0,
+            self.closest_at.1,
+            self.closest_at.2
+        );
+    }
+}
+
+/// Runs `mission` for `secs`, watching how close a UAV comes, low enough to meet a brick the
+/// arm holds at its highest, to the UGV while its arm moves (not while it drives with the arm
+/// folded, nor at the take-off, where the UAVs rise beside the UGV).
+fn watch_arm_space(mission: &Mission, secs: f64) -> (Trial, mason_sim::TrialReport, ArmSpaceWatch) {
+    use mason_sim::Vehicle;
+    let ugv = mission.presets.values().find_map(|m| match m {
+        mason_planner::mission::VehicleModel::Ugv(u) => Some(u.clone()),
+        mason_planner::mission::VehicleModel::Uav(_) => None,
+    });
+    let ugv = ugv.unwrap();
+    let longest_m = Colour::ALL
+        .iter()
+        .map(|c| mission.bricks.get(*c).length_m)
+        .fold(0.0, f64::max);
+    let mut watch = ArmSpaceWatch {
+        arm_space_m: ugv.arm.mount_xyz_m.truncate().length() + ugv.arm.reach_m + longest_m,
+        closest_low_m: f64::INFINITY,
+        closest_at: (0.0, glam::DVec3::ZERO, glam::DVec3::ZERO),
+    };
+    let low_m = ugv.arm.mount_xyz_m.z + ugv.arm.reach_m + 0.5;
+    let mut trial = Trial::new(mission, Vec::new()).unwrap();
+    let report = trial
+        .run(secs, |t| {
+            let w = t.world();
+            let ugv1 = AgentId::new("ugv1");
+            if !w.arm_moving(&ugv1).unwrap() {
+                return;
+            }
+            let ugv_at = w.vehicle_frame(&ugv1).unwrap().p_m;
+            for v in w.vehicles() {
+                if let Vehicle::Uav(u) = v {
+                    let p = u.frame(w.bodies()).p_m;
+                    if p.z > 0.3 && p.z < low_m {
+                        let d = p.truncate().distance(ugv_at.truncate());
+                        if d < watch.closest_low_m {
+                            watch.closest_low_m = d;
+                            watch.closest_at = (w.time_secs(), p, ugv_at);
+                        }
+                    }
+                }
+            }
+        })
+        .unwrap();
+    (trial, report, watch)
+}
+
+#[test]
+fn under_the_drop_zone_uavs_stage_ugv_bricks_that_the_ugv_picks_and_lays_on_two_layouts() {
+    use mason_planner::mission::StrategyKind;
+    let mut default = Mission::embedded_default().unwrap();
+    default.strategy.kind = StrategyKind::DropZone;
+    // The UGV's pile, wall and drop zone 4 m further into the arena.
+    let mut shifted = default.clone();
+    let by = glam::DVec2::new(0.0, 4.0);
+    shifted.ugv_pile.centre_m += by;
+    shifted.ugv_wall.corner_m += by;
+    shifted.strategy.drop_zone.centre_m += by;
+    for mission in [default, shifted] {
+        let d = mason_planner::validate::validate(&mission);
+        assert!(!mason_planner::validate::has_errors(&d), "{d:#?}");
+        // The UAVs ferry once their wall is laid, some 20 minutes in: the whole trial.
+        let (trial, report, space) = watch_arm_space(&mission, mission.rules.time_limit_secs);
+        let staged: u32 = report.per_agent.values().map(|a| a.staged).sum();
+        let station = trial.station();
+        let from_staging = station
+            .events()
+            .iter()
+            .filter(|e| e.agent == Some(AgentId::new("ugv1")))
+            .filter_map(|e| match &e.kind {
+                EventKind::Picked { task, .. } => station.tasks().get(*task),
+                _ => None,
+            })
+            .filter(|t| match t.kind {
+                mason_planner::messages::TaskKind::Pick { spot, .. } => {
+                    station.dashboard().spot(spot).staging.is_some()
+                }
+                _ => false,
+            })
+            .count();
+        assert!(staged >= 3, "UAVs staged {staged} bricks: {report:#?}");
+        assert!(from_staging >= 2, "the UGV picked {from_staging} from the drop zone: {report:#?}");
+        assert!(report.placed_ugv_wall >= 15, "{report:#?}");
+        assert_eq!(report.placed_uav_wall, report.expected_uav_wall, "{report:#?}");
+        assert_eq!(report.station_view_errors, 0, "{report:#?}");
+        space.assert_kept();
+    }
 }
 
 #[test]

@@ -165,6 +165,18 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
              1 m/s tool speed limit (`docs/design/ugv-deck.md`).",
         ),
     )?;
+    parameter_section(
+        &mut md,
+        mission,
+        args.sweep_seeds,
+        (
+            "Collaboration strategies",
+            STRATEGIES,
+            "`none` (each vehicle fetches from its own pile) against the drop zone (UAVs with no pick for their \
+             own wall stage UGV-pile bricks near the UGV wall, where the UGV picks them; \
+             `docs/design/collaboration.md`).",
+        ),
+    )?;
     bad_input_section(&mut md);
     speed_section(&mut md, mission, args.speed_seeds);
     write_output(args.out.as_deref(), &md)?;
@@ -227,6 +239,8 @@ fn trial_table(md: &mut String, rows: &[Row]) {
 const TRIP_LOADS: &str = "planner.ugv_trip_load=2,3,4";
 /// UAVs on the UGV wall, not allowed (the challenge) and allowed.
 const HELPING: &str = "rules.uavs_may_lay_ugv_wall=false,true";
+/// The collaboration strategies, the seed's first.
+const STRATEGIES: &str = "strategy.kind=none,drop-zone";
 /// The UGV arm's cruise with a brick held: at the length bound (1), the default (2), and
 /// faster (3).
 const ARM_PACE: &str = "presets.husky-ur5.arm.loaded_cruise_factor=1,2,3";

@@ -471,7 +471,7 @@ impl GroundStation {
         Some(id)
     }
 
-    fn wall_done(&self, wall: WallKind) -> bool {
+    pub(super) fn wall_done(&self, wall: WallKind) -> bool {
         self.dashboard.slots.iter().filter(|s| s.wall == wall).all(|s| {
             matches!(
                 s.status,

@@ -112,7 +112,7 @@ impl GroundStation {
             .map(|s| s.id)
     }
 
-    /// A ferry for an empty-handed UAV working on its own wall, with no pick of its own now:
+    /// A ferry for an empty-handed UAV whose own wall is laid:
     /// the UGV-pile spot of the first colour the UGV wall wants staged that the UAV can lift,
     /// the nearest of its colour, clear of the others' work; none without a staging spot free.
     pub(super) fn ferry_pick(&self, agent: &AgentId, keep_out: &[KeepOut]) -> Option<PickChoice> {
@@ -121,6 +121,12 @@ impl GroundStation {
         }
         let record = self.agents.get(agent)?;
         if !record.is_uav || record.wall != WallKind::Uav || !record.carrying.is_empty() {
+            return None;
+        }
+        // Not while its own wall has a slot open, even one it cannot lay yet: a ferry takes a
+        // UAV away for a minute, its own bricks score more, and ferrying then, measured over
+        // 32 seeds, delayed the UAV wall and disturbed the UGV pile for no gain.
+        if !self.wall_done(WallKind::Uav) {
             return None;
         }
         let free = self.free_staging().count();
