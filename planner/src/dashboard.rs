@@ -10,9 +10,9 @@ use serde::Serialize;
 use crate::colour::{Colour, WallKind};
 use crate::geometry::{Pose2, Pose3};
 use crate::layout::{Layout, PileBrickId, Slot, SlotId, Spot, SpotId};
-use crate::staging::{StagingId, StagingSpot};
 use crate::messages::{SiteObject, TaskId};
 use crate::mission::{AgentId, Mission};
+use crate::staging::{StagingId, StagingSpot};
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "status", rename_all = "kebab-case")]
@@ -52,9 +52,13 @@ pub struct SpotRecord {
 pub enum StagingStatus {
     Free,
     /// A UAV is on its way to lay a brick there.
-    Reserved { task: TaskId },
+    Reserved {
+        task: TaskId,
+    },
     /// A brick lies there, to be picked from `spot`.
-    Holding { spot: SpotId },
+    Holding {
+        spot: SpotId,
+    },
     /// A pick from it found nothing where the brick should be: what lies there is unknown, so
     /// nothing more is laid there.
     Closed,

@@ -31,7 +31,11 @@ impl StagingSpot {
     /// The pose of a brick of `colour` lying in this spot.
     pub fn brick_pose(&self, mission: &Mission, colour: Colour) -> Pose3 {
         Pose3 {
-            p_m: DVec3::new(self.pose.p_m.x, self.pose.p_m.y, mission.bricks.get(colour).height_m / 2.0),
+            p_m: DVec3::new(
+                self.pose.p_m.x,
+                self.pose.p_m.y,
+                mission.bricks.get(colour).height_m / 2.0,
+            ),
             yaw_rad: self.pose.yaw_rad,
         }
     }
@@ -112,10 +116,18 @@ mod tests {
         for s in &spots {
             // The longest brick laid in any spot lies inside the zone.
             let brick = Rect::new(s.pose.p_m, longest, s.pose.yaw_rad);
-            assert!(brick.corners().iter().all(|c| rect.contains(*c) || rect_edge(&rect, *c)));
+            assert!(
+                brick
+                    .corners()
+                    .iter()
+                    .all(|c| rect.contains(*c) || rect_edge(&rect, *c))
+            );
         }
         mission.strategy.drop_zone.size_m.y = longest.x - 0.1;
-        assert!(staging_spots(&mission).is_empty(), "a zone too short for the longest brick");
+        assert!(
+            staging_spots(&mission).is_empty(),
+            "a zone too short for the longest brick"
+        );
     }
 
     fn rect_edge(rect: &Rect, p: DVec2) -> bool {

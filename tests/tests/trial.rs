@@ -666,7 +666,10 @@ fn under_the_drop_zone_uavs_stage_ugv_bricks_that_the_ugv_picks_and_lays_on_two_
             })
             .count();
         assert!(staged >= 3, "UAVs staged {staged} bricks: {report:#?}");
-        assert!(from_staging >= 2, "the UGV picked {from_staging} from the drop zone: {report:#?}");
+        assert!(
+            from_staging >= 2,
+            "the UGV picked {from_staging} from the drop zone: {report:#?}"
+        );
         assert!(report.placed_ugv_wall >= 15, "{report:#?}");
         assert_eq!(report.placed_uav_wall, report.expected_uav_wall, "{report:#?}");
         assert_eq!(report.station_view_errors, 0, "{report:#?}");

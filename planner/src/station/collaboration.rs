@@ -91,14 +91,16 @@ impl GroundStation {
             .live_tasks()
             .filter(|t| &t.agent != agent)
             .filter_map(|t| match &t.kind {
-                TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } | TaskKind::Stage { pose, .. } => Some(KeepOut {
-                    centre_m: pose.p_m.truncate(),
-                    radius_m: if is_uav(&t.agent) == asking_uav {
-                        apart_m
-                    } else {
-                        self.arm_space.round_target_m.max(apart_m)
-                    },
-                }),
+                TaskKind::Pick { pose, .. } | TaskKind::Place { pose, .. } | TaskKind::Stage { pose, .. } => {
+                    Some(KeepOut {
+                        centre_m: pose.p_m.truncate(),
+                        radius_m: if is_uav(&t.agent) == asking_uav {
+                            apart_m
+                        } else {
+                            self.arm_space.round_target_m.max(apart_m)
+                        },
+                    })
+                }
                 _ => None,
             });
         let ugvs = self

@@ -187,7 +187,11 @@ impl std::fmt::Display for Event {
                 choice.travel_cost,
                 corridor_m.map_or(String::new(), |c| format!(", corridor {c} m"))
             ),
-            EventKind::StageAssigned { task, colour, staging } => {
+            EventKind::StageAssigned {
+                task,
+                colour,
+                staging,
+            } => {
                 write!(f, "{task} stage {colour} in {staging} of the drop zone")
             }
             EventKind::Staged { task, staging, spot } => {

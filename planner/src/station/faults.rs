@@ -143,7 +143,9 @@ impl GroundStation {
                     // and none laid on it would lie in its slot, however the rest of its
                     // support stands.
                     let carried = self.agents.get(agent).is_some_and(|a| {
-                        a.carrying.iter().any(|b| self.dashboard.brick(*b).colour == *colour)
+                        a.carrying
+                            .iter()
+                            .any(|b| self.dashboard.brick(*b).colour == *colour)
                     });
                     if carried
                         && in_slot
@@ -167,7 +169,15 @@ impl GroundStation {
                     self.slipped(now, agent, *colour, WallKind::Ugv, dropped_at_m, intact);
                 }
                 let staging = *staging;
-                self.log(now, Some(agent), EventKind::StageFailed { task, staging, reason });
+                self.log(
+                    now,
+                    Some(agent),
+                    EventKind::StageFailed {
+                        task,
+                        staging,
+                        reason,
+                    },
+                );
             }
             TaskKind::Explore { .. } | TaskKind::ReturnHome { .. } => self.release(now, agent, &kind),
         }

@@ -144,7 +144,11 @@ impl GroundStation {
                     .filter(|s| s.status == SpotStatus::Available && !s.remaining.is_empty())
                     .filter(|s| clear(s.pose.xy()))
                     .min_by(|a, b| {
-                        a.pose.xy().distance(at).total_cmp(&b.pose.xy().distance(at)).then(a.id.cmp(&b.id))
+                        a.pose
+                            .xy()
+                            .distance(at)
+                            .total_cmp(&b.pose.xy().distance(at))
+                            .then(a.id.cmp(&b.id))
                     })
                     .map(|s| {
                         let travel_cost = self.mission.planner.k_tr * s.pose.xy().distance(at);
@@ -184,7 +188,10 @@ impl GroundStation {
         };
         let colour = self.dashboard.brick(brick).colour;
         let pose = staging.spot.brick_pose(&self.mission, colour);
-        let position = self.agents.get(agent).map_or(DVec2::ZERO, |a| a.position_m().truncate());
+        let position = self
+            .agents
+            .get(agent)
+            .map_or(DVec2::ZERO, |a| a.position_m().truncate());
         let corridor_m = Some(corridor::assign(
             &self.mission.corridors,
             &self.mission.bricks,
@@ -217,7 +224,14 @@ impl GroundStation {
     }
 
     /// `agent` laid the brick it ferried in `staging`: a pickup spot of the UGV pile there.
-    pub(super) fn staged(&mut self, now: f64, agent: &AgentId, task: TaskId, staging: StagingId, colour: Colour) {
+    pub(super) fn staged(
+        &mut self,
+        now: f64,
+        agent: &AgentId,
+        task: TaskId,
+        staging: StagingId,
+        colour: Colour,
+    ) {
         let Some(brick) = self.take_carried(agent, colour) else {
             self.dashboard.staging_mut(staging).status = StagingStatus::Free;
             return;

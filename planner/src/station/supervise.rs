@@ -226,10 +226,9 @@ impl GroundStation {
             .iter()
             .map(|b| self.mission.bricks.get(self.dashboard.brick(*b).colour).mass_kg)
             .fold(0.0, f64::max);
-        let placing = self
-            .tasks
-            .live(&a.id)
-            .is_some_and(|t| matches!(t.kind, TaskKind::Place { .. } | TaskKind::Stage { .. }) && t.state == TaskState::Engaged);
+        let placing = self.tasks.live(&a.id).is_some_and(|t| {
+            matches!(t.kind, TaskKind::Place { .. } | TaskKind::Stage { .. }) && t.state == TaskState::Engaged
+        });
         give_way::right_of_way(self.tasks.live(&a.id).is_some(), heaviest, placing)
     }
 

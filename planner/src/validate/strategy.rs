@@ -20,7 +20,11 @@ pub(super) fn check_strategy(m: &Mission, f: &mut Findings) {
     }
     let zone = &s.drop_zone;
     let at = "strategy.drop_zone";
-    for (name, v) in [("centre_m[0]", zone.centre_m.x), ("centre_m[1]", zone.centre_m.y), ("yaw_deg", zone.yaw_deg)] {
+    for (name, v) in [
+        ("centre_m[0]", zone.centre_m.x),
+        ("centre_m[1]", zone.centre_m.y),
+        ("yaw_deg", zone.yaw_deg),
+    ] {
         if !v.is_finite() {
             f.push(
                 "not-finite",
@@ -30,16 +34,34 @@ pub(super) fn check_strategy(m: &Mission, f: &mut Findings) {
             );
         }
     }
-    positive(f, format!("{at}.size_m[0]"), zone.size_m.x, "a length across the zone");
-    positive(f, format!("{at}.size_m[1]"), zone.size_m.y, "a length along the zone");
-    positive(f, "strategy.spot_gap_m".into(), s.spot_gap_m, "a gap between staged bricks");
+    positive(
+        f,
+        format!("{at}.size_m[0]"),
+        zone.size_m.x,
+        "a length across the zone",
+    );
+    positive(
+        f,
+        format!("{at}.size_m[1]"),
+        zone.size_m.y,
+        "a length along the zone",
+    );
+    positive(
+        f,
+        "strategy.spot_gap_m".into(),
+        s.spot_gap_m,
+        "a gap between staged bricks",
+    );
     let kinds: Vec<WallKind> = m
         .vehicles
         .values()
         .filter_map(|v| m.presets.get(&v.preset))
         .map(VehicleModel::wall)
         .collect();
-    for (needed, who) in [(WallKind::Ugv, "a UGV to pick from it"), (WallKind::Uav, "a UAV to stage in it")] {
+    for (needed, who) in [
+        (WallKind::Ugv, "a UGV to pick from it"),
+        (WallKind::Uav, "a UAV to stage in it"),
+    ] {
         if !kinds.contains(&needed) {
             f.push(
                 "strategy-unfit",
@@ -77,8 +99,12 @@ pub(super) fn check_strategy(m: &Mission, f: &mut Findings) {
 
 /// The drop zone's footprint, under the drop-zone strategy.
 pub(super) fn zone_footprint(m: &Mission) -> Option<(String, Vec<Rect>)> {
-    (m.strategy.kind == StrategyKind::DropZone)
-        .then(|| ("strategy.drop_zone".to_string(), vec![zone_rect(&m.strategy.drop_zone)]))
+    (m.strategy.kind == StrategyKind::DropZone).then(|| {
+        (
+            "strategy.drop_zone".to_string(),
+            vec![zone_rect(&m.strategy.drop_zone)],
+        )
+    })
 }
 
 /// A drop zone within the UGV arm's space round a slot of the UGV wall: no UAV may stage there

@@ -538,11 +538,31 @@ fn a_drop_zone_that_cannot_serve_is_refused_naming_its_field() {
         "outside-arena",
         "strategy.drop_zone",
     );
-    refused(&|m| m.strategy.drop_zone.size_m.y = 1.0, "too-small", "strategy.drop_zone.size_m[1]");
-    refused(&|m| m.strategy.drop_zone.size_m.x = 0.1, "too-small", "strategy.drop_zone.size_m[0]");
-    refused(&|m| m.strategy.drop_zone.size_m.x = f64::NAN, "not-positive", "strategy.drop_zone.size_m[0]");
-    refused(&|m| m.strategy.spot_gap_m = -0.1, "not-positive", "strategy.spot_gap_m");
-    refused(&|m| m.strategy.drop_zone.yaw_deg = f64::INFINITY, "not-finite", "strategy.drop_zone.yaw_deg");
+    refused(
+        &|m| m.strategy.drop_zone.size_m.y = 1.0,
+        "too-small",
+        "strategy.drop_zone.size_m[1]",
+    );
+    refused(
+        &|m| m.strategy.drop_zone.size_m.x = 0.1,
+        "too-small",
+        "strategy.drop_zone.size_m[0]",
+    );
+    refused(
+        &|m| m.strategy.drop_zone.size_m.x = f64::NAN,
+        "not-positive",
+        "strategy.drop_zone.size_m[0]",
+    );
+    refused(
+        &|m| m.strategy.spot_gap_m = -0.1,
+        "not-positive",
+        "strategy.spot_gap_m",
+    );
+    refused(
+        &|m| m.strategy.drop_zone.yaw_deg = f64::INFINITY,
+        "not-finite",
+        "strategy.drop_zone.yaw_deg",
+    );
     refused(
         &|m| m.vehicles.retain(|id, _| id.0 != "ugv1"),
         "strategy-unfit",
@@ -552,7 +572,9 @@ fn a_drop_zone_that_cannot_serve_is_refused_naming_its_field() {
     let mut m = base.clone();
     m.strategy.drop_zone.centre_m = m.ugv_wall.corner_m - glam::DVec2::new(2.5, 0.0);
     assert!(
-        validate(&m).iter().any(|d| d.code == "drop-zone-in-arm-space" && d.severity == Severity::Warning),
+        validate(&m)
+            .iter()
+            .any(|d| d.code == "drop-zone-in-arm-space" && d.severity == Severity::Warning),
         "{:#?}",
         validate(&m)
     );

@@ -201,7 +201,9 @@ pub fn summarize_variant(variant: &str, outcomes: &[TrialOutcome], rule_m: f64) 
         laid_by_helpers: MeanSe::of(&values(&|r| {
             f64::from(r.per_agent.values().map(|a| a.placed_on_other_wall).sum::<u32>())
         })),
-        bricks_staged: MeanSe::of(&values(&|r| f64::from(r.per_agent.values().map(|a| a.staged).sum::<u32>()))),
+        bricks_staged: MeanSe::of(&values(&|r| {
+            f64::from(r.per_agent.values().map(|a| a.staged).sum::<u32>())
+        })),
     }
 }
 

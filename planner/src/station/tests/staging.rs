@@ -42,9 +42,19 @@ fn uavs_with_nothing_to_lay_stage_the_bricks_the_ugv_wall_wants_next_and_the_ugv
     let TaskKind::Pick { spot, colour, .. } = do_next_task(&mut s, 2.0, &uav1, None) else {
         panic!("a ferry pick");
     };
-    assert_eq!(s.dashboard().spot(spot).spot.pile, WallKind::Ugv, "from the UGV pile");
+    assert_eq!(
+        s.dashboard().spot(spot).spot.pile,
+        WallKind::Ugv,
+        "from the UGV pile"
+    );
     assert_eq!(colour, order[0], "the colour the UGV wall wants first");
-    let TaskKind::Stage { staging, colour: staged, pose, .. } = do_next_task(&mut s, 10.0, &uav1, None) else {
+    let TaskKind::Stage {
+        staging,
+        colour: staged,
+        pose,
+        ..
+    } = do_next_task(&mut s, 10.0, &uav1, None)
+    else {
         panic!("the ferried brick goes to a staging spot");
     };
     assert_eq!(staged, colour);
@@ -54,7 +64,10 @@ fn uavs_with_nothing_to_lay_stage_the_bricks_the_ugv_wall_wants_next_and_the_ugv
         panic!("the staging spot holds the brick");
     };
     let record = s.dashboard().spot(staged_spot);
-    assert_eq!((record.spot.pile, record.colour, record.staging), (WallKind::Ugv, colour, Some(staging)));
+    assert_eq!(
+        (record.spot.pile, record.colour, record.staging),
+        (WallKind::Ugv, colour, Some(staging))
+    );
 
     // The next UAV ferries the next colour wanted: the first is staged already.
     let TaskKind::Pick { colour: second, .. } = do_next_task(&mut s, 12.0, &uav2, None) else {
@@ -76,7 +89,12 @@ fn without_the_drop_zone_a_uav_with_nothing_to_lay_ferries_nothing() {
     let mut s = drop_zone_station();
     s.mission.strategy.kind = StrategyKind::None;
     s.dashboard.staging.clear();
-    let given = s.handle(2.0, ToStation::TaskQuery { agent: AgentId::new("uav1") });
+    let given = s.handle(
+        2.0,
+        ToStation::TaskQuery {
+            agent: AgentId::new("uav1"),
+        },
+    );
     assert!(
         !matches!(
             given.first().map(|e| &e.message),

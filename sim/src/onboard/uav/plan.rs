@@ -126,7 +126,10 @@ impl UavMachine {
         transit: impl Fn(DVec2, f64) -> VecDeque<DVec3>,
     ) {
         let h = world.mission().bricks.get(colour).height_m;
-        let drop = pose.p_m.truncate().extend(pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
+        let drop = pose
+            .p_m
+            .truncate()
+            .extend(pose.p_m.z + h / 2.0 + RELEASE_GAP_M + self.model.gripper_offset_m);
         let above = drop + DVec3::Z * OBSERVE_HEIGHT_M;
         let yaw = nearest_heading(pose.yaw_rad + std::f64::consts::FRAC_PI_2, yaw_now);
         self.stages.push_back(Stage::Fly {
