@@ -57,14 +57,7 @@ impl GroundStation {
     /// one's first), less one for every brick already on its way to one (on a UGV's deck or
     /// being picked by it, lying in a staging spot, or ferried there).
     pub(super) fn staging_wants(&self) -> Vec<Colour> {
-        let mut open: Vec<_> = self
-            .dashboard
-            .slots
-            .iter()
-            .filter(|s| s.wall == WallKind::Ugv && s.status == SlotStatus::Open)
-            .collect();
-        open.sort_by_key(|s| (s.layer, s.slot.index, s.run));
-        let mut wants: Vec<Colour> = open.iter().map(|s| s.colour).collect();
+        let mut wants: Vec<Colour> = self.ugv_wall_open().iter().map(|s| s.colour).collect();
         let mut on_the_way: Vec<Colour> = Vec::new();
         for a in self.agents.values().filter(|a| a.link == Link::Up) {
             let live = self.tasks.live(&a.id).map(|t| &t.kind);
@@ -102,6 +95,18 @@ impl GroundStation {
             }
         }
         wants
+    }
+
+    /// The UGV wall's open slots in the UGV's laying order ([`Self::staging_wants`]).
+    fn ugv_wall_open(&self) -> Vec<&crate::dashboard::SlotRecord> {
+        let mut open: Vec<_> = self
+            .dashboard
+            .slots
+            .iter()
+            .filter(|s| s.wall == WallKind::Ugv && s.status == SlotStatus::Open)
+            .collect();
+        open.sort_by_key(|s| (s.layer, s.slot.index, s.run));
+        open
     }
 
     fn free_staging(&self) -> impl Iterator<Item = StagingId> + '_ {
@@ -169,11 +174,8 @@ impl GroundStation {
         let keep_out = self.keep_out(agent);
         let clear = |p: DVec2| keep_out.iter().all(|k| k.centre_m.distance(p) >= k.radius_m);
         let next_slot = self
-            .dashboard
-            .slots
-            .iter()
-            .filter(|s| s.wall == WallKind::Ugv && s.status == SlotStatus::Open)
-            .min_by_key(|s| (s.layer, s.slot.index, s.run))
+            .ugv_wall_open()
+            .first()
             .map_or(self.layout.poses.ugv_wall.p_m, |s| s.pose.xy());
         let Some(staging) = self
             .free_staging()

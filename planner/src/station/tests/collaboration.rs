@@ -6,17 +6,8 @@ use super::*;
 /// A station whose UAV wall is laid, with UAVs allowed on the UGV wall or not.
 fn uav_wall_laid(uavs_may_lay_ugv_wall: bool) -> GroundStation {
     let mut m = Mission::default();
-    m.planner.exploration.layout_known = true;
     m.rules.uavs_may_lay_ugv_wall = uavs_may_lay_ugv_wall;
-    let mut s = GroundStation::new(&m).unwrap();
-    for slot in s.dashboard.slots.iter_mut().filter(|s| s.wall == WallKind::Uav) {
-        slot.status = SlotStatus::Completed {
-            at_secs: 1.0,
-            by: AgentId::new("uav1"),
-            missed_by_m: None,
-        };
-    }
-    s
+    uav_wall_laid_in(m)
 }
 
 /// What `agent` is given when it asks at `now`.

@@ -19,6 +19,20 @@ mod progress;
 mod separation;
 mod staging;
 
+/// A station for `m`, its layout known, whose UAV wall is laid.
+fn uav_wall_laid_in(mut m: Mission) -> GroundStation {
+    m.planner.exploration.layout_known = true;
+    let mut s = GroundStation::new(&m).unwrap();
+    for slot in s.dashboard.slots.iter_mut().filter(|s| s.wall == WallKind::Uav) {
+        slot.status = SlotStatus::Completed {
+            at_secs: 1.0,
+            by: AgentId::new("uav1"),
+            missed_by_m: None,
+        };
+    }
+    s
+}
+
 fn station() -> GroundStation {
     let mut m = Mission::default();
     m.planner.exploration.layout_known = true;

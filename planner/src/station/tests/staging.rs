@@ -9,17 +9,8 @@ use crate::mission::StrategyKind;
 /// A station under the drop-zone strategy whose UAV wall is laid.
 fn drop_zone_station() -> GroundStation {
     let mut m = Mission::default();
-    m.planner.exploration.layout_known = true;
     m.strategy.kind = StrategyKind::DropZone;
-    let mut s = GroundStation::new(&m).unwrap();
-    for slot in s.dashboard.slots.iter_mut().filter(|s| s.wall == WallKind::Uav) {
-        slot.status = SlotStatus::Completed {
-            at_secs: 1.0,
-            by: AgentId::new("uav1"),
-            missed_by_m: None,
-        };
-    }
-    s
+    uav_wall_laid_in(m)
 }
 
 /// The colours of the UGV wall's open slots in laying order.
