@@ -10,6 +10,7 @@ use crate::layout::{Layout, Slot};
 use crate::mission::{Mission, VehicleModel};
 use crate::reach;
 
+mod fields;
 mod ranges;
 mod strategy;
 
@@ -92,6 +93,8 @@ pub fn validate(mission: &Mission) -> Vec<Diagnostic> {
     ranges::check_models(mission, &mut f);
     ranges::check_cascade(mission, &mut f);
     strategy::check_strategy(mission, &mut f);
+    fields::check_site(mission, &mut f);
+    fields::check_model_vectors(mission, &mut f);
     // Geometry below divides by these; stop before it would mislead.
     if has_errors(&f.0) {
         return f.0;
@@ -117,22 +120,19 @@ pub fn layout_ready(mission: &Mission) -> bool {
 }
 
 fn check_shapes(m: &Mission, f: &mut Findings) {
-    let positive = [
-        ("arena.size_m", m.arena.size_m.min_element()),
-        ("uav_pile.base_length_m", m.uav_pile.base_length_m),
-        ("uav_pile.channel_spacing_m", m.uav_pile.channel_spacing_m),
-        ("uav_wall.facade_height_m", m.uav_wall.facade_height_m),
+    let mut lengths = vec![
+        ("uav_pile.base_length_m".to_string(), m.uav_pile.base_length_m),
+        (
+            "uav_pile.channel_spacing_m".to_string(),
+            m.uav_pile.channel_spacing_m,
+        ),
+        ("uav_wall.facade_height_m".to_string(), m.uav_wall.facade_height_m),
     ];
-    for (field, value) in positive {
-        if value.is_nan() || value <= 0.0 {
-            f.push(
-                "not-positive",
-                Severity::Error,
-                field,
-                format!("is {value}, expected a positive length"),
-            );
-        }
+    lengths.extend((0..3).map(|i| (format!("arena.size_m[{i}]"), m.arena.size_m[i])));
+    for (field, value) in lengths {
+        ranges::positive(f, field, value, "a length");
     }
+    fields::check_counts(m, f);
     for colour in Colour::ALL {
         let b = m.bricks.get(colour);
         for (name, value) in [
@@ -141,14 +141,7 @@ fn check_shapes(m: &Mission, f: &mut Findings) {
             ("height_m", b.height_m),
             ("mass_kg", b.mass_kg),
         ] {
-            if value.is_nan() || value <= 0.0 {
-                f.push(
-                    "not-positive",
-                    Severity::Error,
-                    format!("bricks.{colour}.{name}"),
-                    format!("is {value}, expected a positive value"),
-                );
-            }
+            ranges::positive(f, format!("bricks.{colour}.{name}"), value, "a size or mass");
         }
         if b.plates.is_empty() {
             f.push(
@@ -159,16 +152,8 @@ fn check_shapes(m: &Mission, f: &mut Findings) {
             );
         }
     }
-    if m.uav_pile.partitions == 0 {
-        f.push(
-            "not-positive",
-            Severity::Error,
-            "uav_pile.partitions",
-            "is 0, expected at least 1 (the seed uses 3)".into(),
-        );
-    }
     for (wall, section) in [(WallKind::Uav, "uav_wall"), (WallKind::Ugv, "ugv_wall")] {
-        let (runs, layers) = m.wall_shape(wall);
+        let (runs, _) = m.wall_shape(wall);
         let runs_field = format!("{section}.{}s", wall.run_noun());
         let orange_field = format!("{section}.orange_{}", wall.run_noun());
         if runs == 0 {
@@ -177,14 +162,6 @@ fn check_shapes(m: &Mission, f: &mut Findings) {
                 Severity::Error,
                 runs_field,
                 format!("the {wall} has no {}s", wall.run_noun()),
-            );
-        }
-        if layers == 0 {
-            f.push(
-                "not-positive",
-                Severity::Error,
-                format!("{section}.layers"),
-                "is 0, expected at least 1".into(),
             );
         }
         let orange = m.orange_run(wall);
@@ -218,16 +195,6 @@ fn check_shapes(m: &Mission, f: &mut Findings) {
                 Severity::Warning,
                 format!("uav_pile.rows[{i}].count"),
                 "an empty row".into(),
-            );
-        }
-    }
-    for (i, block) in m.ugv_pile.blocks.iter().enumerate() {
-        if block.per_level == 0 {
-            f.push(
-                "not-positive",
-                Severity::Error,
-                format!("ugv_pile.blocks[{i}].per_level"),
-                "is 0, expected at least 1".into(),
             );
         }
     }
@@ -581,7 +548,7 @@ fn check_corridors(m: &Mission, f: &mut Findings) {
     }
     alts.sort_by(f64::total_cmp);
     for alt in &alts {
-        if *alt <= 0.0 || *alt >= m.arena.size_m.z {
+        if !(*alt > 0.0 && *alt < m.arena.size_m.z) {
             f.push(
                 "corridor-outside",
                 Severity::Error,

@@ -172,7 +172,6 @@ pub(super) fn check_models(m: &Mission, f: &mut Findings) {
             VehicleModel::Uav(u) => {
                 for (field, value) in [
                     ("mass_kg", u.mass_kg),
-                    ("inertia_kg_m2", u.inertia_kg_m2.min_element()),
                     ("thrust_coef", u.thrust_coef),
                     ("max_rotor_speed_rad_s", u.max_rotor_speed_rad_s),
                     ("motor_tau_up_secs", u.motor_tau_up_secs),
@@ -244,14 +243,6 @@ pub(super) fn check_models(m: &Mission, f: &mut Findings) {
                     (0.0, 720.0 + 1e-9),
                     "a joint limit in degrees",
                 );
-                if u.deck_capacity == 0 {
-                    f.push(
-                        "not-positive",
-                        Severity::Error,
-                        at("deck_capacity"),
-                        "is 0, expected at least 1 (the UGV carries its bricks on the deck)".into(),
-                    );
-                }
                 for (field, value) in [
                     ("front_pd.kp_v", u.front_pd.kp_v),
                     ("front_pd.yaw.kp", u.front_pd.yaw.kp),

@@ -15,9 +15,6 @@ use crate::station::ArmSpace;
 /// The ranges of the strategy's fields and whether the roster can carry the strategy out.
 pub(super) fn check_strategy(m: &Mission, f: &mut Findings) {
     let s = &m.strategy;
-    if s.kind == StrategyKind::None {
-        return;
-    }
     let zone = &s.drop_zone;
     let at = "strategy.drop_zone";
     for (name, v) in [
@@ -52,6 +49,10 @@ pub(super) fn check_strategy(m: &Mission, f: &mut Findings) {
         s.spot_gap_m,
         "a gap between staged bricks",
     );
+    // The zone's values are checked whatever the strategy; what it must hold, only when used.
+    if s.kind == StrategyKind::None {
+        return;
+    }
     let kinds: Vec<WallKind> = m
         .vehicles
         .values()

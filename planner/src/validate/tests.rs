@@ -409,8 +409,9 @@ enum Range {
 }
 
 /// Every field these draw from, with its range: the rules, the vehicles' limits, bodies, gains
-/// and arm, the simulation, the planner's tunables, the separation supervisor, the exploration
-/// and the corridors.
+/// and arm, the simulation, the planner's tunables, the separation supervisor, the exploration,
+/// the corridors, the piles', walls' and bricks' sizes, counts and angles, the start poses and
+/// the strategy.
 const CHECKED_FIELDS: &[(&str, Range)] = &[
     ("rules.time_limit_secs", Range::Between(0.0, 86_400.0)),
     ("rules.uav_speed_limit_mps", Range::Positive),
@@ -460,6 +461,26 @@ const CHECKED_FIELDS: &[(&str, Range)] = &[
     ("planner.exploration.altitude_m", Range::Positive),
     ("planner.exploration.overlap", Range::Between(0.0, 0.95)),
     ("corridors.min_vertical_separation_m", Range::NonNegative),
+    ("uav_pile.base_length_m", Range::Positive),
+    ("uav_pile.channel_width_m", Range::Positive),
+    ("uav_pile.channel_height_m", Range::Positive),
+    ("uav_pile.partitions", Range::Count),
+    ("uav_pile.yaw_deg", Range::Between(-360.0, 360.0)),
+    ("ugv_pile.block_gap_m", Range::NonNegative),
+    ("ugv_pile.brick_gap_m", Range::NonNegative),
+    ("uav_wall.facade_height_m", Range::Positive),
+    ("uav_wall.facade_thickness_m", Range::Positive),
+    ("uav_wall.zigzag_deg", Range::Between(0.0, 90.0)),
+    ("uav_wall.layers", Range::Count),
+    ("ugv_wall.layers", Range::Count),
+    ("bricks.blue.mass_kg", Range::Positive),
+    ("bricks.red.points_ugv_wall", Range::NonNegative),
+    (
+        "presets.husky-ur5.arm.mount_yaw_deg",
+        Range::Between(-360.0, 360.0),
+    ),
+    ("vehicles.uav1.start_yaw_deg", Range::Between(-360.0, 360.0)),
+    ("strategy.spot_gap_m", Range::Positive),
 ];
 
 /// TOML text for a value outside `range`, from the draws `pick` and `far`.
@@ -577,5 +598,91 @@ fn a_drop_zone_that_cannot_serve_is_refused_naming_its_field() {
             .any(|d| d.code == "drop-zone-in-arm-space" && d.severity == Severity::Warning),
         "{:#?}",
         validate(&m)
+    );
+}
+
+#[test]
+fn counts_that_would_make_the_layout_allocate_without_end_are_refused_before_it_is_made() {
+    let mut m = Mission::default();
+    m.ugv_pile.blocks[0].count = u32::MAX;
+    m.uav_wall.layers = u32::MAX;
+    m.uav_pile.partitions = u32::MAX;
+    let d = validate(&m);
+    for field in [
+        "ugv_pile.blocks[0].count",
+        "uav_wall.layers",
+        "uav_pile.partitions",
+    ] {
+        assert!(
+            d.iter().any(|d| d.field == field && d.code == "out-of-range"),
+            "{field}: {d:#?}"
+        );
+    }
+    assert!(!layout_ready(&m), "the layout is not made from them");
+}
+
+#[test]
+fn nan_and_infinity_are_refused_in_vectors_and_lists_naming_the_component() {
+    let refused = |change: &dyn Fn(&mut Mission), field: &str| {
+        let mut m = Mission::default();
+        change(&mut m);
+        let d = validate(&m);
+        assert!(
+            d.iter()
+                .any(|d| d.severity == Severity::Error && d.field == field),
+            "{field}: {d:#?}"
+        );
+    };
+    refused(&|m| m.arena.size_m.x = f64::NAN, "arena.size_m[0]");
+    refused(&|m| m.arena.size_m.y = f64::INFINITY, "arena.size_m[1]");
+    refused(&|m| m.bricks.red.length_m = f64::INFINITY, "bricks.red.length_m");
+    refused(
+        &|m| m.corridors.altitudes_m[0] = f64::NAN,
+        "corridors.altitudes_m",
+    );
+    refused(
+        &|m| m.arena.takeoff_zone.size_m.y = -1.0,
+        "arena.takeoff_zone.size_m[1]",
+    );
+    refused(&|m| m.ugv_pile.centre_m.x = f64::NAN, "ugv_pile.centre_m[0]");
+    refused(
+        &|m| {
+            if let Some(v) = m.vehicles.values_mut().next() {
+                v.start_m.y = f64::NAN;
+            }
+        },
+        "vehicles.uav1.start_m[1]",
+    );
+    refused(
+        &|m| m.bricks.orange.plates[0].offset_m = 2.0,
+        "bricks.orange.plates[0].offset_m",
+    );
+    refused(
+        &|m| m.strategy.drop_zone.size_m.x = f64::NAN,
+        "strategy.drop_zone.size_m[0]",
+    );
+    refused(
+        &|m| {
+            if let Some(crate::mission::VehicleModel::Uav(u)) = m.presets.get_mut("iris") {
+                u.inertia_kg_m2.y = f64::NAN;
+            }
+        },
+        "presets.iris.inertia_kg_m2[1]",
+    );
+    refused(
+        &|m| {
+            if let Some(crate::mission::VehicleModel::Ugv(u)) = m.presets.get_mut("husky-ur5") {
+                u.arm.dh[2].a_m = f64::INFINITY;
+            }
+        },
+        "presets.husky-ur5.arm.dh[2].a_m",
+    );
+    refused(
+        &|m| {
+            if let Some(crate::mission::VehicleModel::Uav(u)) = m.presets.get_mut("heavy-lift") {
+                u.cameras[0].mount_rpy_deg.x = f64::NAN;
+            }
+        },
+        "presets.heavy-lift.cameras[0].mount_rpy_deg[0]",
     );
 }
