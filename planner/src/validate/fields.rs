@@ -177,6 +177,17 @@ pub(super) fn check_site(m: &Mission, f: &mut Findings) {
                 b.length_m.abs() / 2.0,
                 "an offset along the brick",
             );
+            if p.width_m > b.width_m {
+                f.push(
+                    "plate-too-wide",
+                    Severity::Error,
+                    plate("width_m"),
+                    format!(
+                        "is {} m, expected no wider than the brick's {} m",
+                        p.width_m, b.width_m
+                    ),
+                );
+            }
         }
     }
     let pile = &m.uav_pile;
@@ -192,6 +203,17 @@ pub(super) fn check_site(m: &Mission, f: &mut Findings) {
         pile.channel_height_m,
         "a height",
     );
+    if pile.channel_width_m > pile.channel_spacing_m {
+        f.push(
+            "channels-overlap",
+            Severity::Error,
+            "uav_pile.channel_width_m",
+            format!(
+                "is {} m, expected no wider than the channels' spacing of {} m",
+                pile.channel_width_m, pile.channel_spacing_m
+            ),
+        );
+    }
     non_negative(f, "ugv_pile.block_gap_m".into(), m.ugv_pile.block_gap_m, "a gap");
     non_negative(f, "ugv_pile.brick_gap_m".into(), m.ugv_pile.brick_gap_m, "a gap");
     let wall = &m.uav_wall;
@@ -221,6 +243,17 @@ pub(super) fn check_site(m: &Mission, f: &mut Findings) {
             ("depth_m", c.depth_m),
         ] {
             positive(f, at(name), v, "a size");
+        }
+        if c.bottom_width_m > c.top_width_m {
+            f.push(
+                "channel-shape",
+                Severity::Error,
+                at("bottom_width_m"),
+                format!(
+                    "is {} m, expected no wider than the channel's top of {} m (the sides slope inwards)",
+                    c.bottom_width_m, c.top_width_m
+                ),
+            );
         }
     }
     for (i, s) in m.ugv_wall.segments.iter().enumerate() {

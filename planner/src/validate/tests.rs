@@ -686,3 +686,22 @@ fn nan_and_infinity_are_refused_in_vectors_and_lists_naming_the_component() {
         "presets.heavy-lift.cameras[0].mount_rpy_deg[0]",
     );
 }
+
+#[test]
+fn a_plate_wider_than_its_brick_or_a_channel_wider_than_its_place_is_refused() {
+    let mut m = Mission::default();
+    m.bricks.red.plates[0].width_m = m.bricks.red.width_m + 0.01;
+    m.uav_pile.channel_width_m = m.uav_pile.channel_spacing_m + 0.01;
+    m.uav_wall.channels[1].bottom_width_m = m.uav_wall.channels[1].top_width_m + 0.01;
+    let d = validate(&m);
+    for (code, field) in [
+        ("plate-too-wide", "bricks.red.plates[0].width_m"),
+        ("channels-overlap", "uav_pile.channel_width_m"),
+        ("channel-shape", "uav_wall.channels[1].bottom_width_m"),
+    ] {
+        assert!(
+            d.iter().any(|d| d.code == code && d.field == field),
+            "{code} {field}: {d:#?}"
+        );
+    }
+}
