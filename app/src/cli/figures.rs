@@ -172,8 +172,8 @@ pub fn run(args: &Args) -> anyhow::Result<ExitCode> {
         (
             "Collaboration strategies",
             STRATEGIES,
-            "`none` (each vehicle fetches from its own pile) against the drop zone (UAVs with no pick for their \
-             own wall stage UGV-pile bricks near the UGV wall, where the UGV picks them; \
+            "`none` (each vehicle fetches from its own pile) against the drop zone (UAVs, their own wall laid, \
+             stage UGV-pile bricks near the UGV wall, where the UGV picks them; \
              `docs/design/collaboration.md`).",
         ),
     )?;
@@ -359,7 +359,7 @@ fn bad_input_section(md: &mut String) {
     }
     let _ = writeln!(
         md,
-        "\nAnd as property tests: `a_field_set_outside_its_range_is_refused_naming_it` sets one of 42 checked \
+        "\nAnd as property tests: `a_field_set_outside_its_range_is_refused_naming_it` sets one of 59 checked \
          fields outside its range in 256 cases (each refused, naming the field), and \
          `a_mission_drawn_from_the_valid_ranges_plays_without_a_panic` plays 32 missions drawn from the valid \
          ranges of 20 fields at once for 20 s each."
