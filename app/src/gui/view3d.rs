@@ -12,7 +12,6 @@ use mason_planner::validate::{self, Severity};
 
 use super::MasonApp;
 use super::editor::{Editor, Grab};
-use crate::render::scene::LineVertex;
 use crate::render::{DrawList, ViewCamera};
 
 /// Where the operator looks from: about a target, at a distance, turned and raised.
@@ -359,15 +358,7 @@ fn outline_footprints(app: &MasonApp, list: &mut DrawList) {
             None => [0.75, 0.75, 0.8, 1.0],
         };
         for r in rects {
-            let c = r.corners();
-            for k in 0..4 {
-                for p in [c[k], c[(k + 1) % 4]] {
-                    list.lines.push(LineVertex {
-                        position: [p.x as f32, p.y as f32, 0.06],
-                        colour,
-                    });
-                }
-            }
+            list.outline(&r, 0.06, colour);
         }
     }
 }

@@ -282,6 +282,19 @@ impl DrawList {
         self
     }
 
+    /// A rectangle on the ground outlined at `z_m`, its four edges as line pairs.
+    pub fn outline(&mut self, rect: &mason_planner::geometry::Rect, z_m: f32, colour: [f32; 4]) {
+        let c = rect.corners();
+        for k in 0..4 {
+            for p in [c[k], c[(k + 1) % 4]] {
+                self.lines.push(LineVertex {
+                    position: [p.x as f32, p.y as f32, z_m],
+                    colour,
+                });
+            }
+        }
+    }
+
     /// The drop zone's outline on the ground, and a slab over each staging spot: grey while
     /// free, yellow while a UAV brings a brick, green while one lies there, red once closed.
     fn draw_drop_zone(&mut self, world: &World, station: Option<&GroundStation>) {
@@ -291,15 +304,7 @@ impl DrawList {
             return;
         }
         let zone = mason_planner::staging::zone_rect(&mission.strategy.drop_zone);
-        let c = zone.corners();
-        for k in 0..4 {
-            for p in [c[k], c[(k + 1) % 4]] {
-                self.lines.push(LineVertex {
-                    position: [p.x as f32, p.y as f32, 0.02],
-                    colour: [0.9, 0.9, 0.95, 1.0],
-                });
-            }
-        }
+        self.outline(&zone, 0.02, [0.9, 0.9, 0.95, 1.0]);
         let largest = mason_planner::staging::largest_brick_m(mission);
         for spot in &world.layout().staging {
             let status = station.map(|s| s.dashboard().staging_spot(spot.id).status);

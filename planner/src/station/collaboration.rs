@@ -23,10 +23,7 @@ pub struct ArmSpace {
 impl ArmSpace {
     /// The widest over the mission's UGV models; none without a UGV.
     pub fn of(mission: &Mission) -> ArmSpace {
-        let longest_m = Colour::ALL
-            .iter()
-            .map(|c| mission.bricks.get(*c).length_m)
-            .fold(0.0, f64::max);
+        let longest_m = crate::staging::largest_brick_m(mission).x;
         let arm_m = mission
             .vehicles
             .values()

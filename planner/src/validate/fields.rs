@@ -4,8 +4,6 @@
 //! mounts, the arm's DH rows). Each is refused with its field and what was expected, NaN and
 //! infinities included, before the layout is made from them.
 
-use glam::{DVec2, DVec3};
-
 use super::ranges::{non_negative, positive};
 use super::{Findings, Severity};
 use crate::colour::Colour;
@@ -53,14 +51,14 @@ fn count(f: &mut Findings, field: String, value: u32, (least, most): (u32, u32),
     }
 }
 
-fn each2(f: &mut Findings, field: &str, v: DVec2, check: impl Fn(&mut Findings, String, f64)) {
-    for (i, c) in v.to_array().into_iter().enumerate() {
-        check(f, format!("{field}[{i}]"), c);
-    }
-}
-
-fn each3(f: &mut Findings, field: &str, v: DVec3, check: impl Fn(&mut Findings, String, f64)) {
-    for (i, c) in v.to_array().into_iter().enumerate() {
+/// `check` on each component of a vector, named `field[i]`.
+fn each<const N: usize>(
+    f: &mut Findings,
+    field: &str,
+    components: [f64; N],
+    check: impl Fn(&mut Findings, String, f64),
+) {
+    for (i, c) in components.into_iter().enumerate() {
         check(f, format!("{field}[{i}]"), c);
     }
 }
@@ -137,9 +135,12 @@ pub(super) fn check_counts(m: &Mission, f: &mut Findings) {
 /// The site's sizes, gaps, plates, points and start poses that the shapes' checks do not cover.
 pub(super) fn check_site(m: &Mission, f: &mut Findings) {
     let zone = &m.arena.takeoff_zone;
-    each2(f, "arena.takeoff_zone.size_m", zone.size_m, |f, k, v| {
-        positive(f, k, v, "a size")
-    });
+    each(
+        f,
+        "arena.takeoff_zone.size_m",
+        zone.size_m.to_array(),
+        |f, k, v| positive(f, k, v, "a size"),
+    );
     // Where each footprint stands: in the arena (its extent is checked against the arena's
     // edge once the layout is made), at a yaw given as an angle.
     for (field, at, yaw) in [
@@ -156,7 +157,7 @@ pub(super) fn check_site(m: &Mission, f: &mut Findings) {
         } else {
             "centre_m"
         };
-        each2(f, &format!("{field}.{point}"), at, |f, k, v| {
+        each(f, &format!("{field}.{point}"), at.to_array(), |f, k, v| {
             non_negative(f, k, v, "a position in the arena")
         });
         within(f, format!("{field}.yaw_deg"), yaw, MOST_ANGLE_DEG, "an angle");
@@ -267,9 +268,14 @@ pub(super) fn check_site(m: &Mission, f: &mut Findings) {
         }
     }
     for (agent, v) in &m.vehicles {
-        each2(f, &format!("vehicles.{agent}.start_m"), v.start_m, |f, k, x| {
-            non_negative(f, k, x, "a position in the arena");
-        });
+        each(
+            f,
+            &format!("vehicles.{agent}.start_m"),
+            v.start_m.to_array(),
+            |f, k, x| {
+                non_negative(f, k, x, "a position in the arena");
+            },
+        );
         within(
             f,
             format!("vehicles.{agent}.start_yaw_deg"),
@@ -289,36 +295,38 @@ pub(super) fn check_model_vectors(m: &Mission, f: &mut Findings) {
             |f: &mut Findings, k: String, v: f64| within(f, k, v, MOST_OFFSET_M, "an offset in metres");
         let angle = |f: &mut Findings, k: String, v: f64| within(f, k, v, MOST_ANGLE_DEG, "an angle");
         for (i, c) in model.cameras().iter().enumerate() {
-            each3(
+            each(
                 f,
                 &at(&format!("cameras[{i}].mount_xyz_m")),
-                c.mount_xyz_m,
+                c.mount_xyz_m.to_array(),
                 offset,
             );
-            each3(
+            each(
                 f,
                 &at(&format!("cameras[{i}].mount_rpy_deg")),
-                c.mount_rpy_deg,
+                c.mount_rpy_deg.to_array(),
                 angle,
             );
         }
         match model {
             VehicleModel::Uav(u) => {
-                each3(f, &at("inertia_kg_m2"), u.inertia_kg_m2, |f, k, v| {
+                each(f, &at("inertia_kg_m2"), u.inertia_kg_m2.to_array(), |f, k, v| {
                     positive(f, k, v, "a moment of inertia")
                 });
                 for (i, r) in u.rotors.iter().enumerate() {
-                    each2(
+                    each(
                         f,
                         &at(&format!("rotors[{i}].position_flu_m")),
-                        r.position_flu_m,
+                        r.position_flu_m.to_array(),
                         offset,
                     );
                 }
             }
             VehicleModel::Ugv(u) => {
-                each3(f, &at("size_m"), u.size_m, |f, k, v| positive(f, k, v, "a size"));
-                each3(f, &at("arm.mount_xyz_m"), u.arm.mount_xyz_m, offset);
+                each(f, &at("size_m"), u.size_m.to_array(), |f, k, v| {
+                    positive(f, k, v, "a size")
+                });
+                each(f, &at("arm.mount_xyz_m"), u.arm.mount_xyz_m.to_array(), offset);
                 angle(f, at("arm.mount_yaw_deg"), u.arm.mount_yaw_deg);
                 if u.arm.dh.is_empty() {
                     f.push(
