@@ -292,16 +292,8 @@ impl GroundStation {
             .get(brick.0 as usize)
             .map_or(spot.pose, |b| b.pose);
         let pose = if spot.recovered { spot.pose } else { pose };
-        let corridor_m = is_uav.then(|| {
-            corridor::assign(
-                &self.mission.corridors,
-                &self.mission.bricks,
-                carrying.first().copied(),
-                position,
-                pose.xy(),
-                &self.legs_except(agent_id),
-            )
-        });
+        let corridor_m =
+            is_uav.then(|| self.corridor_for(agent_id, carrying.first().copied(), position, pose.xy()));
         let kind = TaskKind::Pick {
             spot: choice.spot,
             brick,
@@ -343,16 +335,7 @@ impl GroundStation {
             Some(prev) => PlaceReference::LastBrick { slot: prev },
             None => PlaceReference::Channel,
         };
-        let corridor_m = is_uav.then(|| {
-            corridor::assign(
-                &self.mission.corridors,
-                &self.mission.bricks,
-                Some(colour),
-                position,
-                pose.xy(),
-                &self.legs_except(agent_id),
-            )
-        });
+        let corridor_m = is_uav.then(|| self.corridor_for(agent_id, Some(colour), position, pose.xy()));
         let kind = TaskKind::Place {
             slot: choice.slot,
             colour,
@@ -448,6 +431,25 @@ impl GroundStation {
             .filter(|a| &a.id != agent && a.link == Link::Up)
             .map(|a| (a.id.clone(), a.position_m()))
             .collect()
+    }
+
+    /// The corridor `agent` flies from `from_m` to `to_m` carrying `carrying`, clear of the
+    /// other UAVs' legs ([`corridor::assign`]).
+    pub(super) fn corridor_for(
+        &self,
+        agent: &AgentId,
+        carrying: Option<Colour>,
+        from_m: DVec2,
+        to_m: DVec2,
+    ) -> f64 {
+        corridor::assign(
+            &self.mission.corridors,
+            &self.mission.bricks,
+            carrying,
+            from_m,
+            to_m,
+            &self.legs_except(agent),
+        )
     }
 
     pub(super) fn legs_except(&self, agent: &AgentId) -> Vec<Leg> {

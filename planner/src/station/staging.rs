@@ -9,7 +9,6 @@ use super::GroundStation;
 use super::agent::{AgentRecord, Link};
 use super::events::EventKind;
 use crate::colour::{Colour, WallKind};
-use crate::corridor;
 use crate::dashboard::{BrickState, SlotStatus, SpotStatus, StagingStatus};
 use crate::layout::{PileBrickId, SpotId};
 use crate::messages::{Envelope, TaskId, TaskKind};
@@ -194,14 +193,7 @@ impl GroundStation {
             .agents
             .get(agent)
             .map_or(DVec2::ZERO, |a| a.position_m().truncate());
-        let corridor_m = Some(corridor::assign(
-            &self.mission.corridors,
-            &self.mission.bricks,
-            Some(colour),
-            position,
-            pose.xy(),
-            &self.legs_except(agent),
-        ));
+        let corridor_m = Some(self.corridor_for(agent, Some(colour), position, pose.xy()));
         let kind = TaskKind::Stage {
             staging: staging.id,
             colour,
