@@ -270,6 +270,42 @@ fn ugv_pick_and_place(colour: Colour) {
 }
 
 #[test]
+fn the_approach_closes_on_the_stand_off_without_crawling() {
+    // The area law asks to stop where the brick fills the front camera's view, short of the
+    // stand-off; the rest is closed at the creep speed, not at 5 cm/s (7 s an approach).
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("ugv1");
+    let mut m = M::Ugv(ugv(&world));
+    let pick = pick_task(&world, WallKind::Ugv, Colour::Red);
+    let layout = world.layout().clone();
+    let step = world.step_secs();
+    let mut approach_secs = 0.0;
+    let (r, _) = run_checking(
+        &mut world,
+        &mut oracle,
+        &mut m,
+        &agent,
+        &pick,
+        200.0,
+        &layout,
+        |m| {
+            if let M::Ugv(u) = m
+                && u.stage_name() == Some("approach")
+            {
+                approach_secs += step;
+            }
+        },
+    );
+    assert_eq!(r, StageResult::Done);
+    assert!(
+        approach_secs > 1.0 && approach_secs < 4.5,
+        "the approach took {approach_secs:.2} s"
+    );
+    assert_eq!(world.balance().dropped, 0, "{:?}", world.balance());
+}
+
+#[test]
 fn the_ugv_picks_onto_its_deck_and_places_from_it() {
     ugv_pick_and_place(Colour::Red);
 }

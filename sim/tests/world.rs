@@ -356,7 +356,7 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
     w.step(4.0).unwrap();
     w.command_arm_face_down(&ugv1, slot_top, slot_yaw).unwrap();
     w.step(2.0).unwrap();
-    w.set_magnet(&ugv1, false).unwrap();
+    w.stow(&ugv1, 0).unwrap();
     w.step(0.1).unwrap();
     assert_eq!(
         w.bricks()[id.0 as usize].state,
@@ -405,6 +405,53 @@ fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
         "unclamped on a still chassis, the brick moved {:.3} m",
         free.p_m.distance(ridden.p_m)
     );
+    assert!(!matches!(
+        w.bricks()[id.0 as usize].state,
+        BrickState::OnDeck { .. }
+    ));
+}
+
+#[test]
+fn a_brick_let_go_over_a_free_fixture_is_clamped_only_when_stowed_there() {
+    let ugv1 = agent("ugv1");
+    // Over fixture 0, let go with the magnet switched off (as over the wall): it is not
+    // clamped, it falls onto the deck.
+    let mut w = world();
+    let (id, target, yaw) = grip_the_top_brick(&mut w, Colour::Red);
+    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.2, yaw)
+        .unwrap();
+    w.step(3.0).unwrap();
+    let chassis = w.vehicle_frame(&ugv1).unwrap();
+    let size = w.bricks()[id.0 as usize].size_m;
+    let slot = chassis.compose(&w.ugv(&ugv1).unwrap().deck_slot(0, size.x, size.z));
+    let slot_yaw = mason_sim::bricks::brick_yaw(&slot);
+    let slot_top = slot.p_m + DVec3::Z * (size.z / 2.0);
+    w.command_arm_face_down(&ugv1, slot_top + DVec3::Z * 0.2, slot_yaw)
+        .unwrap();
+    w.step(4.0).unwrap();
+    w.command_arm_face_down(&ugv1, slot_top, slot_yaw).unwrap();
+    w.step(2.0).unwrap();
+    w.set_magnet(&ugv1, false).unwrap();
+    w.step(0.1).unwrap();
+    assert!(
+        matches!(w.bricks()[id.0 as usize].state, BrickState::Dropped { .. }),
+        "{:?}",
+        w.bricks()[id.0 as usize].state
+    );
+    assert_eq!(w.balance().on_deck, 0);
+    // Stowed into another fixture than the one it lies over: not clamped either.
+    let mut w = world();
+    let (id, target, yaw) = grip_the_top_brick(&mut w, Colour::Red);
+    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.2, yaw)
+        .unwrap();
+    w.step(3.0).unwrap();
+    w.command_arm_face_down(&ugv1, slot_top + DVec3::Z * 0.2, slot_yaw)
+        .unwrap();
+    w.step(4.0).unwrap();
+    w.command_arm_face_down(&ugv1, slot_top, slot_yaw).unwrap();
+    w.step(2.0).unwrap();
+    w.stow(&ugv1, 1).unwrap();
+    w.step(0.1).unwrap();
     assert!(!matches!(
         w.bricks()[id.0 as usize].state,
         BrickState::OnDeck { .. }

@@ -16,6 +16,12 @@ use crate::tasks::TaskState;
 /// A vehicle back from a lost link without the brick of the place it was doing, this near the
 /// slot in plan, laid it there.
 pub const LATE_PLACE_M: f64 = 3.0;
+/// So did one last heard this near the slot in plan (over it, within three sigmas of the GPS
+/// error): a UAV that crashed at its drop let its brick go into the slot, and booked dropped
+/// where it came back after its reboot, that slot was given again and another brick laid on
+/// top of the first (the fault schedule's trial,
+/// `a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goes_on`).
+pub const LATE_OVER_SLOT_M: f64 = 0.3;
 
 impl GroundStation {
     pub(super) fn on_telemetry(&mut self, now: f64, agent: &AgentId, telemetry: Telemetry) {
@@ -46,6 +52,7 @@ impl GroundStation {
         }
         record.carrying.retain(|b| !lost.contains(b));
         let at = telemetry.position_m;
+        let last_heard_m = record.telemetry.as_ref().map(|t| t.position_m);
         record.telemetry = Some(telemetry);
         // A brick the vehicle holds but the station does not know of: a pick that finished
         // while the link was down, after the station had taken the task back.
@@ -97,8 +104,9 @@ impl GroundStation {
                 .last()
                 .filter(|(_, slot)| {
                     let s = self.dashboard.slot(*slot);
-                    s.status == SlotStatus::Open
-                        && s.pose.p_m.truncate().distance(at.truncate()) <= LATE_PLACE_M
+                    let off = |p: DVec3| s.pose.p_m.truncate().distance(p.truncate());
+                    let over_then = last_heard_m.is_some_and(|p| off(p) <= LATE_OVER_SLOT_M);
+                    s.status == SlotStatus::Open && (off(at) <= LATE_PLACE_M || over_then)
                 });
             match late {
                 Some((task, slot)) => self.laid(now, agent, task, slot, Some(brick), None),

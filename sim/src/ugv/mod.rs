@@ -95,6 +95,9 @@ pub struct Ugv {
     pub arm: Arm,
     pub magnet: Magnet,
     pub deck: Vec<Option<DeckItem>>,
+    /// The fixture whose clamp is open for the brick the magnet lets go next
+    /// ([`World::stow`](crate::world::World::stow)).
+    pub stow_into: Option<u32>,
     pub gps: Drift,
 }
 
@@ -149,6 +152,7 @@ impl Ugv {
             drive: Drive::default(),
             arm,
             magnet: Magnet::default(),
+            stow_into: None,
             gps: Drift::default(),
         };
         let tool_frame = ugv.tool_frame(&start);

@@ -23,8 +23,13 @@ pub const ARM_LIFTS: u32 = 6;
 /// them.
 pub const ARM_HELD_CLEARANCE_M: f64 = 0.02;
 /// How much of a held brick's footprint, on every side, may pass over a neighbour lower than
-/// it should: a brick let go beside another within the GPS error.
+/// it should on the way down to its target: a brick let go beside another within the GPS error.
 pub const ARM_HELD_SIDE_SLACK_M: f64 = 0.03;
+/// The way down to a target is the part of a path whose face stays within this distance of the
+/// target in plan; only there is the footprint taken [`ARM_HELD_SIDE_SLACK_M`] short. Across
+/// the wall, a slack that let an orange brick's edge pass 2 cm into a red one it swung past
+/// knocked the red off (test `a_held_brick_swung_past_a_laid_neighbour_keeps_its_whole_footprint_clear`).
+pub const ARM_HELD_SLACK_NEAR_M: f64 = 0.05;
 /// Bricks whose centre is within this distance of the chassis centre in plan are obstacles to
 /// a held brick: the arm's reach and the longest brick's length.
 pub const ARM_SWEEP_RADIUS_M: f64 = 3.0;
@@ -183,8 +188,9 @@ impl HeldSweep {
     /// base frame `base` (chassis frame), as [`crate::ugv::Arm::move_face_down_path`] moves it.
     /// A move only straight up or down over one point is not checked: that is how a brick goes
     /// onto and off its deck fixture or the wall. The brick's footprint is taken
-    /// [`ARM_HELD_SIDE_SLACK_M`] short on every side, so that a neighbour in its layer a few
-    /// centimetres off does not bar the way down beside it. An obstacle the brick is already on or beside at `from` may
+    /// [`ARM_HELD_SIDE_SLACK_M`] short on every side on the way down to the target
+    /// ([`ARM_HELD_SLACK_NEAR_M`]), so that a neighbour in its layer a few centimetres off does
+    /// not bar the way down beside it, and whole elsewhere. An obstacle the brick is already on or beside at `from` may
     /// be passed over at that height, not lower.
     pub(super) fn clear(
         &self,
@@ -194,7 +200,7 @@ impl HeldSweep {
         path: &[(DVec3, f64)],
         soft: bool,
     ) -> bool {
-        let start = self.at(base, from, from_yaw);
+        let start = self.at(base, from, from_yaw, ARM_HELD_SIDE_SLACK_M);
         let floors: Vec<f64> = self
             .obstacles
             .iter()
@@ -215,6 +221,7 @@ impl HeldSweep {
             }
             _ => false,
         };
+        let target = path.last().map_or(from, |(p, _)| *p).truncate();
         let (mut p0, mut y0) = (from, from_yaw);
         for &(p1, yaw) in path {
             let dyaw = wrap_angle(yaw - y0);
@@ -222,7 +229,13 @@ impl HeldSweep {
                 let n = ((p1.distance(p0) / super::ARM_LINE_STEP_M).ceil() as usize).max(1);
                 for k in 1..=n {
                     let t = k as f64 / n as f64;
-                    let (footprint, bottom) = self.at(base, p0.lerp(p1, t), y0 + dyaw * t);
+                    let face = p0.lerp(p1, t);
+                    let slack = if face.truncate().distance(target) <= ARM_HELD_SLACK_NEAR_M {
+                        ARM_HELD_SIDE_SLACK_M
+                    } else {
+                        0.0
+                    };
+                    let (footprint, bottom) = self.at(base, face, y0 + dyaw * t, slack);
                     if self
                         .obstacles
                         .iter()
@@ -238,9 +251,9 @@ impl HeldSweep {
         true
     }
 
-    /// The brick's footprint and the height of its bottom with the face at `face` (yaw `yaw`)
-    /// in the arm's base frame `base`.
-    fn at(&self, base: &Frame, face: DVec3, yaw: f64) -> (Rect, f64) {
+    /// The brick's footprint, `slack_m` short on every side, and the height of its bottom with
+    /// the face at `face` (yaw `yaw`) in the arm's base frame `base`.
+    fn at(&self, base: &Frame, face: DVec3, yaw: f64, slack_m: f64) -> (Rect, f64) {
         let face = base.compose(&Frame::new(
             face,
             DQuat::from_rotation_z(yaw) * DQuat::from_rotation_x(std::f64::consts::PI),
@@ -249,7 +262,7 @@ impl HeldSweep {
         (
             Rect::new(
                 brick.p_m.truncate(),
-                self.size_m.truncate() - DVec2::splat(2.0 * ARM_HELD_SIDE_SLACK_M),
+                self.size_m.truncate() - DVec2::splat(2.0 * slack_m),
                 crate::bricks::brick_yaw(&brick),
             ),
             brick.p_m.z - self.size_m.z / 2.0,
@@ -378,6 +391,34 @@ mod tests {
         let on_top = DVec3::new(1.2, -1.0, 0.6);
         assert!(clear(on_top, &[(DVec3::new(1.2, -0.5, 0.6), 0.0)], true));
         assert!(!clear(on_top, &[(DVec3::new(1.2, -0.5, 0.55), 0.0)], true));
+    }
+
+    #[test]
+    fn a_held_brick_swung_past_a_laid_neighbour_keeps_its_whole_footprint_clear() {
+        // A 1.8 m brick held by its centre; a laid 0.2 m brick whose top is 0.1 m above the held
+        // brick's bottom, its side 2 cm inside the held brick's path.
+        let s = HeldSweep {
+            local: Frame::new(DVec3::new(0.0, 0.0, 0.1), DQuat::IDENTITY),
+            size_m: DVec3::new(1.8, 0.2, 0.2),
+            obstacles: vec![Obstacle {
+                footprint: Rect::new(DVec2::new(1.0, 0.18), DVec2::new(0.2, 0.2), 0.0),
+                top_m: 0.8,
+                hard: true,
+            }],
+        };
+        let base = Frame::IDENTITY;
+        // Along its length past the neighbour, far from where it goes down: the 2 cm overlap
+        // bars the way.
+        let from = DVec3::new(-0.5, 0.0, 0.8);
+        let past = [(DVec3::new(2.5, 0.0, 0.8), 0.0)];
+        assert!(!s.clear(&base, from, 0.0, &past, false));
+        // Going down beside it, over the target: the GPS error's slack lets it by.
+        let target = DVec3::new(1.0, 0.0, 0.75);
+        let down = [(DVec3::new(1.0, 0.0, 0.8), 0.0), (target, 0.0)];
+        assert!(s.clear(&base, DVec3::new(1.0, 0.0, 1.2), 0.0, &down, false));
+        // Wholly clear of it: clear along the same line.
+        let beside = [(DVec3::new(2.5, -0.1, 0.8), 0.0)];
+        assert!(s.clear(&base, DVec3::new(-0.5, -0.1, 0.8), 0.0, &beside, false));
     }
 
     #[test]

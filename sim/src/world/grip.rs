@@ -17,12 +17,29 @@ impl World {
     /// Switches the magnet. Off releases what it holds (onto the deck when a UGV's tool holds it
     /// over a free fixture); on grips the next plate the face touches.
     pub fn set_magnet(&mut self, agent: &AgentId, on: bool) -> Result<(), SimError> {
+        if let Vehicle::Ugv(u) = self.vehicle_mut(agent)? {
+            // A clamp opened for a stow closes again once the magnet is on for the next brick.
+            if on {
+                u.stow_into = None;
+            }
+        }
         let m = self.vehicle_mut(agent)?.magnet_mut();
         if on && !m.on {
             m.failed_on = None;
         }
         m.on = on;
         Ok(())
+    }
+
+    /// Switches a UGV's magnet off over deck fixture `fixture` with its clamp open: the brick it
+    /// lets go is clamped there if it lies within [`DECK_CAPTURE_M`] of the fixture and the
+    /// fixture is free. A brick let go any other way is never clamped: over the wall beside the
+    /// chassis, a brick laid where an empty outer fixture happened to stand rode off with the
+    /// UGV and swept the run (test
+    /// `a_brick_let_go_over_a_free_fixture_is_clamped_only_when_stowed_there`).
+    pub fn stow(&mut self, agent: &AgentId, fixture: u32) -> Result<(), SimError> {
+        self.ugv_mut(agent)?.stow_into = Some(fixture);
+        self.set_magnet(agent, false)
     }
 
     /// Lets go of what the magnet holds now, without waiting for the next step (a crash, the
@@ -170,14 +187,15 @@ impl World {
             agent: agent.clone(),
             brick,
         });
-        // A UGV letting go over a free deck fixture clamps the brick there.
+        // A UGV stowing over a free deck fixture clamps the brick there ([`World::stow`]).
         let size = self.bricks[brick.0 as usize].size_m;
-        let Vehicle::Ugv(u) = &self.vehicles[i] else {
+        let Vehicle::Ugv(u) = &mut self.vehicles[i] else {
             return;
         };
+        let open = u.stow_into.take();
         let chassis = u.chassis(&self.physics.bodies);
-        let slot = (0..u.deck.len() as u32).find(|s| {
-            u.deck[*s as usize].is_none()
+        let slot = open.filter(|s| {
+            u.deck.get(*s as usize).is_some_and(Option::is_none)
                 && chassis
                     .compose(&u.deck_slot(*s, size.x, size.z))
                     .p_m

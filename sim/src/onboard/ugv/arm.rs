@@ -18,6 +18,12 @@ pub const PICK_LIFT_FLOOR_M: f64 = 0.15;
 /// The lowest the arm comes over a drop before it goes straight down, when it cannot reach
 /// higher.
 pub const DROP_APPROACH_FLOOR_M: f64 = 0.05;
+/// How long the arm waits after switching the magnet on: the gripper goes on down with it on,
+/// and the hold is waited for on the plate (`WaitHold`), so only the switch itself.
+pub const MAGNET_ON_SECS: f64 = 0.05;
+/// How long the arm waits over a brick it let go before it moves: the brick settles free of
+/// the face.
+pub const MAGNET_OFF_SECS: f64 = 0.3;
 
 impl UgvMachine {
     /// The gripper face to its height over a target, by the first of the arm's ways there that
@@ -87,17 +93,27 @@ impl UgvMachine {
         })
     }
 
-    /// The magnet on or off, and a moment for it to take effect.
+    /// The magnet on or off, and a moment for it to take effect ([`MAGNET_ON_SECS`],
+    /// [`MAGNET_OFF_SECS`]).
     pub(super) fn magnet(&mut self, ctx: &mut Ctx<'_>, agent: &AgentId) -> Result<StageResult, SimError> {
         let dt = ctx.dt;
-        let Some(Stage::Magnet { on, elapsed }) = self.stages.front_mut() else {
+        let Some(Stage::Magnet {
+            on,
+            into_fixture,
+            elapsed,
+        }) = self.stages.front_mut()
+        else {
             unreachable!("step dispatches only a Magnet stage here");
         };
         if *elapsed == 0.0 {
-            ctx.world.set_magnet(agent, *on)?;
+            match into_fixture {
+                Some(k) => ctx.world.stow(agent, *k)?,
+                None => ctx.world.set_magnet(agent, *on)?,
+            }
         }
         *elapsed += dt;
-        Ok(if *elapsed >= 0.3 {
+        let wait = if *on { MAGNET_ON_SECS } else { MAGNET_OFF_SECS };
+        Ok(if *elapsed >= wait - 1e-9 {
             StageResult::Done
         } else {
             StageResult::Running

@@ -11,7 +11,7 @@ use mason_planner::mission::AgentId;
 
 use super::{Stage, UgvMachine};
 use crate::convert::Frame;
-use crate::onboard::route::{ARRIVE_M, Grid, WAYPOINT_PASS_M, follow, turn_rate};
+use crate::onboard::route::{ARRIVE_M, BRAKE_FRACTION, Grid, WAYPOINT_PASS_M, follow, turn_rate};
 use crate::onboard::{ControlSample, Ctx, StageResult};
 use crate::perception::CameraId;
 use crate::world::{SimError, World};
@@ -21,8 +21,14 @@ use crate::world::{SimError, World};
 pub const APPROACH_HOLD_M: f64 = 0.6;
 /// A drive that has not arrived after this long is given up.
 pub const DRIVE_TIMEOUT_SECS: f64 = 240.0;
-/// The longest it backs out for (at 0.5 m/s).
+/// The longest it backs out for.
 pub const REVERSE_TIMEOUT_SECS: f64 = 16.0;
+/// The slowest the chassis backs out and closes the last of an approach: a drive that brakes
+/// to a stop at a point would crawl the last centimetres, and at 5 cm/s the last 15 cm of an
+/// approach took 3 s (test `the_approach_closes_on_the_stand_off_without_crawling`).
+pub const CREEP_MPS: f64 = 0.15;
+/// The fastest the front-camera approach closes on a brick.
+pub const APPROACH_MAX_MPS: f64 = 0.5;
 /// Clearance kept around obstacles by routes: the chassis' half diagonal and a margin.
 pub const ROUTE_CLEARANCE_M: f64 = 0.75;
 /// Margin kept between what a turn on the spot sweeps (the chassis, and the ends of long bricks
@@ -161,7 +167,8 @@ impl UgvMachine {
         })
     }
 
-    /// Straight back out of a stand-off, the way it came in, until clear.
+    /// Straight back out of a stand-off, the way it came in, until clear: as fast as the chassis
+    /// may go while it can still brake to a stop where it is clear.
     pub(super) fn reverse(
         &mut self,
         ctx: &mut Ctx<'_>,
@@ -178,15 +185,15 @@ impl UgvMachine {
             unreachable!("step dispatches only a Reverse stage here");
         };
         *elapsed += dt;
-        Ok(
-            if est.p_m.truncate().distance(*from) >= *distance_m || *elapsed > REVERSE_TIMEOUT_SECS {
-                ctx.world.command_drive(agent, 0.0, 0.0)?;
-                StageResult::Done
-            } else {
-                ctx.world.command_drive(agent, -0.5, 0.0)?;
-                StageResult::Running
-            },
-        )
+        let left_m = *distance_m - est.p_m.truncate().distance(*from);
+        Ok(if left_m <= 0.0 || *elapsed > REVERSE_TIMEOUT_SECS {
+            ctx.world.command_drive(agent, 0.0, 0.0)?;
+            StageResult::Done
+        } else {
+            let v = braking_speed(left_m, &self.model.limits).max(CREEP_MPS);
+            ctx.world.command_drive(agent, -v, 0.0)?;
+            StageResult::Running
+        })
     }
 
     /// The seed's front-camera approach to the stand-off: area to speed, centre error to yaw
@@ -240,8 +247,12 @@ impl UgvMachine {
                         (0.2, 0.0)
                     }
                 };
-                // Never past the stand-off the layout gives, and gently near it.
-                let v = v.clamp(0.05, 0.5).min(0.8 * left);
+                // Never past the stand-off the layout gives, braking to it. Where the brick
+                // fills the view the area law asks to stop short of the stand-off, and the
+                // rest is closed at the creep speed.
+                let v = v
+                    .clamp(CREEP_MPS, APPROACH_MAX_MPS)
+                    .min(braking_speed(left, &self.model.limits).max(CREEP_MPS));
                 let w = if left < APPROACH_HOLD_M {
                     2.0 * wrap_angle(*heading - crate::bricks::brick_yaw(&est))
                 } else {
@@ -252,6 +263,13 @@ impl UgvMachine {
             StageResult::Running
         })
     }
+}
+
+/// The fastest the chassis may go `left_m` short of a stop and still brake to it, braking at
+/// [`BRAKE_FRACTION`] of its limit, as routes do.
+fn braking_speed(left_m: f64, limits: &mason_planner::mission::UgvLimits) -> f64 {
+    let brake = BRAKE_FRACTION * limits.max_accel_mps2;
+    limits.max_speed_mps.min((2.0 * brake * left_m.max(0.0)).sqrt())
 }
 
 #[cfg(test)]

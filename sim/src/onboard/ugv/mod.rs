@@ -107,6 +107,8 @@ enum Stage {
     },
     Magnet {
         on: bool,
+        /// Switched off into this deck fixture, its clamp open ([`World::stow`]).
+        into_fixture: Option<u32>,
         elapsed: f64,
     },
     WaitHold {
@@ -165,7 +167,20 @@ impl Stage {
     }
 
     fn magnet(on: bool) -> Stage {
-        Stage::Magnet { on, elapsed: 0.0 }
+        Stage::Magnet {
+            on,
+            into_fixture: None,
+            elapsed: 0.0,
+        }
+    }
+
+    /// The magnet off over deck fixture `k`, its clamp open for the brick.
+    fn stow(k: u32) -> Stage {
+        Stage::Magnet {
+            on: false,
+            into_fixture: Some(k),
+            elapsed: 0.0,
+        }
     }
 }
 

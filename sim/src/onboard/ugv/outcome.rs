@@ -93,7 +93,7 @@ pub(super) fn restow_stages(k: u32, colour: Colour) -> [Stage; 5] {
     [
         Stage::arm(Target::Deck(k), 0.3),
         Stage::arm(Target::Deck(k), 0.01),
-        Stage::magnet(false),
+        Stage::stow(k),
         Stage::Home { started: false },
         Stage::CheckStowed { slot: k, colour },
     ]

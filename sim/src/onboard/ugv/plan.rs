@@ -195,7 +195,7 @@ impl UgvMachine {
             Stage::arm(Target::Looked, PICK_GRIP_HEIGHTS_M[2]),
             Stage::arm(Target::Deck(slot), 0.3),
             Stage::arm(Target::Deck(slot), 0.01),
-            Stage::magnet(false),
+            Stage::stow(slot),
             Stage::Home { started: false },
             Stage::CheckStowed { slot, colour },
         ]);
