@@ -31,16 +31,28 @@ impl GroundStation {
     }
 
     pub(super) fn on_status(&mut self, now: f64, agent: &AgentId, task: TaskId, status: ReportedStatus) {
+        if let ReportedStatus::Laid { look } = status
+            && self
+                .tasks
+                .get(task)
+                .is_some_and(|t| t.state == TaskState::Cancelled && &t.agent == agent)
+        {
+            self.laid_after_cancel(now, agent, task, look);
+            return;
+        }
         // Vehicles repeat a task's last status until they are sure it arrived (the link loses
         // messages): a repeat of the state the task is already in changes nothing.
+        // So is an engagement repeated into a silence, heard after the station took the task
+        // back.
         let repeat = matches!(
             (self.tasks.get(task).map(|t| t.state), status),
-            (Some(TaskState::Engaged), ReportedStatus::Engaged)
-                | (
-                    Some(TaskState::Completed),
-                    ReportedStatus::Completed | ReportedStatus::Laid { .. }
-                )
-                | (Some(TaskState::Failed), ReportedStatus::Failed(_))
+            (
+                Some(TaskState::Engaged | TaskState::Cancelled),
+                ReportedStatus::Engaged
+            ) | (
+                Some(TaskState::Completed),
+                ReportedStatus::Completed | ReportedStatus::Laid { .. }
+            ) | (Some(TaskState::Failed), ReportedStatus::Failed(_))
         );
         if repeat && self.tasks.get(task).is_some_and(|t| &t.agent == agent) {
             return;
@@ -183,6 +195,24 @@ impl GroundStation {
             Some(offset_m) => {
                 self.log(now, Some(agent), EventKind::PlaceMissed { task, slot, offset_m });
             }
+        }
+    }
+
+    /// The report of a place that `agent` finished while its link was down, after the station
+    /// had taken the task back: the brick went where its look says, if its slot is still open
+    /// and the station still counts the brick on the vehicle (a repeat of the report changes
+    /// nothing). Without the report the station could only guess from where the vehicle was
+    /// (`LATE_PLACE_M`), and booked laid a brick that came to rest propped askew on the wall.
+    /// Test: `a_place_reported_after_its_task_was_taken_back_is_judged_by_its_look`.
+    fn laid_after_cancel(&mut self, now: f64, agent: &AgentId, task: TaskId, look: PlaceLook) {
+        let Some(TaskKind::Place { slot, colour, .. }) = self.tasks.get(task).map(|t| t.kind.clone()) else {
+            return;
+        };
+        if self.dashboard.slot(slot).status != SlotStatus::Open {
+            return;
+        }
+        if let Some(brick) = self.take_carried(agent, colour) {
+            self.laid(now, agent, task, slot, Some(brick), Some(look));
         }
     }
 

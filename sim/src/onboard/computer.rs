@@ -166,14 +166,15 @@ impl Onboard {
         }
         self.send_when_due(ctx)?;
         self.lost_link_failsafe(ctx)?;
-        if self.frozen || self.link_hold {
+        let looking = matches!(&self.machine, Machine::Uav(m) if m.looking_after_place());
+        if self.frozen || self.link_hold && !looking {
             return match &mut self.machine {
                 Machine::Uav(m) => m.hold(ctx.world, &self.agent),
                 Machine::Ugv(m) => m.stop(ctx.world, &self.agent),
             };
         }
         let Some(TaskInHand { id: task, kind }) = self.task.clone() else {
-            if ctx.now >= self.query_at && self.unconfirmed.is_none() {
+            if ctx.now >= self.query_at && !self.unconfirmed.as_ref().is_some_and(|u| u.repeating()) {
                 self.query_at = ctx.now + QUERY_RESEND_SECS;
                 ctx.out.push(ToStation::TaskQuery {
                     agent: self.agent.clone(),
@@ -256,6 +257,7 @@ impl Onboard {
         self.unconfirmed = Some(Unconfirmed {
             msg: report,
             repeats_left: STATUS_REPEATS - 1,
+            sent_at_secs: ctx.now,
         });
         Ok(())
     }

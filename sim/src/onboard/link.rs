@@ -9,18 +9,32 @@ use crate::world::{SimError, World};
 
 /// A query with no answer is sent again after this long.
 pub const QUERY_RESEND_SECS: f64 = 3.0;
-/// A task's final status is sent this many times, a telemetry period apart, before the
-/// vehicle asks for new work: one lost report must not look like a vehicle that forgot its task.
-/// So is its engagement: the station takes back a task it does not hear engaged in time, and a
-/// task can take longer than that.
+/// A task's final status is sent at least this many times, a telemetry period apart, before
+/// the vehicle asks for new work: one lost report must not look like a vehicle that forgot its
+/// task. So is its engagement: the station takes back a task it does not hear engaged in time,
+/// and a task can take longer than that.
 pub const STATUS_REPEATS: u32 = 3;
 
-/// The last status sent (a task's engagement or its end), still to be repeated.
+/// The last status sent (a task's engagement or its end), and how often it is still to be
+/// repeated.
 #[derive(Debug, Clone)]
 pub(super) struct Unconfirmed {
     pub(super) msg: ToStation,
-    /// Telemetry periods it is still to be sent in.
+    /// Telemetry periods it is still to be sent in; none once its repeats are done.
     pub(super) repeats_left: u32,
+    /// When it was first sent. A vehicle whose link goes silent with its last status sent after
+    /// the last it heard of the station (into the silence, perhaps, and lost with every repeat)
+    /// repeats it again through the silence, not counting, and [`STATUS_REPEATS`] times once
+    /// heard: without it the station could only guess how the task ended (a place's look above
+    /// all). Test: `a_report_made_while_the_station_is_silent_is_sent_until_it_is_heard`.
+    pub(super) sent_at_secs: f64,
+}
+
+impl Unconfirmed {
+    /// Still being repeated: the vehicle asks for no new work meanwhile.
+    pub(super) fn repeating(&self) -> bool {
+        self.repeats_left > 0
+    }
 }
 
 impl Onboard {
@@ -63,6 +77,7 @@ impl Onboard {
                 self.unconfirmed = Some(Unconfirmed {
                     msg: engaged,
                     repeats_left: STATUS_REPEATS - 1,
+                    sent_at_secs: now,
                 });
             }
             ToVehicle::NoTask { retry_after_secs, .. } => {
@@ -111,24 +126,30 @@ impl Onboard {
         Ok(())
     }
 
-    /// Each telemetry period: a heartbeat, telemetry, and the status still being repeated.
+    /// Each telemetry period: a heartbeat, telemetry, and the status still being repeated. In a
+    /// silence the status goes before the telemetry, as at a task's end: the station, hearing
+    /// the vehicle again, reconciles what it carries from its telemetry, and a place's report
+    /// must reach it first. (Heard, the order stays as it was: the link draws its losses
+    /// message by message, and trials without a silence keep their course.)
     pub(super) fn send_when_due(&mut self, ctx: &mut Ctx<'_>) -> Result<(), SimError> {
         if ctx.now >= self.next_telemetry {
             self.next_telemetry = ctx.now + self.telemetry_period;
             ctx.out.push(ToStation::Heartbeat {
                 agent: self.agent.clone(),
             });
-            ctx.out.push(self.telemetry(ctx.world)?);
-            if let Some(Unconfirmed {
-                msg,
-                repeats_left: left,
-            }) = &mut self.unconfirmed
-            {
-                ctx.out.push(msg.clone());
-                *left -= 1;
-                if *left == 0 {
-                    self.unconfirmed = None;
+            let telemetry = self.telemetry(ctx.world)?;
+            let silent = self.link_hold;
+            if !silent {
+                ctx.out.push(telemetry.clone());
+            }
+            if let Some(unconfirmed) = self.unconfirmed.as_mut().filter(|u| u.repeating()) {
+                ctx.out.push(unconfirmed.msg.clone());
+                if !silent {
+                    unconfirmed.repeats_left -= 1;
                 }
+            }
+            if silent {
+                ctx.out.push(telemetry);
             }
         }
         Ok(())
@@ -141,6 +162,12 @@ impl Onboard {
         let silent = ctx.now - self.last_heard > self.link_timeout;
         if silent != self.link_hold {
             self.link_hold = silent;
+            if let Some(unconfirmed) = &mut self.unconfirmed
+                && silent
+                && unconfirmed.sent_at_secs > self.last_heard
+            {
+                unconfirmed.repeats_left = STATUS_REPEATS;
+            }
             if let Machine::Uav(m) = &mut self.machine
                 && !self.frozen
             {
@@ -222,15 +249,69 @@ mod tests {
             .receive(0.0, &mut world, ToVehicle::Assign { task, kind }, &mut out)
             .unwrap_or_else(|e| panic!("{e}"));
         run_to(&mut world, &mut onboard, &mut oracle, &mut out, 4.0 * period);
-        let engaged = out
-            .iter()
+        assert_eq!(engaged(&out, task), STATUS_REPEATS, "{out:?}");
+        assert!(onboard.task.is_some(), "the drive is still under way");
+        assert!(!out.iter().any(|m| matches!(m, ToStation::TaskQuery { .. })));
+    }
+
+    /// How many times `out` reports `task` engaged.
+    fn engaged(out: &[ToStation], task: TaskId) -> u32 {
+        out.iter()
             .filter(|m| {
                 matches!(m, ToStation::TaskStatus { task: t, status: ReportedStatus::Engaged, .. } if *t == task)
             })
-            .count();
-        assert_eq!(engaged as u32, STATUS_REPEATS, "{out:?}");
-        assert!(onboard.task.is_some(), "the drive is still under way");
+            .count() as u32
+    }
+
+    #[test]
+    fn a_report_made_while_the_station_is_silent_is_sent_until_it_is_heard() {
+        let (period, timeout) = (0.5, 10.0);
+        let (mut world, mut oracle, mut onboard, home) = ugv1_onboard(period, timeout);
+        let task = TaskId(7);
+        // A short drive, over before the vehicle notices the silence that follows its start.
+        let kind = TaskKind::ReturnHome {
+            position_m: home + DVec2::new(0.0, 0.3),
+            corridor_m: None,
+            discard: false,
+        };
+        let mut out = Vec::new();
+        onboard
+            .receive(0.0, &mut world, ToVehicle::Assign { task, kind }, &mut out)
+            .unwrap_or_else(|e| panic!("{e}"));
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout - 1.0);
+        assert!(onboard.task.is_none(), "the drive is done");
+        let reported = |out: &[ToStation]| {
+            out.iter()
+                .filter(|m| matches!(m, ToStation::TaskStatus { task: t, status: ReportedStatus::Completed, .. } if *t == task))
+                .count() as u32
+        };
+        assert_eq!(reported(&out), STATUS_REPEATS, "{out:?}");
+        // Silent past the time-out: the report, sent after the station was last heard, goes
+        // again every period, ahead of the telemetry, and no query for new work with it.
+        out.clear();
+        let heard_at = 2.0 * timeout;
+        run_to(&mut world, &mut onboard, &mut oracle, &mut out, heard_at);
+        assert!(onboard.holding_for_link());
+        assert!(reported(&out) >= 15, "{out:?}");
+        let report_then_telemetry = out
+            .windows(2)
+            .any(|w| matches!(w, [ToStation::TaskStatus { .. }, ToStation::Telemetry { .. }]));
+        assert!(report_then_telemetry, "{out:?}");
         assert!(!out.iter().any(|m| matches!(m, ToStation::TaskQuery { .. })));
+        // Heard again: its repeats, then a query.
+        out.clear();
+        onboard
+            .receive(heard_at, &mut world, ToVehicle::Heartbeat, &mut Vec::new())
+            .unwrap_or_else(|e| panic!("{e}"));
+        run_to(
+            &mut world,
+            &mut onboard,
+            &mut oracle,
+            &mut out,
+            heard_at + 4.0 * period,
+        );
+        assert_eq!(reported(&out), STATUS_REPEATS, "{out:?}");
+        assert!(out.iter().any(|m| matches!(m, ToStation::TaskQuery { .. })));
     }
 
     #[test]

@@ -183,3 +183,48 @@ fn a_brick_gone_while_the_link_was_down_far_from_its_slot_was_dropped() {
             .any(|e| matches!(e.kind, EventKind::BrickDropped { .. }))
     );
 }
+
+#[test]
+fn a_place_reported_after_its_task_was_taken_back_is_judged_by_its_look() {
+    let mut s = station();
+    let a = AgentId::new("uav1");
+    let (slot, at) = lose_link_while_placing(&mut s, &a);
+    let task = s
+        .tasks()
+        .all()
+        .find(|t| t.state == TaskState::Cancelled && matches!(t.kind, TaskKind::Place { .. }))
+        .map(|t| t.id)
+        .unwrap();
+    let status = |status| ToStation::TaskStatus {
+        agent: a.clone(),
+        task,
+        status,
+    };
+    // Heard again: its engagement repeated into the silence, then its report, the look after
+    // the place seeing the brick far off its slot, then telemetry by the slot without it.
+    let off_m = 3.0 * s.mission.rules.scoring.position_tolerance_m;
+    s.handle(60.0, status(ReportedStatus::Engaged));
+    let laid = ReportedStatus::Laid {
+        look: PlaceLook::OnWall { offset_m: off_m },
+    };
+    s.handle(60.0, status(laid));
+    s.handle(60.0, empty_handed(&a, at + DVec3::Z * 1.0));
+    s.handle(60.5, status(laid));
+    assert!(
+        matches!(
+            s.dashboard().slot(slot).status,
+            SlotStatus::Completed { ref by, missed_by_m: Some(m), .. } if *by == a && m == off_m
+        ),
+        "{:?}",
+        s.dashboard().slot(slot).status
+    );
+    assert_eq!(s.dashboard().points, 0.0);
+    assert!(
+        !s.events().iter().any(|e| matches!(
+            e.kind,
+            EventKind::BrickDropped { .. } | EventKind::Rejected { .. }
+        )),
+        "{:?}",
+        s.events()
+    );
+}

@@ -182,13 +182,20 @@ impl UavMachine {
         world.command_uav(agent, UavSetpoint::Position { p_m: p, yaw_rad: yaw })
     }
 
+    /// Looking at the brick it has just let go (the look after a place). It goes on with it
+    /// through a silence: clear over the drop, with nothing in the gripper, it makes the look
+    /// the station needs to judge the place, and holds over the drop after it.
+    pub fn looking_after_place(&self) -> bool {
+        matches!(self.stages.front(), Some(Stage::Check { .. }))
+    }
+
     /// The next hold is where it is then, not where the last one was.
     pub fn forget_hold(&mut self) {
         self.hold = None;
     }
 
     /// Where a hold for a lost link begins: where the vehicle is, or, on its way down to a
-    /// drop (settling over it, or letting go), straight up to [`OBSERVE_HEIGHT_M`] over the
+    /// drop (settling over it, letting go, or looking at what it let go), straight up to [`OBSERVE_HEIGHT_M`] over the
     /// drop, in the column it was given for the place. Held low over a wall for the length of
     /// the silence, the fix's height wanders and the brick comes down on the wall: a UAV did, fell
     /// off it, and the others gave way to it for the rest of the trial.
@@ -196,11 +203,12 @@ impl UavMachine {
         self.hold = None;
         let drop = self.stages.iter().find_map(|s| match s {
             Stage::Settle { to, .. } => Some(*to),
+            Stage::Check { drop, .. } => Some(*drop),
             _ => None,
         });
         let down_to_drop = matches!(
             self.stages.front(),
-            Some(Stage::Settle { .. } | Stage::Release { .. })
+            Some(Stage::Settle { .. } | Stage::Release { .. } | Stage::Check { .. })
         );
         if let (true, Some(drop)) = (down_to_drop, drop) {
             let est = Self::estimate(world, agent)?;
