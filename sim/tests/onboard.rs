@@ -223,6 +223,34 @@ fn a_uav_picks_with_the_pd_laws_and_places_by_the_channel() {
     }
 }
 
+#[test]
+fn a_uav_sent_home_to_discard_its_brick_lets_it_go() {
+    let mut world = World::new(&Mission::default()).unwrap();
+    let mut oracle = Oracle::new(&world);
+    let agent = AgentId::new("uav1");
+    let home = world.vehicle_frame(&agent).unwrap().p_m.truncate();
+    let mut m = M::Uav(uav(&world, "uav1"));
+    let pick = pick_task(&world, WallKind::Uav, Colour::Red);
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &pick, 120.0);
+    assert_eq!(r, StageResult::Done);
+    let held = |w: &World| {
+        w.bricks()
+            .iter()
+            .any(|b| b.state == BrickState::Gripped { agent: agent.clone() })
+    };
+    assert!(held(&world));
+    let home_task = TaskKind::ReturnHome {
+        position_m: home,
+        corridor_m: Some(5.0),
+        discard: true,
+    };
+    let (r, _) = run(&mut world, &mut oracle, &mut m, &agent, &home_task, 120.0);
+    assert_eq!(r, StageResult::Done);
+    world.step(1.0).unwrap();
+    assert!(!held(&world), "still holds its brick at home");
+    assert!(matches!(&m, M::Uav(u) if u.carrying.is_none()));
+}
+
 /// The UGV wall's first slot of `colour` on the ground layer.
 fn first_ugv_slot(world: &World, colour: Colour) -> mason_planner::layout::Slot {
     world

@@ -36,17 +36,20 @@ impl GroundStation {
             .collect();
         let mut lost = Vec::new();
         let mut remaining = telemetry.carrying.clone();
-        // A brick being placed may leave the gripper before the place is reported done.
-        let mut placing = match self.tasks.live(agent).map(|t| &t.kind) {
+        // A brick being placed may leave the gripper before the place is reported done; so may
+        // those of a vehicle sent home to discard them (the task's end removes them).
+        let live = self.tasks.live(agent).map(|t| &t.kind);
+        let mut placing = match live {
             Some(TaskKind::Place { colour, .. } | TaskKind::Stage { colour, .. }) => Some(*colour),
             _ => None,
         };
+        let discarding = matches!(live, Some(TaskKind::ReturnHome { discard: true, .. }));
         for (brick, colour) in record.carrying.iter().zip(&believed) {
             if let Some(i) = remaining.iter().position(|c| c == colour) {
                 remaining.remove(i);
             } else if placing == Some(*colour) {
                 placing = None;
-            } else {
+            } else if !discarding {
                 lost.push(*brick);
             }
         }

@@ -100,7 +100,9 @@ impl UavMachine {
                 });
             }
             TaskKind::Stage { colour, pose, .. } => self.plan_stage(world, *colour, pose, yaw_now, transit),
-            TaskKind::ReturnHome { position_m, .. } => {
+            TaskKind::ReturnHome {
+                position_m, discard, ..
+            } => {
                 self.stages.push_back(Stage::Fly {
                     path: transit(*position_m, 1.0 + self.model.gripper_offset_m),
                     yaw: yaw_now,
@@ -108,6 +110,12 @@ impl UavMachine {
                     elapsed: 0.0,
                 });
                 self.stages.push_back(Stage::Land { elapsed: 0.0 });
+                // Sent home to discard what it carries: landed on it, it lets it go. The station
+                // books it removed; a UAV that kept it reported it on every telemetry after.
+                // Test: `a_uav_sent_home_to_discard_its_brick_lets_it_go`.
+                if *discard && self.carrying.is_some() {
+                    self.stages.push_back(Stage::Release { elapsed: 0.0 });
+                }
             }
         }
         Ok(())
