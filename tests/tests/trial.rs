@@ -166,33 +166,46 @@ fn scoring_follows_the_rule_and_measures_each_brick() {
 
 #[test]
 fn a_brick_seen_to_miss_its_slot_is_not_counted_as_laid() {
+    use mason_planner::dashboard::SlotStatus;
     let mut mission = Mission::embedded_default().unwrap();
     // A tolerance tighter than the UAVs' placement error (about 2 cm on average), so that some
     // places in the first five minutes miss, and the vehicles see it.
     mission.rules.scoring.position_tolerance_m = 0.015;
     let (trial, report) = run(&mission, Vec::new(), 300.0);
     assert!(report.places_seen_missed >= 1, "{report:#?}");
-    let laid_with_points: usize = report
-        .per_agent
-        .iter()
-        .filter(|(a, _)| a.0.starts_with("uav"))
-        .map(|(_, c)| c.placed as usize)
-        .sum();
-    // The station's count of UAV bricks laid does not run ahead of the wall as it stands.
-    assert!(
-        laid_with_points <= report.placed_uav_wall,
-        "the station counts {laid_with_points} laid, {} stand",
-        report.placed_uav_wall
-    );
-    // The station's points are those of the bricks laid and not seen to miss.
     let d = trial.station().dashboard();
+    let booked = |missed: bool| {
+        d.slots
+            .iter()
+            .filter(|s| matches!(s.status, SlotStatus::Completed { missed_by_m, .. } if missed_by_m.is_some() == missed))
+            .map(|s| s.id)
+            .collect::<Vec<_>>()
+    };
+    // A place seen to miss is not booked laid too, nor counted in its vehicle's bricks laid.
+    let events = trial.station().events();
+    let task_of = |laid: bool| {
+        events
+            .iter()
+            .filter_map(move |e| match e.kind {
+                EventKind::Placed { task, .. } if laid => Some(task),
+                EventKind::PlaceMissed { task, .. } if !laid => Some(task),
+                _ => None,
+            })
+            .collect::<Vec<_>>()
+    };
+    let (laid, missed) = (task_of(true), task_of(false));
+    assert_eq!(missed.len(), booked(true).len(), "{events:?}");
+    assert!(!missed.iter().any(|t| laid.contains(t)), "{events:?}");
+    let laid_by_agents: usize = report.per_agent.values().map(|c| c.placed as usize).sum();
+    assert_eq!(laid_by_agents, laid.len(), "{report:#?}");
+    // The station's points are those of the bricks laid and not seen to miss.
     let counted: f64 = d
         .slots
         .iter()
         .filter(|s| {
             matches!(
                 s.status,
-                mason_planner::dashboard::SlotStatus::Completed {
+                SlotStatus::Completed {
                     missed_by_m: None,
                     ..
                 }
@@ -204,6 +217,18 @@ fn a_brick_seen_to_miss_its_slot_is_not_counted_as_laid() {
         (d.points - counted).abs() < 1e-9,
         "{} against {counted}",
         d.points
+    );
+    // And the look sees real misses: a slot it saw missed is empty on the wall as scored. It
+    // cannot judge every place at this tolerance: it measures the brick from where the vehicle
+    // let it go, and misses the ~2 cm by which the vehicle's alignment on its neighbour can be
+    // off, so near the tolerance it can judge either way (at the mission's 10 cm the station's
+    // picture and the wall agree, held by the fault schedule's trial below).
+    let score = scoring::score(trial.world());
+    let empty_on_wall = |slot| score.slots.iter().any(|s| s.slot == slot && s.brick.is_none());
+    assert!(
+        booked(true).into_iter().any(empty_on_wall),
+        "seen missed: {:?}; {report:#?}",
+        booked(true)
     );
 }
 
@@ -681,27 +706,56 @@ fn under_the_drop_zone_uavs_stage_ugv_bricks_that_the_ugv_picks_and_lays_on_two_
 
 #[test]
 fn a_uav_that_loses_its_link_on_its_way_down_to_a_drop_holds_clear_of_the_wall() {
-    // Seed 13: uav3 is settling over its drop on the UAV wall when the schedule's comm loss
-    // begins at 300 s. Held where it was, 2.2 m up, its brick came down on the wall at 343 s
-    // and it fell; it now climbs to the observe height over the drop and holds there.
+    use mason_sim::onboard::{Machine, Onboard, TaskInHand};
+    // The comm loss begins as uav3 goes down to a drop on the UAV wall (its first after two
+    // minutes; seed 13, where the issue's comm loss once caught it so). Held where it was, 2.2 m
+    // up, its brick came down on the wall and it fell; it climbs to the observe height over the
+    // drop and holds there.
     let mission = Mission {
         seed: 13,
         ..Mission::embedded_default().unwrap()
     };
     let uav3 = AgentId::new("uav3");
+    let stage = |o: &Onboard| match (&o.machine, &o.task) {
+        (
+            Machine::Uav(m),
+            Some(TaskInHand {
+                kind: mason_planner::messages::TaskKind::Place { .. },
+                ..
+            }),
+        ) => m.stage_name(),
+        _ => None,
+    };
+    let mut trial = Trial::new(&mission, Vec::new()).unwrap();
+    // After the look at the reference, the settle over the drop itself.
+    let mut looked = false;
+    loop {
+        let now = trial.time_secs();
+        assert!(now < 900.0, "uav3 never went down to a drop");
+        let at = trial.onboard().iter().find(|o| o.agent == uav3).and_then(stage);
+        looked = (looked || at == Some("look at the reference")) && at.is_some();
+        if now > 120.0 && looked && at == Some("settle") {
+            break;
+        }
+        trial.step().unwrap();
+    }
+    let from = trial.time_secs();
+    trial.inject(Fault::CommLoss {
+        agent: uav3.clone(),
+        from_secs: from,
+        to_secs: from + 60.0,
+    });
     let mut lowest_in_silence = f64::INFINITY;
-    let mut trial = Trial::new(&mission, issue_faults()).unwrap();
-    let report = trial
-        .run(420.0, |t| {
-            let w = t.world();
-            if (310.0..=360.0).contains(&w.time_secs()) {
-                lowest_in_silence = lowest_in_silence.min(w.vehicle_frame(&uav3).unwrap().p_m.z);
-            }
-        })
-        .unwrap();
+    while trial.time_secs() < from + 120.0 {
+        trial.step().unwrap();
+        let w = trial.world();
+        if (from + 10.0..=from + 60.0).contains(&w.time_secs()) {
+            lowest_in_silence = lowest_in_silence.min(w.vehicle_frame(&uav3).unwrap().p_m.z);
+        }
+    }
     assert!(
         lowest_in_silence > 2.8,
-        "uav3 came down to {lowest_in_silence:.2} m while its link was lost"
+        "uav3 came down to {lowest_in_silence:.2} m while its link was lost from {from:.1} s"
     );
-    assert!(report.per_agent[&uav3].placed > 0);
+    assert!(trial.report().per_agent[&uav3].placed > 0);
 }
