@@ -298,7 +298,7 @@ mod tests {
             .any(|w| matches!(w, [ToStation::TaskStatus { .. }, ToStation::Telemetry { .. }]));
         assert!(report_then_telemetry, "{out:?}");
         assert!(!out.iter().any(|m| matches!(m, ToStation::TaskQuery { .. })));
-        // Heard again: its repeats, then a query.
+        // Heard again: its repeats (and the period's copy sent before it noticed), then a query.
         out.clear();
         onboard
             .receive(heard_at, &mut world, ToVehicle::Heartbeat, &mut Vec::new())
@@ -310,7 +310,10 @@ mod tests {
             &mut out,
             heard_at + 4.0 * period,
         );
-        assert_eq!(reported(&out), STATUS_REPEATS, "{out:?}");
+        assert!(
+            (STATUS_REPEATS..=STATUS_REPEATS + 1).contains(&reported(&out)),
+            "{out:?}"
+        );
         assert!(out.iter().any(|m| matches!(m, ToStation::TaskQuery { .. })));
     }
 
