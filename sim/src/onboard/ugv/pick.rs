@@ -8,7 +8,6 @@ use mason_planner::mission::AgentId;
 use super::geometry::locate_plate;
 use super::{LOOK_HEIGHT_M, Stage, UgvMachine};
 use crate::convert::Frame;
-use crate::onboard::shared::trusted_heading;
 use crate::onboard::{Ctx, StageResult};
 use crate::world::SimError;
 
@@ -73,8 +72,6 @@ impl UgvMachine {
                     // in `sim/tests/onboard.rs`).
                     let floor = chassis.inverse_transform_point(*expected).z - PICK_RANGE_SLACK_M;
                     found.p_m.z = found.p_m.z.max(floor);
-                    let layout_yaw = *expected_yaw - crate::bricks::brick_yaw(&est);
-                    found.yaw_rad = trusted_heading(found.yaw_rad, layout_yaw);
                     self.looked = Some(found);
                     self.holding = Some(colour);
                     // The brick's centre lies along its axis, away from the chassis.

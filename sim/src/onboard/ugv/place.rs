@@ -12,7 +12,7 @@ use mason_planner::mission::AgentId;
 use super::{FacePose, LOOK_HEIGHT_M, Stage, UgvMachine};
 use crate::convert::Frame;
 use crate::onboard::look::{CHECK_LOOKS, LetGo, look_at_place};
-use crate::onboard::shared::{nearest_heading, nominal_reference, trusted_heading};
+use crate::onboard::shared::{nearest_heading, nominal_reference};
 use crate::onboard::{Ctx, StageResult};
 use crate::perception::{CameraId, PlaceTarget};
 use crate::world::{SimError, World};
@@ -124,8 +124,7 @@ impl UgvMachine {
                     let (c, sn) = samples
                         .iter()
                         .fold((0.0, 0.0), |(c, s), x| (c + x.1.cos(), s + x.1.sin()));
-                    let yaw = trusted_heading(sn.atan2(c), run_yaw_c);
-                    ((p - nominal_c) * DVec3::new(1.0, 1.0, 0.0), yaw)
+                    ((p - nominal_c) * DVec3::new(1.0, 1.0, 0.0), sn.atan2(c))
                 };
                 let h = ctx.world.mission().bricks.get(s.colour).height_m;
                 let top = slot_c + shift + DVec3::Z * (h / 2.0);
