@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 
 use glam::DVec3;
 use mason_planner::colour::WallKind;
+use mason_planner::layout::SlotId;
 use mason_planner::messages::{STATION_HEARTBEAT_SECS, TaskKind, ToStation};
 use mason_planner::mission::{AgentId, Mission, VehicleModel};
 use mason_planner::rng::{RunRng, subsystem_rng};
@@ -466,6 +467,28 @@ impl Trial {
         scoring::score(&self.world)
     }
 
+    /// The slots of `score` where the station's picture of the walls differs from what stands:
+    /// laid in place as it believes, or not (the report's `station_view_errors` counts them).
+    pub fn station_view_errors(&self, score: &Score) -> Vec<SlotId> {
+        use mason_planner::dashboard::SlotStatus;
+        let d = self.station.dashboard();
+        score
+            .slots
+            .iter()
+            .filter(|stands| {
+                let laid = matches!(
+                    d.slot(stands.slot).status,
+                    SlotStatus::Completed {
+                        missed_by_m: None,
+                        ..
+                    }
+                );
+                laid != stands.brick.is_some()
+            })
+            .map(|stands| stands.slot)
+            .collect()
+    }
+
     pub fn report(&self) -> TrialReport {
         use mason_planner::dashboard::SlotStatus;
         let score = self.score();
@@ -563,20 +586,7 @@ impl Trial {
                 .iter()
                 .filter(|e| matches!(e.kind, mason_planner::station::EventKind::PlaceFell { .. }))
                 .count(),
-            station_view_errors: score
-                .slots
-                .iter()
-                .filter(|stands| {
-                    let laid = matches!(
-                        d.slot(stands.slot).status,
-                        SlotStatus::Completed {
-                            missed_by_m: None,
-                            ..
-                        }
-                    );
-                    laid != stands.brick.is_some()
-                })
-                .count(),
+            station_view_errors: self.station_view_errors(&score).len(),
             min_uav_separation_m: self.min_separation,
             closest_approach: self.closest.clone(),
             ledger: self.world.balance(),

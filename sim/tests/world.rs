@@ -265,6 +265,27 @@ fn the_ugv_drives_within_its_limits() {
 /// Parks the UGV beside its pile's top brick of `colour`, the arm base 0.55 m to its side and
 /// facing along the pile, and grips the brick by its middle plate: the brick, that plate's top
 /// and the brick's heading.
+/// ugv1 grips the top red brick of its pile, lifts it, swings it over deck fixture 0 and lowers
+/// it into the fixture, the magnet still on: the brick and its size.
+fn hold_a_red_brick_on_fixture_0(w: &mut World) -> (BrickId, DVec3) {
+    let ugv1 = agent("ugv1");
+    let (id, target, yaw) = grip_the_top_brick(w, Colour::Red);
+    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.2, yaw)
+        .unwrap();
+    w.step(3.0).unwrap();
+    let chassis = w.vehicle_frame(&ugv1).unwrap();
+    let size = w.bricks()[id.0 as usize].size_m;
+    let slot = chassis.compose(&w.ugv(&ugv1).unwrap().deck_slot(0, size.x, size.z));
+    let slot_yaw = mason_sim::bricks::brick_yaw(&slot);
+    let slot_top = slot.p_m + DVec3::Z * (size.z / 2.0);
+    w.command_arm_face_down(&ugv1, slot_top + DVec3::Z * 0.2, slot_yaw)
+        .unwrap();
+    w.step(4.0).unwrap();
+    w.command_arm_face_down(&ugv1, slot_top, slot_yaw).unwrap();
+    w.step(2.0).unwrap();
+    (id, size)
+}
+
 fn grip_the_top_brick(w: &mut World, colour: Colour) -> (BrickId, DVec3, f64) {
     grip_the_top_brick_from(w, colour, 0.002)
 }
@@ -339,23 +360,9 @@ fn the_magnet_pulls_a_plate_within_its_reach_up_against_the_face() {
 fn the_ugv_arm_picks_from_its_pile_onto_the_deck_and_carries_it() {
     let ugv1 = agent("ugv1");
     let mut w = world();
-    let (id, target, yaw) = grip_the_top_brick(&mut w, Colour::Red);
-    // Lift, swing over deck slot 0, lower into the fixture, let go.
-    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.2, yaw)
-        .unwrap();
-    w.step(3.0).unwrap();
-    let chassis = w.vehicle_frame(&ugv1).unwrap();
-    let u = w.ugv(&ugv1).unwrap();
-    let size = w.bricks()[id.0 as usize].size_m;
+    // Lower into the fixture, let go.
+    let (id, size) = hold_a_red_brick_on_fixture_0(&mut w);
     let h = size.z;
-    let slot = chassis.compose(&u.deck_slot(0, size.x, h));
-    let slot_yaw = mason_sim::bricks::brick_yaw(&slot);
-    let slot_top = slot.p_m + DVec3::Z * (h / 2.0);
-    w.command_arm_face_down(&ugv1, slot_top + DVec3::Z * 0.2, slot_yaw)
-        .unwrap();
-    w.step(4.0).unwrap();
-    w.command_arm_face_down(&ugv1, slot_top, slot_yaw).unwrap();
-    w.step(2.0).unwrap();
     w.stow(&ugv1, 0).unwrap();
     w.step(0.1).unwrap();
     assert_eq!(
@@ -417,20 +424,7 @@ fn a_brick_let_go_over_a_free_fixture_is_clamped_only_when_stowed_there() {
     // Over fixture 0, let go with the magnet switched off (as over the wall): it is not
     // clamped, it falls onto the deck.
     let mut w = world();
-    let (id, target, yaw) = grip_the_top_brick(&mut w, Colour::Red);
-    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.2, yaw)
-        .unwrap();
-    w.step(3.0).unwrap();
-    let chassis = w.vehicle_frame(&ugv1).unwrap();
-    let size = w.bricks()[id.0 as usize].size_m;
-    let slot = chassis.compose(&w.ugv(&ugv1).unwrap().deck_slot(0, size.x, size.z));
-    let slot_yaw = mason_sim::bricks::brick_yaw(&slot);
-    let slot_top = slot.p_m + DVec3::Z * (size.z / 2.0);
-    w.command_arm_face_down(&ugv1, slot_top + DVec3::Z * 0.2, slot_yaw)
-        .unwrap();
-    w.step(4.0).unwrap();
-    w.command_arm_face_down(&ugv1, slot_top, slot_yaw).unwrap();
-    w.step(2.0).unwrap();
+    let (id, _) = hold_a_red_brick_on_fixture_0(&mut w);
     w.set_magnet(&ugv1, false).unwrap();
     w.step(0.1).unwrap();
     assert!(
@@ -441,15 +435,7 @@ fn a_brick_let_go_over_a_free_fixture_is_clamped_only_when_stowed_there() {
     assert_eq!(w.balance().on_deck, 0);
     // Stowed into another fixture than the one it lies over: not clamped either.
     let mut w = world();
-    let (id, target, yaw) = grip_the_top_brick(&mut w, Colour::Red);
-    w.command_arm_face_down(&ugv1, target + DVec3::Z * 0.2, yaw)
-        .unwrap();
-    w.step(3.0).unwrap();
-    w.command_arm_face_down(&ugv1, slot_top + DVec3::Z * 0.2, slot_yaw)
-        .unwrap();
-    w.step(4.0).unwrap();
-    w.command_arm_face_down(&ugv1, slot_top, slot_yaw).unwrap();
-    w.step(2.0).unwrap();
+    let (id, _) = hold_a_red_brick_on_fixture_0(&mut w);
     w.stow(&ugv1, 1).unwrap();
     w.step(0.1).unwrap();
     assert!(!matches!(

@@ -558,22 +558,10 @@ fn a_comm_loss_a_failed_pick_and_place_and_a_crash_are_handled_and_the_trial_goe
     // camera's heading trusted) and the next one beside it out of its slot, and its look after a
     // place judges the position only; the report counts such slots in `station_view_errors`
     // (docs/design/ugv-deck.md, "Open").
-    let score = trial.score();
-    let uav_view_errors: Vec<_> = score
-        .slots
-        .iter()
-        .filter(|s| s.wall == mason_planner::WallKind::Uav)
-        .filter(|stands| {
-            let laid = matches!(
-                dashboard.slot(stands.slot).status,
-                SlotStatus::Completed {
-                    missed_by_m: None,
-                    ..
-                }
-            );
-            laid != stands.brick.is_some()
-        })
-        .map(|s| s.slot)
+    let uav_view_errors: Vec<_> = trial
+        .station_view_errors(&trial.score())
+        .into_iter()
+        .filter(|slot| dashboard.slot(*slot).wall == mason_planner::WallKind::Uav)
         .collect();
     assert!(uav_view_errors.is_empty(), "{uav_view_errors:?}: {report:#?}");
     assert_eq!(

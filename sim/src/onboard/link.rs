@@ -139,18 +139,18 @@ impl Onboard {
             });
             let telemetry = self.telemetry(ctx.world)?;
             let silent = self.link_hold;
-            if !silent {
-                ctx.out.push(telemetry.clone());
-            }
-            if let Some(unconfirmed) = self.unconfirmed.as_mut().filter(|u| u.repeating()) {
-                ctx.out.push(unconfirmed.msg.clone());
+            let status = self.unconfirmed.as_mut().filter(|u| u.repeating()).map(|u| {
                 if !silent {
-                    unconfirmed.repeats_left -= 1;
+                    u.repeats_left -= 1;
                 }
-            }
-            if silent {
-                ctx.out.push(telemetry);
-            }
+                u.msg.clone()
+            });
+            let (first, second) = if silent {
+                (status, Some(telemetry))
+            } else {
+                (Some(telemetry), status)
+            };
+            ctx.out.extend(first.into_iter().chain(second));
         }
         Ok(())
     }
@@ -237,29 +237,43 @@ mod tests {
     fn a_vehicle_repeats_its_engagement_as_it_repeats_a_tasks_end() {
         let period = 0.5;
         let (mut world, mut oracle, mut onboard, home) = ugv1_onboard(period, 3.0);
-        let task = TaskId(7);
         // A drive of 8 m: longer than the repeats take.
-        let kind = TaskKind::ReturnHome {
-            position_m: home + DVec2::new(0.0, 8.0),
-            corridor_m: None,
-            discard: false,
-        };
         let mut out = Vec::new();
-        onboard
-            .receive(0.0, &mut world, ToVehicle::Assign { task, kind }, &mut out)
-            .unwrap_or_else(|e| panic!("{e}"));
+        let task = assign_drive(&mut world, &mut onboard, home, 8.0, &mut out);
         run_to(&mut world, &mut onboard, &mut oracle, &mut out, 4.0 * period);
-        assert_eq!(engaged(&out, task), STATUS_REPEATS, "{out:?}");
+        assert_eq!(
+            reports(&out, task, ReportedStatus::Engaged),
+            STATUS_REPEATS,
+            "{out:?}"
+        );
         assert!(onboard.task.is_some(), "the drive is still under way");
         assert!(!out.iter().any(|m| matches!(m, ToStation::TaskQuery { .. })));
     }
 
-    /// How many times `out` reports `task` engaged.
-    fn engaged(out: &[ToStation], task: TaskId) -> u32 {
+    /// The task assigned to `onboard` at time zero: a drive `ahead_m` from `home`.
+    fn assign_drive(
+        world: &mut World,
+        onboard: &mut Onboard,
+        home: DVec2,
+        ahead_m: f64,
+        out: &mut Vec<ToStation>,
+    ) -> TaskId {
+        let task = TaskId(7);
+        let kind = TaskKind::ReturnHome {
+            position_m: home + DVec2::new(0.0, ahead_m),
+            corridor_m: None,
+            discard: false,
+        };
+        onboard
+            .receive(0.0, world, ToVehicle::Assign { task, kind }, out)
+            .unwrap_or_else(|e| panic!("{e}"));
+        task
+    }
+
+    /// How many times `out` reports `task` as `status`.
+    fn reports(out: &[ToStation], task: TaskId, status: ReportedStatus) -> u32 {
         out.iter()
-            .filter(|m| {
-                matches!(m, ToStation::TaskStatus { task: t, status: ReportedStatus::Engaged, .. } if *t == task)
-            })
+            .filter(|m| matches!(m, ToStation::TaskStatus { task: t, status: s, .. } if *t == task && *s == status))
             .count() as u32
     }
 
@@ -267,24 +281,12 @@ mod tests {
     fn a_report_made_while_the_station_is_silent_is_sent_until_it_is_heard() {
         let (period, timeout) = (0.5, 10.0);
         let (mut world, mut oracle, mut onboard, home) = ugv1_onboard(period, timeout);
-        let task = TaskId(7);
         // A short drive, over before the vehicle notices the silence that follows its start.
-        let kind = TaskKind::ReturnHome {
-            position_m: home + DVec2::new(0.0, 0.3),
-            corridor_m: None,
-            discard: false,
-        };
         let mut out = Vec::new();
-        onboard
-            .receive(0.0, &mut world, ToVehicle::Assign { task, kind }, &mut out)
-            .unwrap_or_else(|e| panic!("{e}"));
+        let task = assign_drive(&mut world, &mut onboard, home, 0.3, &mut out);
         run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout - 1.0);
         assert!(onboard.task.is_none(), "the drive is done");
-        let reported = |out: &[ToStation]| {
-            out.iter()
-                .filter(|m| matches!(m, ToStation::TaskStatus { task: t, status: ReportedStatus::Completed, .. } if *t == task))
-                .count() as u32
-        };
+        let reported = |out: &[ToStation]| reports(out, task, ReportedStatus::Completed);
         assert_eq!(reported(&out), STATUS_REPEATS, "{out:?}");
         // Silent past the time-out: the report, sent after the station was last heard, goes
         // again every period, ahead of the telemetry, and no query for new work with it.
@@ -323,23 +325,8 @@ mod tests {
         let (mut world, mut oracle, mut onboard, home) = ugv1_onboard(0.5, timeout);
         let agent = onboard.agent.clone();
         let at = |w: &World| w.vehicle_frame(&agent).unwrap_or_else(|e| panic!("{e}")).p_m;
-        let kind = TaskKind::ReturnHome {
-            position_m: home + DVec2::new(0.0, 30.0),
-            corridor_m: None,
-            discard: false,
-        };
         let mut out = Vec::new();
-        onboard
-            .receive(
-                0.0,
-                &mut world,
-                ToVehicle::Assign {
-                    task: TaskId(7),
-                    kind,
-                },
-                &mut out,
-            )
-            .unwrap_or_else(|e| panic!("{e}"));
+        assign_drive(&mut world, &mut onboard, home, 30.0, &mut out);
         // Under way while the station was heard lately; stopped once the silence runs out.
         run_to(&mut world, &mut onboard, &mut oracle, &mut out, timeout);
         let moved = at(&world).distance(home.extend(at(&world).z));
