@@ -76,13 +76,21 @@ fn a_trial_in_which_no_brick_can_move_is_stopped_by_its_watchdog() {
     assert!(!has_errors(&validate(&mission)));
     let mut trial = Trial::new(&mission, Vec::new()).unwrap();
     let report = trial.run(mission.rules.time_limit_secs, |_| {}).unwrap();
-    assert_eq!(report.stalled_since_secs, Some(0.0));
+    // Stopped STALL_SECS after the last brick came to rest: none ever changed hands, but a pile
+    // brick knocked by the UGV's arm as an attach fails comes to rest too, and starts the count
+    // again (two did at 573 s on a course the station's airspace work led to).
+    let since = report.stalled_since_secs.expect("stopped by the watchdog");
     let stall = mason_sim::trial::STALL_SECS;
     assert!(
-        report.sim_time_secs > stall && report.sim_time_secs < stall + 2.0,
-        "stopped at {} s",
+        since < mission.rules.time_limit_secs - 2.0 * stall,
+        "stalled only from {since} s"
+    );
+    assert!(
+        report.sim_time_secs > since + stall && report.sim_time_secs < since + stall + 2.0,
+        "stopped at {} s, stalled from {since} s",
         report.sim_time_secs
     );
+    assert_eq!(report.placed_uav_wall + report.placed_ugv_wall, 0);
     assert_eq!(report.points, 0.0);
     // A sweep counts it as stalled.
     let outcome = mason_sim::sweep::TrialOutcome {

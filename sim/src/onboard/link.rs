@@ -185,52 +185,14 @@ impl Onboard {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::onboard::ugv;
+    use crate::onboard::harness::{onboard_at_start, run_to};
     use glam::DVec2;
     use mason_planner::messages::TaskId;
-    use mason_planner::mission::{AgentId, Mission, VehicleModel};
 
     /// The default world, its oracle, and ugv1's onboard computer with the telemetry period
     /// and link time-out given, at ugv1's start (returned).
     fn ugv1_onboard(period: f64, link_timeout: f64) -> (World, crate::Oracle, Onboard, DVec2) {
-        let world = World::new(&Mission::default()).unwrap_or_else(|e| panic!("{e}"));
-        let oracle = crate::Oracle::new(&world);
-        let agent = AgentId::new("ugv1");
-        let Some(VehicleModel::Ugv(model)) = world.mission().model(&agent).cloned() else {
-            panic!("ugv1 is a UGV")
-        };
-        let home = world
-            .vehicle_frame(&agent)
-            .unwrap_or_else(|e| panic!("{e}"))
-            .p_m
-            .truncate();
-        let machine = Machine::Ugv(ugv::UgvMachine::new(model));
-        let onboard = Onboard::new(agent, machine, home, period, link_timeout);
-        (world, oracle, onboard, home)
-    }
-
-    /// Steps `onboard` and the world to `until`, its messages to the station into `out`.
-    fn run_to(
-        world: &mut World,
-        onboard: &mut Onboard,
-        oracle: &mut crate::Oracle,
-        out: &mut Vec<ToStation>,
-        until: f64,
-    ) {
-        let layout = world.layout().clone();
-        let dt = world.step_secs();
-        while world.time_secs() < until {
-            let mut ctx = Ctx {
-                now: world.time_secs(),
-                dt,
-                world: &mut *world,
-                perception: &mut *oracle,
-                layout: &layout,
-                out: &mut *out,
-            };
-            onboard.step(&mut ctx).unwrap_or_else(|e| panic!("{e}"));
-            world.step(dt).unwrap_or_else(|e| panic!("{e}"));
-        }
+        onboard_at_start("ugv1", period, link_timeout)
     }
 
     #[test]

@@ -3,6 +3,8 @@
 //! `Perception` detectors) and acts only through the world's vehicle commands.
 
 mod computer;
+#[cfg(test)]
+mod harness;
 mod link;
 pub mod look;
 pub mod pd;
