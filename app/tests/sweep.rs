@@ -360,3 +360,69 @@ fn a_rendered_sweep_runs_each_trial_as_mason_run_renders_it() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("holds another sweep"), "{}", stderr(&out));
 }
+
+/// A rerun with another build of mason (another commit, or uncommitted changes) would sum up the
+/// old build's reports with the new one's as if one build had run them all: the directory
+/// records the build that ran it and refuses another, for a run and for a merge.
+#[test]
+fn a_sweep_directory_of_another_build_is_refused_and_left_as_it_is() {
+    let scratch = Scratch::new("build");
+    let run = |dir: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_mason"))
+            .args([
+                "sweep",
+                "--seeds",
+                "1",
+                "--time-limit",
+                "5",
+                "--jobs",
+                "1",
+                "--out",
+            ])
+            .arg(dir)
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .env_remove("JOB_COMPLETION_INDEX")
+            .output()
+            .unwrap()
+    };
+    let dir = scratch.join("s");
+    assert!(run(&dir).status.success());
+    let manifest = dir.join("sweep.json");
+    let held: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&manifest).unwrap()).unwrap();
+    let build = held["build"].as_str().unwrap().to_string();
+    assert_eq!(build.len(), 16, "the build is recorded: {held}");
+    // This build resumes its own directory.
+    assert!(run(&dir).status.success());
+    // As if another build had run it.
+    let other = std::fs::read_to_string(&manifest)
+        .unwrap()
+        .replace(&build, "0123456789abcdef");
+    std::fs::write(&manifest, &other).unwrap();
+    let trials = trial_files(&dir);
+    let out = run(&dir);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("another build of mason"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(std::fs::read_to_string(&manifest).unwrap(), other);
+    assert_eq!(trial_files(&dir), trials);
+    // Slices run by two builds are not merged.
+    let second = scratch.join("t");
+    assert!(run(&second).status.success());
+    let merged = Command::new(env!("CARGO_BIN_EXE_mason"))
+        .args(["sweep", "merge"])
+        .arg(&dir)
+        .arg(&second)
+        .arg("--out")
+        .arg(scratch.join("merged"))
+        .output()
+        .unwrap();
+    assert!(!merged.status.success());
+    assert!(
+        stderr(&merged).contains("slices of one sweep run one build"),
+        "{}",
+        stderr(&merged)
+    );
+}

@@ -31,6 +31,11 @@ pub struct Manifest {
     /// The vehicles' sensors in every trial.
     #[serde(default = "oracle")]
     pub perception: PerceptionKind,
+    /// The build of `mason` that ran its trials (`mason_build`): another build may lay other
+    /// bricks on the same seed, and its reports must not be mixed with this one's. Empty in a
+    /// directory written before builds were recorded.
+    #[serde(default)]
+    pub build: String,
 }
 
 fn oracle() -> PerceptionKind {
@@ -107,6 +112,19 @@ impl SweepDir {
                     "{shown} holds another sweep (id {}, this one is {id}): choose another --out; nothing was \
                      overwritten",
                     held.id
+                );
+            }
+            if held.build != manifest.build {
+                anyhow::bail!(
+                    "{shown} holds the trials of another build of mason (build {}, this one is {}): a rerun \
+                     would sum up their reports with this build's; choose another --out; nothing was \
+                     overwritten",
+                    if held.build.is_empty() {
+                        "not recorded"
+                    } else {
+                        &held.build
+                    },
+                    manifest.build
                 );
             }
             seeds = held.seeds.clone();

@@ -7,7 +7,8 @@ mod plan;
 mod summary;
 
 pub use plan::{
-    NamedMission, Shard, TrialKey, Variant, parse_seeds, parse_set_list, stable_id, trial_list, variants,
+    NamedMission, Shard, TrialKey, Variant, parse_seeds, parse_set_list, stable_id, stable_id_of_bytes,
+    trial_list, variants,
 };
 pub use summary::{
     MeanSe, PairedDifference, SweepSummary, TrialOutcome, VariantSummary, paired_difference, quantile,

@@ -185,9 +185,14 @@ impl Shard {
 /// A stable 64-bit FNV-1a hash of `text`, as a sweep's id: the same parameters always give the
 /// same id, on any machine and build.
 pub fn stable_id(text: &str) -> String {
+    stable_id_of_bytes(text.as_bytes())
+}
+
+/// [`stable_id`] of any bytes (a build of `mason`, say).
+pub fn stable_id_of_bytes(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
-        h ^= u64::from(b);
+    for b in bytes {
+        h ^= u64::from(*b);
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
     format!("{h:016x}")

@@ -1,9 +1,9 @@
 //! `mason sweep`: the cross product of missions x patterns x `--set` variants x seeds, run in
 //! parallel on `--jobs` threads, one JSON report per trial in `DIR/trials/`, and a summary
 //! (`summary.json`, `summary.csv`, `summary.md`) with each variant's figures and each later
-//! variant against the first over the same seeds. A rerun into the same directory skips the
-//! trials whose report is there; `--shard I/N` (or a Slurm or Kubernetes array index) runs one
-//! deterministic slice.
+//! variant against the first over the same seeds. A rerun into the same directory by the same
+//! build of mason skips the trials whose report is there (another build is refused);
+//! `--shard I/N` (or a Slurm or Kubernetes array index) runs one deterministic slice.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -88,6 +88,8 @@ pub struct Args {
 /// Everything a sweep runs, resolved from the arguments.
 struct Sweep {
     id: String,
+    /// This build of `mason` ([`mason_build`]).
+    build: String,
     seeds: Vec<u64>,
     variants: Vec<Variant>,
     faults: Vec<mason_sim::Fault>,
@@ -119,6 +121,16 @@ fn merge(args: &MergeArgs) -> anyhow::Result<ExitCode> {
                 m.id,
                 args.dirs[0].display(),
                 first.id
+            );
+        }
+        if m.build != first.build {
+            anyhow::bail!(
+                "{} was run by build {} of mason, {} by build {}: slices of one sweep run one build; \
+                 nothing was merged",
+                dir.display(),
+                m.build,
+                args.dirs[0].display(),
+                first.build
             );
         }
     }
@@ -274,6 +286,7 @@ fn resolve(args: &Args) -> anyhow::Result<Option<Sweep>> {
     let id = sweep_id(&variants, &faults, limit_secs, args.perception)?;
     Ok(Some(Sweep {
         id,
+        build: mason_build()?,
         seeds,
         variants,
         faults,
@@ -343,6 +356,16 @@ fn sweep_id(
     Ok(sweep::stable_id(&text))
 }
 
+/// This build of `mason`: the hash of the running executable. Two builds of different code
+/// differ, and a sweep's slices run from one binary (one container image, one cluster
+/// filesystem) agree.
+fn mason_build() -> anyhow::Result<String> {
+    let exe = std::env::current_exe().context("cannot find the running mason executable")?;
+    let bytes =
+        std::fs::read(&exe).with_context(|| format!("{}: cannot read this build of mason", exe.display()))?;
+    Ok(sweep::stable_id_of_bytes(&bytes))
+}
+
 /// What `sweep.json` records of a sweep.
 fn manifest(sweep: &Sweep) -> Manifest {
     Manifest {
@@ -353,6 +376,7 @@ fn manifest(sweep: &Sweep) -> Manifest {
         faults: sweep.faults.clone(),
         min_uav_separation_m: sweep.rule_m,
         perception: sweep.perception,
+        build: sweep.build.clone(),
     }
 }
 
