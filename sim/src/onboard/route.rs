@@ -218,9 +218,14 @@ pub fn follow(
         to_stop += out.length();
         before = p;
     }
+    (braking_speed(to_stop, limits) * err.cos(), w)
+}
+
+/// The fastest the chassis may go `left_m` short of a stop and still brake to it, braking at
+/// [`BRAKE_FRACTION`] of its limit.
+pub fn braking_speed(left_m: f64, limits: &UgvLimits) -> f64 {
     let brake = BRAKE_FRACTION * limits.max_accel_mps2;
-    let v = limits.max_speed_mps.min((2.0 * brake * to_stop).sqrt());
-    (v * err.cos(), w)
+    limits.max_speed_mps.min((2.0 * brake * left_m.max(0.0)).sqrt())
 }
 
 /// The yaw rate that turns the chassis on the spot through `err`, as fast as its limits allow

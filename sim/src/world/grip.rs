@@ -14,14 +14,12 @@ use crate::ugv::DeckItem;
 use mason_planner::mission::AgentId;
 
 impl World {
-    /// Switches the magnet. Off releases what it holds (onto the deck when a UGV's tool holds it
-    /// over a free fixture); on grips the next plate the face touches.
+    /// Switches the magnet. Off releases what it holds (into a deck fixture only when stowed
+    /// there: [`World::stow`]); on grips the next plate the face touches.
     pub fn set_magnet(&mut self, agent: &AgentId, on: bool) -> Result<(), SimError> {
-        if let Vehicle::Ugv(u) = self.vehicle_mut(agent)? {
-            // A clamp opened for a stow closes again once the magnet is on for the next brick.
-            if on {
-                u.stow_into = None;
-            }
+        // A clamp opened for a stow closes again once the magnet is on for the next brick.
+        if on && let Vehicle::Ugv(u) = self.vehicle_mut(agent)? {
+            u.stow_into = None;
         }
         let m = self.vehicle_mut(agent)?.magnet_mut();
         if on && !m.on {

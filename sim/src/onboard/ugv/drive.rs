@@ -11,7 +11,7 @@ use mason_planner::mission::AgentId;
 
 use super::{Stage, UgvMachine};
 use crate::convert::Frame;
-use crate::onboard::route::{ARRIVE_M, BRAKE_FRACTION, Grid, WAYPOINT_PASS_M, follow, turn_rate};
+use crate::onboard::route::{ARRIVE_M, Grid, WAYPOINT_PASS_M, braking_speed, follow, turn_rate};
 use crate::onboard::{ControlSample, Ctx, StageResult};
 use crate::perception::CameraId;
 use crate::world::{SimError, World};
@@ -263,13 +263,6 @@ impl UgvMachine {
             StageResult::Running
         })
     }
-}
-
-/// The fastest the chassis may go `left_m` short of a stop and still brake to it, braking at
-/// [`BRAKE_FRACTION`] of its limit, as routes do.
-fn braking_speed(left_m: f64, limits: &mason_planner::mission::UgvLimits) -> f64 {
-    let brake = BRAKE_FRACTION * limits.max_accel_mps2;
-    limits.max_speed_mps.min((2.0 * brake * left_m.max(0.0)).sqrt())
 }
 
 #[cfg(test)]
